@@ -1,0 +1,22 @@
+// Per-frame data shared by every mesh pipeline: set 0, binding 0.
+// Mirrors `render::uniforms::FrameUniforms`; build.rs reflects its size and the renderer checks it.
+#define MAX_LIGHTS 4
+
+struct Light {
+    vec4 direction; // xyz: direction the light travels, world space
+    vec4 color;     // rgb: radiance scale
+};
+
+layout(set = 0, binding = 0) uniform Frame {
+    mat4 view_proj;
+    vec4 eye;        // xyz: camera position, world space
+    vec4 ambient;    // rgb: ambient light, multiplied by the material's Ka
+    Light lights[MAX_LIGHTS];
+    uvec4 counts;    // x: number of lights in use
+} frame;
+
+// Per-draw transform, as push constants (128 bytes, the guaranteed minimum).
+layout(push_constant) uniform Object {
+    mat4 model;
+    mat4 normal_matrix; // inverse-transpose of model, upper 3x3 used
+} object;

@@ -1,0 +1,160 @@
+//! Physical devices: what each one is, whether ashlar can use it, and which one to pick.
+//!
+//! Preference is discrete, then integrated, then virtual, then CPU (lavapipe); `--device` or
+//! `ASHLAR_DEVICE` (an index into `ashlar info`'s list, or a case-insensitive name substring)
+//! overrides it.
+
+use std::ffi::CStr;
+
+use ash::vk;
+
+use super::error::{GpuError, VkCheck};
+use super::instance::Instance;
+
+pub fn version_string(v: u32) -> String {
+    format!("{}.{}.{}", vk::api_version_major(v), vk::api_version_minor(v), vk::api_version_patch(v))
+}
+
+#[derive(Clone, Debug)]
+pub struct Adapter {
+    pub index: usize,
+    pub raw: vk::PhysicalDevice,
+    pub name: String,
+    pub device_type: vk::PhysicalDeviceType,
+    pub api_version: u32,
+    pub driver_name: String,
+    pub driver_info: String,
+    pub properties: vk::PhysicalDeviceProperties,
+    pub anisotropy: bool,
+    /// The graphics queue family, or why the device cannot be used.
+    pub usable: Result<u32, String>,
+}
+
+impl Adapter {
+    pub fn type_name(&self) -> &'static str {
+        match self.device_type {
+            vk::PhysicalDeviceType::DISCRETE_GPU => "discrete",
+            vk::PhysicalDeviceType::INTEGRATED_GPU => "integrated",
+            vk::PhysicalDeviceType::VIRTUAL_GPU => "virtual",
+            vk::PhysicalDeviceType::CPU => "cpu",
+            _ => "other",
+        }
+    }
+
+    fn rank(&self) -> u32 {
+        match self.device_type {
+            vk::PhysicalDeviceType::DISCRETE_GPU => 0,
+            vk::PhysicalDeviceType::INTEGRATED_GPU => 1,
+            vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
+            vk::PhysicalDeviceType::CPU => 3,
+            _ => 4,
+        }
+    }
+
+    pub fn limits(&self) -> &vk::PhysicalDeviceLimits {
+        &self.properties.limits
+    }
+}
+
+fn c_chars(chars: &[std::ffi::c_char]) -> String {
+    let bytes: Vec<u8> = chars.iter().take_while(|&&c| c != 0).map(|&c| c as u8).collect();
+    String::from_utf8_lossy(&bytes).into_owned()
+}
+
+/// Every physical device with its properties and whether ashlar can use it.
+pub fn enumerate(instance: &Instance) -> Result<Vec<Adapter>, GpuError> {
+    let raw = &instance.raw;
+    let devices = unsafe { raw.enumerate_physical_devices() }.check("vkEnumeratePhysicalDevices")?;
+    if devices.is_empty() {
+        return Err(GpuError::NoDriver("the loader found no physical device".into()));
+    }
+    let mut out = Vec::new();
+    for (index, pd) in devices.into_iter().enumerate() {
+        let properties = unsafe { raw.get_physical_device_properties(pd) };
+        let name = properties.device_name_as_c_str().map(CStr::to_string_lossy).unwrap_or_default().into_owned();
+        let (mut driver_name, mut driver_info) = (String::new(), String::new());
+        let mut features13 = vk::PhysicalDeviceVulkan13Features::default();
+        let mut features = vk::PhysicalDeviceFeatures2::default();
+        if properties.api_version >= vk::API_VERSION_1_2 {
+            let mut driver = vk::PhysicalDeviceDriverProperties::default();
+            let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+            unsafe { raw.get_physical_device_properties2(pd, &mut props2) };
+            driver_name = c_chars(&driver.driver_name);
+            driver_info = c_chars(&driver.driver_info);
+        }
+        if properties.api_version >= vk::API_VERSION_1_3 {
+            features = features.push_next(&mut features13);
+            unsafe { raw.get_physical_device_features2(pd, &mut features) };
+        } else {
+            unsafe { raw.get_physical_device_features2(pd, &mut features) };
+        }
+        let anisotropy = features.features.sampler_anisotropy == vk::TRUE;
+        let families = unsafe { raw.get_physical_device_queue_family_properties(pd) };
+        let graphics = families.iter().position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS));
+        let usable = if properties.api_version < vk::API_VERSION_1_3 {
+            Err(format!("Vulkan {} < 1.3", version_string(properties.api_version)))
+        } else if features13.dynamic_rendering == vk::FALSE {
+            Err("no dynamicRendering".into())
+        } else if features13.synchronization2 == vk::FALSE {
+            Err("no synchronization2".into())
+        } else if let Some(q) = graphics {
+            Ok(q as u32)
+        } else {
+            Err("no graphics queue".into())
+        };
+        out.push(Adapter {
+            index,
+            raw: pd,
+            name,
+            device_type: properties.device_type,
+            api_version: properties.api_version,
+            driver_name,
+            driver_info,
+            properties,
+            anisotropy,
+            usable,
+        });
+    }
+    Ok(out)
+}
+
+/// Picks the device: the one `selector` names, else the best-ranked usable one.
+pub fn choose(adapters: &[Adapter], selector: Option<&str>) -> Result<Adapter, GpuError> {
+    let list = || {
+        adapters
+            .iter()
+            .map(|a| format!("  {}: {} ({}){}", a.index, a.name, a.type_name(), match &a.usable {
+                Ok(_) => String::new(),
+                Err(why) => format!(" unusable: {why}"),
+            }))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    if let Some(sel) = selector.map(str::trim).filter(|s| !s.is_empty()) {
+        let found = match sel.parse::<usize>() {
+            Ok(i) => adapters.iter().find(|a| a.index == i),
+            Err(_) => {
+                let needle = sel.to_lowercase();
+                adapters.iter().find(|a| a.name.to_lowercase().contains(&needle))
+            }
+        };
+        let a = found.ok_or_else(|| {
+            GpuError::NoUsableDevice(format!("no Vulkan device matches `{sel}`; the devices are:\n{}", list()))
+        })?;
+        return match &a.usable {
+            Ok(_) => Ok(a.clone()),
+            Err(why) => Err(GpuError::NoUsableDevice(format!("device `{}` cannot be used: {why}", a.name))),
+        };
+    }
+    adapters
+        .iter()
+        .filter(|a| a.usable.is_ok())
+        .min_by_key(|a| (a.rank(), a.index))
+        .cloned()
+        .ok_or_else(|| {
+            GpuError::NoUsableDevice(format!(
+                "no device has Vulkan 1.3 with dynamic rendering and synchronization2:\n{}",
+                list()
+            ))
+        })
+}

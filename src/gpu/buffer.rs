@@ -1,0 +1,99 @@
+//! Buffers that own their memory and free it on drop.
+
+use ash::vk;
+use gpu_allocator::vulkan::Allocation;
+use gpu_allocator::MemoryLocation;
+
+use super::error::{GpuError, VkCheck};
+use super::Device;
+
+pub struct Buffer {
+    device: Device,
+    pub raw: vk::Buffer,
+    allocation: Option<Allocation>,
+    pub size: vk::DeviceSize,
+}
+
+impl Buffer {
+    pub fn new(
+        device: &Device,
+        name: &str,
+        size: vk::DeviceSize,
+        usage: vk::BufferUsageFlags,
+        location: MemoryLocation,
+    ) -> Result<Self, GpuError> {
+        let size = size.max(1);
+        let info = vk::BufferCreateInfo::default().size(size).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let raw = unsafe { device.raw.create_buffer(&info, None) }.check("vkCreateBuffer")?;
+        let requirements = unsafe { device.raw.get_buffer_memory_requirements(raw) };
+        let bound = device.allocate(name, requirements, location, true).and_then(|a| {
+            unsafe { device.raw.bind_buffer_memory(raw, a.memory(), a.offset()) }.check("vkBindBufferMemory")?;
+            Ok(a)
+        });
+        match bound {
+            Ok(a) => Ok(Self { device: device.clone(), raw, allocation: Some(a), size }),
+            Err(e) => {
+                unsafe { device.raw.destroy_buffer(raw, None) };
+                Err(e)
+            }
+        }
+    }
+
+    /// A host-visible buffer filled with `bytes`.
+    pub fn with_data(
+        device: &Device,
+        name: &str,
+        bytes: &[u8],
+        usage: vk::BufferUsageFlags,
+        location: MemoryLocation,
+    ) -> Result<Self, GpuError> {
+        let mut b = Self::new(device, name, bytes.len() as u64, usage, location)?;
+        b.write(0, bytes)?;
+        Ok(b)
+    }
+
+    /// A device-local buffer filled through a staging copy, so it is fast on discrete GPUs too.
+    pub fn device_local(
+        device: &Device,
+        name: &str,
+        bytes: &[u8],
+        usage: vk::BufferUsageFlags,
+    ) -> Result<Self, GpuError> {
+        let staging = Self::with_data(device, name, bytes, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
+        let dst = Self::new(device, name, bytes.len() as u64, usage | vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuOnly)?;
+        device.one_shot(|cmd| {
+            let region = [vk::BufferCopy::default().size(bytes.len().max(1) as u64)];
+            unsafe { device.raw.cmd_copy_buffer(cmd, staging.raw, dst.raw, &region) };
+            Ok(())
+        })?;
+        Ok(dst)
+    }
+
+    /// Host-visible bytes; `None` for device-local memory.
+    pub fn mapped(&self) -> Option<&[u8]> {
+        self.allocation.as_ref()?.mapped_slice()
+    }
+
+    pub fn write(&mut self, offset: usize, bytes: &[u8]) -> Result<(), GpuError> {
+        let size = self.size;
+        let slice = self
+            .allocation
+            .as_mut()
+            .and_then(|a| a.mapped_slice_mut())
+            .ok_or_else(|| GpuError::Config("write to a buffer that is not host-visible".into()))?;
+        let end = offset.checked_add(bytes.len()).filter(|&e| e <= slice.len()).ok_or_else(|| {
+            GpuError::Config(format!("write of {} bytes at {offset} past a {size}-byte buffer", bytes.len()))
+        })?;
+        slice[offset..end].copy_from_slice(bytes);
+        Ok(())
+    }
+}
+
+impl Drop for Buffer {
+    fn drop(&mut self) {
+        if let Some(a) = self.allocation.take() {
+            self.device.free(a);
+        }
+        unsafe { self.device.raw.destroy_buffer(self.raw, None) };
+    }
+}

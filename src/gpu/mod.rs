@@ -1,0 +1,24 @@
+//! Layer 1: Vulkan plumbing that knows nothing of scenes.
+
+pub mod adapter;
+pub mod buffer;
+pub mod context;
+pub mod descriptors;
+pub mod device;
+pub mod error;
+pub mod image;
+pub mod info;
+pub mod instance;
+pub mod pipeline;
+pub mod readback;
+pub mod shader;
+pub mod submit;
+pub mod validation;
+
+pub use ash::vk;
+pub use gpu_allocator::MemoryLocation;
+pub use context::{Context, ContextOptions};
+pub use device::Device;
+pub use error::GpuError;
+pub use shader::ShaderCompiler;
+pub use validation::ValidationStats;

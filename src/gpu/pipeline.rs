@@ -1,0 +1,199 @@
+//! Graphics pipelines for dynamic rendering, and a `VkPipelineCache` persisted on disk.
+//!
+//! Lavapipe compiles every pipeline through LLVM, which dominates a cold render; the cache file
+//! (keyed by the device's `pipelineCacheUUID`) makes the second run skip that.
+
+use std::path::PathBuf;
+
+use ash::vk;
+
+use super::descriptors::PipelineLayout;
+use super::error::{GpuError, VkCheck};
+use super::shader::ShaderModule;
+use super::Device;
+
+pub struct PipelineCache {
+    device: Device,
+    pub raw: vk::PipelineCache,
+    path: Option<PathBuf>,
+    /// Bytes loaded from disk: a warm start, when non-zero.
+    pub loaded_bytes: usize,
+}
+
+/// `ASHLAR_CACHE_DIR`, else `$XDG_CACHE_HOME/ashlar`, else `~/.cache/ashlar`; `off` disables.
+pub fn cache_dir() -> Option<PathBuf> {
+    match std::env::var_os("ASHLAR_CACHE_DIR") {
+        Some(v) if v == "off" => None,
+        Some(v) if !v.is_empty() => Some(PathBuf::from(v)),
+        _ => std::env::var_os("XDG_CACHE_HOME")
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+            .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+            .map(|d| d.join("ashlar")),
+    }
+}
+
+impl PipelineCache {
+    pub fn open(device: &Device, dir: Option<PathBuf>) -> Result<Self, GpuError> {
+        let uuid: String = device.adapter.properties.pipeline_cache_uuid.iter().map(|b| format!("{b:02x}")).collect();
+        let path = dir.map(|d| d.join(format!("pipelines-{uuid}.bin")));
+        // The driver checks the header (vendor, device, UUID) and ignores data that does not fit.
+        let data = path.as_ref().and_then(|p| std::fs::read(p).ok()).unwrap_or_default();
+        let info = vk::PipelineCacheCreateInfo::default().initial_data(&data);
+        let raw = match unsafe { device.raw.create_pipeline_cache(&info, None) } {
+            Ok(c) => c,
+            Err(_) if !data.is_empty() => {
+                log::warn!("ignoring an unusable pipeline cache file");
+                let empty = vk::PipelineCacheCreateInfo::default();
+                unsafe { device.raw.create_pipeline_cache(&empty, None) }.check("vkCreatePipelineCache")?
+            }
+            Err(e) => return Err(GpuError::Vk { call: "vkCreatePipelineCache", result: e }),
+        };
+        Ok(Self { device: device.clone(), raw, path, loaded_bytes: data.len() })
+    }
+
+    /// Writes the cache atomically (temp file, then rename), so concurrent runs never see half.
+    pub fn save(&self) {
+        let Some(path) = &self.path else { return };
+        let data = match unsafe { self.device.raw.get_pipeline_cache_data(self.raw) } {
+            Ok(d) => d,
+            Err(e) => return log::warn!("reading pipeline cache: {e}"),
+        };
+        let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+        let result = path
+            .parent()
+            .map_or(Ok(()), std::fs::create_dir_all)
+            .and_then(|_| std::fs::write(&tmp, &data))
+            .and_then(|_| std::fs::rename(&tmp, path));
+        if let Err(e) = result {
+            let _ = std::fs::remove_file(&tmp);
+            log::warn!("saving pipeline cache to {}: {e}", path.display());
+        }
+    }
+}
+
+impl Drop for PipelineCache {
+    fn drop(&mut self) {
+        self.save();
+        unsafe { self.device.raw.destroy_pipeline_cache(self.raw, None) };
+    }
+}
+
+/// One vertex attribute in its own tightly packed stream (binding = location). Separate streams
+/// let a permutation that needs no UVs bind and upload none.
+#[derive(Clone, Copy, Debug)]
+pub struct VertexStream {
+    pub location: u32,
+    pub format: vk::Format,
+    pub stride: u32,
+}
+
+pub struct GraphicsDesc<'a> {
+    pub vertex: &'a ShaderModule,
+    pub fragment: &'a ShaderModule,
+    pub layout: &'a PipelineLayout,
+    pub streams: &'a [VertexStream],
+    pub color_format: vk::Format,
+    pub depth_format: vk::Format,
+    pub samples: vk::SampleCountFlags,
+    pub cull_mode: vk::CullModeFlags,
+}
+
+pub struct Pipeline {
+    device: Device,
+    pub raw: vk::Pipeline,
+}
+
+impl Pipeline {
+    pub fn graphics(device: &Device, cache: &PipelineCache, desc: &GraphicsDesc) -> Result<Self, GpuError> {
+        check_vertex_inputs(desc)?;
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::VERTEX)
+                .module(desc.vertex.raw)
+                .name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(desc.fragment.raw)
+                .name(c"main"),
+        ];
+        let bindings: Vec<_> = desc
+            .streams
+            .iter()
+            .map(|s| vk::VertexInputBindingDescription { binding: s.location, stride: s.stride, input_rate: vk::VertexInputRate::VERTEX })
+            .collect();
+        let attributes: Vec<_> = desc
+            .streams
+            .iter()
+            .map(|s| vk::VertexInputAttributeDescription { location: s.location, binding: s.location, format: s.format, offset: 0 })
+            .collect();
+        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(&bindings)
+            .vertex_attribute_descriptions(&attributes);
+        let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
+        let raster = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(vk::PolygonMode::FILL)
+            .cull_mode(desc.cull_mode)
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0);
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
+        let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+            .depth_test_enable(true)
+            .depth_write_enable(true)
+            .depth_compare_op(vk::CompareOp::LESS);
+        let blend_attachments = [vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+        let color_formats = [desc.color_format];
+        let mut rendering = vk::PipelineRenderingCreateInfo::default()
+            .color_attachment_formats(&color_formats)
+            .depth_attachment_format(desc.depth_format);
+        let info = vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vertex_input)
+            .input_assembly_state(&assembly)
+            .viewport_state(&viewport)
+            .rasterization_state(&raster)
+            .multisample_state(&multisample)
+            .depth_stencil_state(&depth)
+            .color_blend_state(&blend)
+            .dynamic_state(&dynamic)
+            .layout(desc.layout.raw)
+            .push_next(&mut rendering);
+        let raw = unsafe { device.raw.create_graphics_pipelines(cache.raw, &[info], None) }
+            .map_err(|(_, e)| GpuError::Vk { call: "vkCreateGraphicsPipelines", result: e })?[0];
+        Ok(Self { device: device.clone(), raw })
+    }
+}
+
+/// The streams must feed exactly the inputs the vertex shader declares, with matching formats.
+fn check_vertex_inputs(desc: &GraphicsDesc) -> Result<(), GpuError> {
+    let declared = desc.vertex.reflection.vertex_inputs;
+    if desc.vertex.reflection.bindings.is_empty() && declared.is_empty() && !desc.streams.is_empty() {
+        // A glslang-only stage has no reflection; nothing to check against.
+        return Ok(());
+    }
+    for input in declared {
+        let stream = desc.streams.iter().find(|s| s.location == input.location).ok_or_else(|| {
+            GpuError::Interface(format!("vertex input `{}` (location {}) has no stream", input.name, input.location))
+        })?;
+        if input.format.vk_format() != Some(stream.format) {
+            return Err(GpuError::Interface(format!(
+                "vertex input `{}` (location {}) is {:?} but its stream is {:?}",
+                input.name, input.location, input.format, stream.format
+            )));
+        }
+    }
+    if let Some(extra) = desc.streams.iter().find(|s| !declared.iter().any(|i| i.location == s.location)) {
+        return Err(GpuError::Interface(format!("stream at location {} feeds no vertex input", extra.location)));
+    }
+    Ok(())
+}
+
+impl Drop for Pipeline {
+    fn drop(&mut self) {
+        unsafe { self.device.raw.destroy_pipeline(self.raw, None) };
+    }
+}

@@ -1,0 +1,13 @@
+//! Layer 3: the CPU model of a scene.
+
+pub mod camera;
+pub mod material;
+pub mod mesh;
+pub mod normals;
+pub mod scene;
+pub mod scene_file;
+
+pub use camera::Camera;
+pub use material::Material;
+pub use mesh::{Bounds, DrawRange, Mesh};
+pub use scene::{Light, Scene};

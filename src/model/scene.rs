@@ -1,0 +1,146 @@
+//! A scene: what to draw, from where, under which lights, into what size of image.
+//!
+//! Comes from a TOML scene file (see [`crate::model::scene_file`]), a bare `.obj`, or the
+//! built-in default (the seed's two-material cube).
+
+use std::path::Path;
+
+use glam::Vec3;
+
+use super::camera::Camera;
+use super::mesh::{Bounds, Mesh};
+use crate::asset::{obj, AssetError};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Output {
+    pub size: [u32; 2],
+    /// 1 (no MSAA) or a multisample count, resolved to one sample.
+    pub samples: u32,
+    /// Linear RGB clear colour.
+    pub background: [f32; 3],
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Self { size: [512, 512], samples: 4, background: [0.05, 0.05, 0.08] }
+    }
+}
+
+/// An explicit camera; a scene without one is framed automatically.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraSpec {
+    pub eye: Vec3,
+    pub target: Vec3,
+    pub up: Vec3,
+    pub fov_y: f32,
+}
+
+/// A directional light. `direction` is the way the light travels (towards the scene).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    pub direction: Vec3,
+    pub color: Vec3,
+}
+
+#[derive(Clone, Debug)]
+pub struct Object {
+    pub name: String,
+    pub mesh: Mesh,
+}
+
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub output: Output,
+    /// Ambient light, multiplied by each material's Ka.
+    pub ambient: [f32; 3],
+    pub camera: Option<CameraSpec>,
+    /// Empty means one white headlight along the camera's view.
+    pub lights: Vec<Light>,
+    pub objects: Vec<Object>,
+}
+
+pub const DEFAULT_FOV_Y: f32 = 45.0;
+pub const DEFAULT_AMBIENT: [f32; 3] = [0.1; 3];
+
+const BUILTIN_CUBE_OBJ: &str = include_str!("builtin/cube.obj");
+const BUILTIN_CUBE_MTL: &str = include_str!("builtin/cube.mtl");
+
+impl Scene {
+    /// A scene of one mesh with every default: framed camera, headlight, 512², 4× MSAA.
+    pub fn of_mesh(name: String, mesh: Mesh) -> Scene {
+        Scene {
+            output: Output::default(),
+            ambient: DEFAULT_AMBIENT,
+            camera: None,
+            lights: Vec::new(),
+            objects: vec![Object { name, mesh }],
+        }
+    }
+
+    /// The seed's two-material cube (red `Material`, orange `Material.001`), embedded.
+    pub fn builtin_default() -> Scene {
+        let path = Path::new("<built-in>/cube.obj");
+        let file = obj::parse(path, BUILTIN_CUBE_OBJ, &|name| match name {
+            "cube.mtl" => Ok(BUILTIN_CUBE_MTL.to_string()),
+            other => Err(format!("no built-in file {other}")),
+        })
+        .expect("the built-in cube parses");
+        Scene::of_mesh("cube".into(), Mesh::from_obj(&file))
+    }
+
+    /// A `.toml` scene file or a bare `.obj`.
+    pub fn load(path: &Path) -> Result<Scene, AssetError> {
+        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("obj") => Ok(Scene::of_mesh(object_name(path), load_mesh(path)?)),
+            Some("toml") => super::scene_file::load(path),
+            _ => Err(AssetError::new(path, None, "expected a scene file (.toml) or a Wavefront OBJ (.obj)")),
+        }
+    }
+
+    pub fn bounds(&self) -> Option<Bounds> {
+        self.objects.iter().filter_map(|o| o.mesh.bounds()).reduce(Bounds::union)
+    }
+
+    pub fn aspect(&self) -> f32 {
+        self.output.size[0] as f32 / self.output.size[1] as f32
+    }
+
+    /// The explicit camera, or one framing the scene's bounds from a 3/4 view.
+    pub fn camera(&self) -> Camera {
+        let bounds = self.bounds();
+        match self.camera {
+            Some(c) => Camera::looking_at(c.eye, c.target, c.up, c.fov_y, bounds),
+            None => {
+                let b = bounds.unwrap_or(Bounds { min: Vec3::splat(-1.0), max: Vec3::splat(1.0) });
+                Camera::framing(b, DEFAULT_FOV_Y, self.aspect())
+            }
+        }
+    }
+
+    /// The lights to shade with: the scene's, or a headlight along `camera`'s view.
+    pub fn lights_for(&self, camera: &Camera) -> Vec<Light> {
+        if self.lights.is_empty() {
+            vec![Light { direction: camera.forward(), color: Vec3::ONE }]
+        } else {
+            self.lights.clone()
+        }
+    }
+}
+
+fn object_name(path: &Path) -> String {
+    path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "object".into())
+}
+
+/// Loads an OBJ into a mesh, warning (not failing) when its materials are missing.
+pub fn load_mesh(path: &Path) -> Result<Mesh, AssetError> {
+    let file = obj::load(path)?;
+    if let Some(problem) = &file.material_problem {
+        log::warn!("{}: {problem}; using neutral grey", path.display());
+    }
+    let mesh = Mesh::from_obj(&file);
+    if mesh.triangle_count() == 0 {
+        return Err(AssetError::new(path, None, "the OBJ has no faces to draw"));
+    }
+    Ok(mesh)
+}

@@ -1,0 +1,75 @@
+//! The bytes the mesh shaders read, as `#[repr(C)]` structs laid out like std140.
+//! `Renderer::new` checks each size against naga's reflection of the GLSL block.
+
+use bytemuck::{Pod, Zeroable};
+use glam::Mat4;
+
+use crate::model::{Camera, Light, Material};
+
+/// `MAX_LIGHTS` in `shaders/frame.glsl`.
+pub const MAX_LIGHTS: usize = 4;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct LightUniform {
+    pub direction: [f32; 4],
+    pub color: [f32; 4],
+}
+
+/// `Frame` in `shaders/frame.glsl`: set 0, binding 0.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct FrameUniforms {
+    pub view_proj: [[f32; 4]; 4],
+    pub eye: [f32; 4],
+    pub ambient: [f32; 4],
+    pub lights: [LightUniform; MAX_LIGHTS],
+    pub counts: [u32; 4],
+}
+
+impl FrameUniforms {
+    pub fn new(camera: &Camera, aspect: f32, ambient: [f32; 3], lights: &[Light]) -> Self {
+        let mut u = FrameUniforms::zeroed();
+        u.view_proj = camera.view_proj(aspect).to_cols_array_2d();
+        u.eye = camera.eye.extend(1.0).to_array();
+        u.ambient = [ambient[0], ambient[1], ambient[2], 0.0];
+        for (slot, l) in u.lights.iter_mut().zip(lights) {
+            slot.direction = l.direction.normalize().extend(0.0).to_array();
+            slot.color = l.color.extend(1.0).to_array();
+        }
+        u.counts[0] = lights.len().min(MAX_LIGHTS) as u32;
+        u
+    }
+}
+
+/// `Material` in `shaders/material.glsl`: set 1, binding 0.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct MaterialUniforms {
+    pub ambient: [f32; 4],
+    pub diffuse: [f32; 4],
+    pub specular: [f32; 4],
+}
+
+impl From<&Material> for MaterialUniforms {
+    fn from(m: &Material) -> Self {
+        let [ar, ag, ab] = m.ambient;
+        let [dr, dg, db] = m.diffuse;
+        let [sr, sg, sb] = m.specular;
+        Self { ambient: [ar, ag, ab, 0.0], diffuse: [dr, dg, db, m.dissolve], specular: [sr, sg, sb, m.shininess] }
+    }
+}
+
+/// `Object` push constants in `shaders/frame.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct ObjectPush {
+    pub model: [[f32; 4]; 4],
+    pub normal_matrix: [[f32; 4]; 4],
+}
+
+impl ObjectPush {
+    pub fn new(model: Mat4) -> Self {
+        Self { model: model.to_cols_array_2d(), normal_matrix: model.inverse().transpose().to_cols_array_2d() }
+    }
+}

@@ -1,0 +1,134 @@
+//! The `ashlar` binary as a person or script uses it: exit codes, messages, output files.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn ashlar(dir: &Path, args: &[&str]) -> Output {
+    common::setup();
+    Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .args(args)
+        .current_dir(dir)
+        .env("LP_NUM_THREADS", "2")
+        .env("ASHLAR_CACHE_DIR", common::target_dir().join("test-pipeline-cache"))
+        .output()
+        .expect("run ashlar")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Files in `dir`, to prove a failed run left nothing behind (not even a temp file).
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<_> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn render_with_no_arguments_writes_ashlar_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = ashlar(dir.path(), &["render"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(dir.path().join("ashlar.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (512, 512));
+    assert_eq!(listing(dir.path()), ["ashlar.png"]);
+}
+
+#[test]
+fn render_obj_with_size_and_samples() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = common::asset("cube/cube.obj");
+    let out = dir.path().join("cube.png");
+    let o = ashlar(dir.path(), &["render", obj.to_str().unwrap(), "-o", out.to_str().unwrap(), "--size", "64x48", "--samples", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&out).unwrap();
+    assert_eq!((img.width(), img.height()), (64, 48));
+}
+
+#[test]
+fn missing_input_exits_2_and_names_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = ashlar(dir.path(), &["render", "no-such-model.obj", "-o", "out.png"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no-such-model.obj"), "{}", stderr(&o));
+    assert!(listing(dir.path()).is_empty());
+}
+
+#[test]
+fn unknown_scene_key_exits_2_naming_key_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(common::asset("cube/cube.obj"), dir.path().join("cube.obj")).unwrap();
+    std::fs::copy(common::asset("cube/cube.mtl"), dir.path().join("cube.mtl")).unwrap();
+    std::fs::write(dir.path().join("scene.toml"), "[output]\nsize = [64, 64]\nsampels = 4\n[[object]]\nmesh = \"cube.obj\"\n").unwrap();
+    let before = listing(dir.path());
+    let o = ashlar(dir.path(), &["render", "scene.toml", "-o", "out.png"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("scene.toml:3") && err.contains("sampels"), "{err}");
+    assert_eq!(listing(dir.path()), before, "a failed render must leave no file");
+}
+
+#[test]
+fn unsupported_sample_count_leaves_no_output() {
+    // Fails after the scene loads, on the device: still no file and exit 2.
+    let dir = tempfile::tempdir().unwrap();
+    let o = ashlar(dir.path(), &["render", "-o", "out.png", "--samples", "8", "--size", "16x16"]);
+    let lavapipe_lacks_8x = o.status.code() == Some(2);
+    if lavapipe_lacks_8x {
+        assert!(stderr(&o).contains("MSAA"), "{}", stderr(&o));
+        assert!(listing(dir.path()).is_empty());
+    } else {
+        // A device with 8x MSAA renders it.
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+}
+
+#[test]
+fn bad_size_is_a_usage_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = ashlar(dir.path(), &["render", "--size", "0x10"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("WxH"), "{}", stderr(&o));
+    assert!(listing(dir.path()).is_empty());
+}
+
+#[test]
+fn no_vulkan_driver_exits_3_and_names_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    common::setup();
+    let o = Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .args(["render", "-o", "out.png"])
+        .current_dir(dir.path())
+        // Point the loader at a driver list that does not exist: the same as no driver installed.
+        .env("VK_ICD_FILENAMES", dir.path().join("none.json"))
+        .env("VK_DRIVER_FILES", dir.path().join("none.json"))
+        .env_remove("ASHLAR_VALIDATION")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("mesa-vulkan-drivers"), "{}", stderr(&o));
+    assert!(listing(dir.path()).is_empty());
+}
+
+#[test]
+fn info_lists_lavapipe_limits() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = ashlar(dir.path(), &["info"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    for needle in ["api version", "max image dim", "anisotropy", "MSAA samples", "R8G8B8A8_SRGB", "blit src"] {
+        assert!(out.contains(needle), "missing {needle}:\n{out}");
+    }
+}
+
+#[test]
+fn unknown_device_exits_3_listing_devices() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = ashlar(dir.path(), &["render", "--device", "no-such-gpu", "-o", "x.png"]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no-such-gpu"), "{}", stderr(&o));
+    assert!(listing(dir.path()).is_empty());
+}

@@ -1,0 +1,67 @@
+//! Shared test setup: lavapipe pinned to 2 threads, validation on, and golden-image checks.
+#![allow(dead_code)]
+
+pub mod golden;
+
+use std::path::PathBuf;
+use std::sync::{Arc, Once};
+
+use ashlar::gpu::{Context, ContextOptions, ShaderCompiler, ValidationStats};
+
+static SETUP: Once = Once::new();
+
+/// Must run before any Vulkan call in a test binary; every test calls it first.
+pub fn setup() {
+    SETUP.call_once(|| {
+        // Lavapipe splits rasterisation across threads; pinning the count keeps results
+        // independent of the machine's cores. Set before any thread reads the environment.
+        std::env::set_var("LP_NUM_THREADS", "2");
+        std::env::set_var("ASHLAR_VALIDATION", "1");
+        std::env::set_var("ASHLAR_CACHE_DIR", target_dir().join("test-pipeline-cache"));
+        let _ = env_logger::builder().is_test(true).try_init();
+    });
+}
+
+pub fn manifest_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| manifest_dir().join("target"))
+}
+
+pub fn asset(rel: &str) -> PathBuf {
+    manifest_dir().join("tests/assets").join(rel)
+}
+
+/// A validated context; `compiler` None means the default (glslang).
+pub fn context(compiler: Option<ShaderCompiler>) -> Context {
+    setup();
+    let ctx = Context::new(&ContextOptions { device: None, validation: Some(true), shader_compiler: compiler })
+        .expect("a Vulkan 1.3 device (install mesa-vulkan-drivers for lavapipe)");
+    if std::env::var_os("ASHLAR_REQUIRE_VALIDATION").is_some() {
+        assert!(ctx.validation.layer_enabled(), "validation required but the layer is not enabled");
+    } else if !ctx.validation.layer_enabled() {
+        eprintln!("WARNING: VK_LAYER_KHRONOS_validation is not installed; validation counts are vacuous");
+    }
+    ctx
+}
+
+/// Drops the context (so destruction-time reports count too) and asserts no validation
+/// error or warning was reported over its whole life.
+pub fn finish(ctx: Context) {
+    let stats: Arc<ValidationStats> = ctx.validation.clone();
+    drop(ctx);
+    assert_clean(&stats);
+}
+
+pub fn assert_clean(stats: &ValidationStats) {
+    assert_eq!(
+        stats.problems(),
+        0,
+        "validation reported {} error(s) and {} warning(s):\n{}",
+        stats.errors(),
+        stats.warnings(),
+        stats.messages().join("\n")
+    );
+}

@@ -1,0 +1,76 @@
+//! Golden-image tests of the offscreen renderer on lavapipe, each asserting zero validation
+//! errors and warnings over the context's whole life.
+
+mod common;
+
+use ashlar::gpu::ShaderCompiler;
+use ashlar::model::Scene;
+use ashlar::render::render;
+use common::golden;
+
+#[test]
+fn builtin_cube_matches_golden() {
+    let ctx = common::context(None);
+    let (frame, _) = render(&ctx, &Scene::builtin_default()).unwrap();
+    assert_eq!((frame.width, frame.height), (512, 512));
+    golden::check("builtin-cube", &frame);
+    common::finish(ctx);
+}
+
+#[test]
+fn cube_from_obj_file_matches_golden() {
+    let ctx = common::context(None);
+    let scene = Scene::load(&common::asset("cube/cube.obj")).unwrap();
+    let (frame, _) = render(&ctx, &scene).unwrap();
+    golden::check("cube-obj", &frame);
+    // The embedded cube is the same file, so the two renders agree exactly.
+    let (builtin, _) = render(&ctx, &Scene::builtin_default()).unwrap();
+    assert_eq!(frame, builtin);
+    common::finish(ctx);
+}
+
+#[test]
+fn cube_without_msaa_matches_golden() {
+    let ctx = common::context(None);
+    let mut scene = Scene::builtin_default();
+    scene.output.samples = 1;
+    scene.output.size = [320, 200];
+    let (frame, _) = render(&ctx, &scene).unwrap();
+    assert_eq!((frame.width, frame.height), (320, 200));
+    golden::check("cube-1x-320x200", &frame);
+    common::finish(ctx);
+}
+
+#[test]
+fn naga_and_glslang_spirv_render_alike() {
+    let scene = Scene::builtin_default();
+    let glslang = common::context(Some(ShaderCompiler::Glslang));
+    let (a, _) = render(&glslang, &scene).unwrap();
+    common::finish(glslang);
+    let naga = common::context(Some(ShaderCompiler::Naga));
+    let (b, _) = render(&naga, &scene).unwrap();
+    common::finish(naga);
+    let c = golden::compare(&a, &b);
+    assert!(c.passes(), "naga vs glslang: {:.3}% over tolerance, max {}", c.failing_fraction * 100.0, c.max_diff);
+}
+
+#[test]
+fn msaa_smooths_edges() {
+    // The resolve must actually average: 4x MSAA has intermediate edge values that 1x lacks.
+    let ctx = common::context(None);
+    let mut scene = Scene::builtin_default();
+    scene.output.size = [128, 128];
+    let count_levels = |samples| {
+        let mut s = scene.clone();
+        s.output.samples = samples;
+        let (f, _) = render(&ctx, &s).unwrap();
+        let mut seen = std::collections::HashSet::new();
+        for p in f.rgba.chunks_exact(4) {
+            seen.insert([p[0], p[1], p[2]]);
+        }
+        seen.len()
+    };
+    let (one, four) = (count_levels(1), count_levels(4));
+    assert!(four > one, "4x MSAA should add edge colours: {four} vs {one}");
+    common::finish(ctx);
+}
