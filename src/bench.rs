@@ -48,12 +48,17 @@ fn scratch() -> Result<PathBuf> {
 }
 
 /// Runs the `ashlar` binary with `args`, timing it from spawn to exit.
-fn time_process(exe: &Path, args: &[&str], cache: &Path) -> Result<Duration> {
+/// `cache` is ashlar's pipeline-cache folder, `mesa` Mesa's own shader-cache folder.
+fn time_process(exe: &Path, args: &[&str], cache: &Path, mesa: &Path) -> Result<Duration> {
     let t = Instant::now();
     let status = Command::new(exe)
         .args(args)
         .env("ASHLAR_CACHE_DIR", cache)
+        // Mesa keeps its own shader cache; it is pointed at a known folder so "cold" is cold.
+        .env("MESA_SHADER_CACHE_DIR", mesa)
         .env_remove("ASHLAR_VALIDATION")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
         .status()
         .map_err(|source| Error::Io { path: exe.to_path_buf(), source })?;
     let elapsed = t.elapsed();
@@ -100,27 +105,30 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
 
     println!("ashlar bench: built-in cube, {size}, 4x MSAA, {runs} runs each (medians)");
-    let baseline = median((0..runs).map(|_| time_process(&exe, &["--version"], &dir)).collect::<Result<_>>()?);
+    let baseline = median((0..runs).map(|_| time_process(&exe, &["--version"], &dir, &dir)).collect::<Result<_>>()?);
     let cold = median(
         (0..runs)
             .map(|i| {
                 let cache = dir.join(format!("cold-{i}"));
-                time_process(&exe, &render_args, &cache)
+                time_process(&exe, &render_args, &cache, &cache)
             })
             .collect::<Result<_>>()?,
     );
     let warm_cache = dir.join("warm");
-    time_process(&exe, &render_args, &warm_cache)?;
-    let warm = median((0..runs).map(|_| time_process(&exe, &render_args, &warm_cache)).collect::<Result<_>>()?);
+    time_process(&exe, &render_args, &warm_cache, &warm_cache)?;
+    let warm = median((0..runs).map(|_| time_process(&exe, &render_args, &warm_cache, &warm_cache)).collect::<Result<_>>()?);
+    // Mesa's cache warm but ashlar's VkPipelineCache empty: what the pipeline cache alone adds.
+    let mesa_only = median(
+        (0..runs)
+            .map(|i| time_process(&exe, &render_args, &dir.join(format!("vk-cold-{i}")), &warm_cache))
+            .collect::<Result<_>>()?,
+    );
     println!("\n1. `ashlar render` wall time, process start to PNG written");
     println!("   process baseline (`ashlar --version`) {:8.1} ms   1.00x", ms(baseline));
-    println!("   cold pipeline cache                   {:8.1} ms  {:5.1}x baseline", ms(cold), ratio(cold, baseline));
-    println!(
-        "   warm pipeline cache                   {:8.1} ms  {:5.1}x baseline, {:.2}x cold",
-        ms(warm),
-        ratio(warm, baseline),
-        ratio(warm, cold)
-    );
+    println!("   cold: both caches empty               {:8.1} ms  {:5.1}x baseline", ms(cold), ratio(cold, baseline));
+    for (label, d) in [("warm: VkPipelineCache + Mesa cache", warm), ("Mesa cache only, VkPipelineCache empty", mesa_only)] {
+        println!("   {label:<37} {:8.1} ms  {:5.1}x baseline, {:.2}x cold", ms(d), ratio(d, baseline), ratio(d, cold));
+    }
 
     let mut scene = Scene::builtin_default();
     scene.output.size = [args.size, args.size];
@@ -131,6 +139,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             let c = cache.clone().unwrap_or_else(|| dir.join(format!("split-cold-{i}")));
             // SAFETY of set_var: the bench is single-threaded here; the context reads it at creation.
             std::env::set_var("ASHLAR_CACHE_DIR", &c);
+            std::env::set_var("MESA_SHADER_CACHE_DIR", &c);
             if cache.is_some() && i == 0 {
                 split_once(&scene, &args.device)?; // prime the warm cache
             }
@@ -153,6 +162,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
 
     std::env::set_var("ASHLAR_CACHE_DIR", dir.join("split-warm"));
+    std::env::set_var("MESA_SHADER_CACHE_DIR", dir.join("split-warm"));
     let ctx = Context::new(&ContextOptions { device: args.device.clone(), validation: Some(false), shader_compiler: None })?;
     let mut p = Prepared::new(&ctx, &scene)?;
     p.draw()?; // warm-up

@@ -132,6 +132,7 @@ fn render(args: RenderArgs) -> Result<()> {
             ms(context_time), ms(tm.pipeline), ms(tm.upload), ms(tm.draw), ms(tm.readback), ms(encode), ms(start.elapsed())
         );
     }
+    eprintln!("wrote {} ({}x{})", output.display(), frame.width, frame.height);
     let problems = ctx.validation.problems();
     if problems > 0 {
         log::warn!("the validation layer reported {problems} problem(s)");
