@@ -20,6 +20,13 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// The binary runs under validation too (setup() exports ASHLAR_VALIDATION=1); it warns on
+/// any report, which a successful run must not contain.
+fn assert_ok(o: &Output) {
+    assert!(o.status.success(), "{}", stderr(o));
+    assert!(!stderr(o).contains("validation layer reported"), "{}", stderr(o));
+}
+
 /// Files in `dir`, to prove a failed run left nothing behind (not even a temp file).
 fn listing(dir: &Path) -> Vec<String> {
     let mut v: Vec<_> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
@@ -31,7 +38,7 @@ fn listing(dir: &Path) -> Vec<String> {
 fn render_with_no_arguments_writes_ashlar_png() {
     let dir = tempfile::tempdir().unwrap();
     let o = ashlar(dir.path(), &["render"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_ok(&o);
     let img = image::open(dir.path().join("ashlar.png")).unwrap();
     assert_eq!((img.width(), img.height()), (512, 512));
     assert_eq!(listing(dir.path()), ["ashlar.png"]);
@@ -43,7 +50,7 @@ fn render_obj_with_size_and_samples() {
     let obj = common::asset("cube/cube.obj");
     let out = dir.path().join("cube.png");
     let o = ashlar(dir.path(), &["render", obj.to_str().unwrap(), "-o", out.to_str().unwrap(), "--size", "64x48", "--samples", "1"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_ok(&o);
     let img = image::open(&out).unwrap();
     assert_eq!((img.width(), img.height()), (64, 48));
 }

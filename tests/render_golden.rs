@@ -74,3 +74,41 @@ fn msaa_smooths_edges() {
     assert!(four > one, "4x MSAA should add edge colours: {four} vs {one}");
     common::finish(ctx);
 }
+
+#[test]
+fn missing_mtl_renders_neutral_grey() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = std::fs::read_to_string(common::asset("cube/cube.obj")).unwrap().replace("cube.mtl", "missing.mtl");
+    let path = dir.path().join("greycube.obj");
+    std::fs::write(&path, obj).unwrap();
+    let mut scene = Scene::load(&path).expect("a missing MTL is a warning, not an error");
+    scene.output.size = [64, 64];
+    let ctx = common::context(None);
+    let (frame, _) = render(&ctx, &scene).unwrap();
+    let center = &frame.rgba[(32 * 64 + 32) * 4..][..4];
+    assert!(center[0] > 40, "lit: {center:?}");
+    assert!(center[0] == center[1] && center[1] == center[2], "grey, not the MTL's red: {center:?}");
+    common::finish(ctx);
+}
+
+#[test]
+fn each_material_range_draws_its_own_colour() {
+    // The seed cube: five red faces then one orange (x = +1) face, as two draw ranges.
+    let scene = Scene::builtin_default();
+    let mesh = &scene.objects[0].mesh;
+    assert_eq!(mesh.ranges.len(), 2);
+    assert_eq!((mesh.ranges[0].count, mesh.ranges[1].count), (30, 6));
+    let ctx = common::context(None);
+    let (frame, _) = render(&ctx, &scene).unwrap();
+    let (mut red, mut orange) = (0, 0);
+    for p in frame.rgba.chunks_exact(4) {
+        if p[0] > 100 && p[1] < 10 && p[2] < 10 {
+            red += 1;
+        }
+        if p[0] > 100 && p[1] > 40 && p[2] < 10 && p[1] < p[0] {
+            orange += 1;
+        }
+    }
+    assert!(red > 10_000 && orange > 10_000, "red {red}, orange {orange}");
+    common::finish(ctx);
+}

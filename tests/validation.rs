@@ -8,11 +8,7 @@ use ashlar::gpu::vk;
 #[test]
 fn messenger_counts_a_deliberate_error() {
     let ctx = common::context(None);
-    if !ctx.validation.layer_enabled() {
-        // Without the layer nothing can be counted; CI installs it and sets
-        // ASHLAR_REQUIRE_VALIDATION so this branch never runs there.
-        assert!(std::env::var_os("ASHLAR_REQUIRE_VALIDATION").is_none());
-        eprintln!("WARNING: validation layer missing; messenger_counts_a_deliberate_error checks nothing");
+    if !common::layer_enabled(&ctx, "messenger_counts_a_deliberate_error") {
         return;
     }
     assert_eq!(ctx.validation.problems(), 0);
@@ -29,8 +25,7 @@ fn messenger_counts_a_deliberate_error() {
 #[test]
 fn leaked_object_is_reported_at_device_destruction() {
     let ctx = common::context(None);
-    if !ctx.validation.layer_enabled() {
-        assert!(std::env::var_os("ASHLAR_REQUIRE_VALIDATION").is_none());
+    if !common::layer_enabled(&ctx, "leaked_object_is_reported_at_device_destruction") {
         return;
     }
     // Leak a sampler on purpose: destroying the device must report it.
@@ -56,8 +51,7 @@ fn synchronization_validation_is_on() {
     use ashlar::gpu::buffer::Buffer;
     use ashlar::gpu::MemoryLocation;
     let ctx = common::context(None);
-    if !ctx.validation.layer_enabled() {
-        assert!(std::env::var_os("ASHLAR_REQUIRE_VALIDATION").is_none());
+    if !common::layer_enabled(&ctx, "synchronization_validation_is_on") {
         return;
     }
     let d = &ctx.device;

@@ -47,6 +47,17 @@ pub fn context(compiler: Option<ShaderCompiler>) -> Context {
     ctx
 }
 
+/// Whether the layer is on, for tests about the layer itself. Without it they cannot check
+/// anything, so they say so loudly; CI sets ASHLAR_REQUIRE_VALIDATION, where that cannot happen.
+pub fn layer_enabled(ctx: &Context, test: &str) -> bool {
+    let on = ctx.validation.layer_enabled();
+    if !on {
+        assert!(std::env::var_os("ASHLAR_REQUIRE_VALIDATION").is_none());
+        eprintln!("WARNING: validation layer missing; {test} checks nothing");
+    }
+    on
+}
+
 /// Drops the context (so destruction-time reports count too) and asserts no validation
 /// error or warning was reported over its whole life.
 pub fn finish(ctx: Context) {
