@@ -5,7 +5,7 @@
 //! - [`asset`]: files into CPU data (OBJ, MTL).
 //! - [`model`]: the CPU model of a scene (meshes, materials, camera, lights).
 //! - [`render`]: turns a model into GPU work and draws it offscreen.
-//! - CLI and tools (`main.rs`, [`bench`]).
+//! - CLI and tools (`main.rs`, [`bench`], [`obj2json`]).
 
 pub mod gpu;
 pub mod asset;
@@ -13,5 +13,6 @@ pub mod model;
 pub mod render;
 pub mod bench;
 pub mod error;
+pub mod obj2json;
 
 pub use error::{Error, Result};

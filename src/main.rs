@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use clap::{Parser, Subcommand};
 
+use ashlar::asset::obj::ObjOptions;
 use ashlar::error::exit;
 use ashlar::gpu::{Context, ContextOptions, ShaderCompiler};
 use ashlar::model::Scene;
@@ -32,6 +33,8 @@ enum Command {
     Render(RenderArgs),
     /// List the Vulkan devices with the limits and format support ashlar uses
     Info(DeviceArgs),
+    /// Convert an OBJ to the seed's JSON (unwelded positions, normals, texCoords, triangles)
+    Obj2json(ashlar::obj2json::Obj2JsonArgs),
     /// Measure render time (cold and warm pipeline cache), its split, and draw rate
     Bench(ashlar::bench::BenchArgs),
 }
@@ -57,6 +60,9 @@ struct RenderArgs {
     /// Print the time split to stderr
     #[arg(long)]
     timings: bool,
+    /// Read meshes, MTL files and textures outside the scene's folder (absolute paths, `..`)
+    #[arg(long)]
+    allow_outside_assets: bool,
 }
 
 fn parse_size(s: &str) -> std::result::Result<[u32; 2], String> {
@@ -81,6 +87,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render(args),
         Command::Info(args) => info(args),
         Command::Bench(args) => ashlar::bench::run(&args),
+        Command::Obj2json(args) => ashlar::obj2json::run(&args),
     };
     match result {
         Ok(()) => ExitCode::from(exit::OK as u8),
@@ -102,7 +109,8 @@ fn render(args: RenderArgs) -> Result<()> {
         None => (Scene::builtin_default(), PathBuf::from("ashlar.png")),
         Some(p) => {
             let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "ashlar".into());
-            (Scene::load(p)?, PathBuf::from(format!("{stem}.png")))
+            let options = ObjOptions { allow_outside_assets: args.allow_outside_assets };
+            (Scene::load_with(p, &options)?, PathBuf::from(format!("{stem}.png")))
         }
     };
     if let Some(size) = args.size {

@@ -1,79 +1,344 @@
-//! Wavefront MTL files into CPU materials.
+//! Wavefront MTL files into CPU materials: colours, scalars and texture maps with options.
+//!
+//! Written by hand rather than with tobj's MTL reader, which panics on one-value colours,
+//! drops texture options into the file name and does not read `norm`, `disp` or `refl`.
 
-use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-/// The MTL values the renderer uses, as written in the file (`None` where a key is absent).
+use super::error::AssetError;
+use super::paths::AssetRoot;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapKind {
+    Ka,
+    Kd,
+    Ks,
+    Ke,
+    Ns,
+    D,
+    Bump,
+    Norm,
+    Disp,
+    Refl,
+}
+
+impl MapKind {
+    fn from_key(key: &str) -> Option<Self> {
+        Some(match key.to_ascii_lowercase().as_str() {
+            "map_ka" => Self::Ka,
+            "map_kd" => Self::Kd,
+            "map_ks" => Self::Ks,
+            "map_ke" => Self::Ke,
+            "map_ns" => Self::Ns,
+            "map_d" => Self::D,
+            "map_bump" | "bump" => Self::Bump,
+            "norm" => Self::Norm,
+            "disp" => Self::Disp,
+            "refl" => Self::Refl,
+            _ => return None,
+        })
+    }
+
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::Ka => "map_Ka",
+            Self::Kd => "map_Kd",
+            Self::Ks => "map_Ks",
+            Self::Ke => "map_Ke",
+            Self::Ns => "map_Ns",
+            Self::D => "map_d",
+            Self::Bump => "map_bump",
+            Self::Norm => "norm",
+            Self::Disp => "disp",
+            Self::Refl => "refl",
+        }
+    }
+}
+
+/// The MTL texture options (`-bm -s -o -t -clamp ...`), `None` where not given.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TextureOptions {
+    pub bm: Option<f32>,
+    pub boost: Option<f32>,
+    /// `-s`: scale of the texture coordinates (u, v, w); missing components default to 1.
+    pub s: Option<[f32; 3]>,
+    /// `-o`: offset (u, v, w); missing components default to 0.
+    pub o: Option<[f32; 3]>,
+    /// `-t`: turbulence (u, v, w); missing components default to 0.
+    pub t: Option<[f32; 3]>,
+    pub clamp: Option<bool>,
+    pub blendu: Option<bool>,
+    pub blendv: Option<bool>,
+    pub cc: Option<bool>,
+    /// `-mm base gain`.
+    pub mm: Option<[f32; 2]>,
+    pub imfchan: Option<String>,
+    pub texres: Option<u32>,
+    pub colorspace: Option<String>,
+    /// `-type` of a `refl` map: `sphere` or `cube_top`, `cube_left`, ...
+    pub kind: Option<String>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct TextureMap {
+    pub kind: MapKind,
+    /// The name as written (with `\` turned into `/`).
+    pub file: String,
+    /// Resolved path, relative to the MTL file's folder.
+    pub path: PathBuf,
+    pub options: TextureOptions,
+    pub line: usize,
+}
+
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct MtlMaterial {
     pub name: String,
     pub ka: Option<[f32; 3]>,
     pub kd: Option<[f32; 3]>,
     pub ks: Option<[f32; 3]>,
+    pub ke: Option<[f32; 3]>,
     pub ns: Option<f32>,
     pub ni: Option<f32>,
+    /// Dissolve; from `Tr` as 1 − Tr when only that is given.
     pub d: Option<f32>,
-    pub illum: Option<u8>,
-    pub map_kd: Option<String>,
+    pub illum: Option<u32>,
+    pub maps: Vec<TextureMap>,
 }
 
-/// Rewrites what tobj cannot read into what it can: a one-value colour (`Kd 0.5`, which the
-/// MTL spec allows) makes tobj panic, so it is expanded to three values first.
-fn normalise(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for line in text.lines() {
-        let mut words = line.split_whitespace();
-        let key = words.next().unwrap_or("");
-        let rest: Vec<&str> = words.collect();
-        if matches!(key, "Ka" | "Kd" | "Ks" | "Ke" | "Tf") && rest.len() == 1 {
-            out.push_str(&format!("{key} {0} {0} {0}\n", rest[0]));
-        } else {
-            out.push_str(line);
-            out.push('\n');
+impl MtlMaterial {
+    pub fn map(&self, kind: MapKind) -> Option<&TextureMap> {
+        self.maps.iter().find(|m| m.kind == kind)
+    }
+}
+
+struct Ctx<'a> {
+    path: &'a Path,
+    line: usize,
+}
+
+impl Ctx<'_> {
+    fn err(&self, msg: impl Into<String>) -> AssetError {
+        AssetError::new(self.path, Some(self.line), msg)
+    }
+    fn num(&self, key: &str, tok: &str) -> Result<f32, AssetError> {
+        match tok.parse::<f32>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            Ok(_) => Err(self.err(format!("`{key}`: {tok} is not a finite number"))),
+            Err(_) => Err(self.err(format!("`{key}`: expected a number, found `{tok}`"))),
         }
     }
-    out
-}
-
-/// Parses MTL text. `path` is only for messages.
-pub fn parse(path: &Path, text: &str) -> Result<Vec<MtlMaterial>, String> {
-    let normalised = normalise(text);
-    let (materials, _) = tobj::load_mtl_buf(&mut normalised.as_bytes())
-        .map_err(|e| format!("{}: invalid MTL: {e}", path.display()))?;
-    Ok(materials.into_iter().map(from_tobj).collect())
-}
-
-pub(crate) fn from_tobj(m: tobj::Material) -> MtlMaterial {
-    MtlMaterial {
-        name: m.name,
-        ka: m.ambient,
-        kd: m.diffuse,
-        ks: m.specular,
-        ns: m.shininess,
-        ni: m.optical_density,
-        d: m.dissolve,
-        illum: m.illumination_model,
-        map_kd: m.diffuse_texture,
+    /// `Ka r g b`, or `Ka r` meaning grey (the MTL spec allows one value).
+    fn color(&self, key: &str, args: &[&str]) -> Result<Option<[f32; 3]>, AssetError> {
+        match args {
+            ["spectral", ..] => {
+                log::warn!("{}:{}: spectral `{key}` is not supported; ignored", self.path.display(), self.line);
+                Ok(None)
+            }
+            ["xyz", rest @ ..] => self.color(key, rest),
+            [r] => {
+                let v = self.num(key, r)?;
+                Ok(Some([v; 3]))
+            }
+            [r, g, b] => Ok(Some([self.num(key, r)?, self.num(key, g)?, self.num(key, b)?])),
+            _ => Err(self.err(format!("`{key}`: expected 1 or 3 numbers, found {}", args.len()))),
+        }
+    }
+    fn scalar(&self, key: &str, args: &[&str]) -> Result<f32, AssetError> {
+        match args {
+            [v] => self.num(key, v),
+            _ => Err(self.err(format!("`{key}`: expected one number, found {}", args.len()))),
+        }
     }
 }
 
-/// Name → index, for `usemtl` lookups.
-pub fn index(materials: &[MtlMaterial]) -> HashMap<&str, usize> {
-    materials.iter().enumerate().map(|(i, m)| (m.name.as_str(), i)).collect()
+/// Parses MTL text. `path` names the file in messages; map paths resolve against `root`.
+pub fn parse(path: &Path, text: &str, root: &AssetRoot) -> Result<Vec<MtlMaterial>, AssetError> {
+    let base = path.parent().unwrap_or(Path::new(""));
+    let mut out: Vec<MtlMaterial> = Vec::new();
+    let mut tr = None;
+    for (i, raw) in text.lines().enumerate() {
+        let cx = Ctx { path, line: i + 1 };
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let (key, rest) = line.split_once(char::is_whitespace).unwrap_or((line, ""));
+        let rest = rest.trim();
+        let args: Vec<&str> = rest.split_whitespace().collect();
+        if key == "newmtl" {
+            if let (Some(m), Some(t)) = (out.last_mut(), tr.take()) {
+                m.d.get_or_insert(1.0 - t);
+            }
+            if rest.is_empty() {
+                return Err(cx.err("`newmtl` needs a name"));
+            }
+            out.push(MtlMaterial { name: rest.to_string(), ..Default::default() });
+            continue;
+        }
+        let Some(m) = out.last_mut() else {
+            return Err(cx.err(format!("`{key}` before any `newmtl`")));
+        };
+        match key {
+            "Ka" => m.ka = cx.color(key, &args)?,
+            "Kd" => m.kd = cx.color(key, &args)?,
+            "Ks" => m.ks = cx.color(key, &args)?,
+            "Ke" => m.ke = cx.color(key, &args)?,
+            "Ns" => m.ns = Some(cx.scalar(key, &args)?),
+            "Ni" => m.ni = Some(cx.scalar(key, &args)?),
+            "d" => {
+                // `d -halo 0.5`: the halo form keeps the factor.
+                let a: Vec<&str> = args.iter().copied().filter(|a| *a != "-halo").collect();
+                m.d = Some(cx.scalar(key, &a)?);
+            }
+            "Tr" => tr = Some(cx.scalar(key, &args)?),
+            "illum" => {
+                let v = args.first().and_then(|a| a.parse::<u32>().ok()).filter(|_| args.len() == 1);
+                m.illum = Some(v.ok_or_else(|| cx.err("`illum`: expected one integer"))?);
+            }
+            _ => match MapKind::from_key(key) {
+                Some(kind) => {
+                    let (file, options) = parse_map(&cx, key, rest)?;
+                    let path = root.resolve(base, &file).map_err(|e| cx.err(format!("`{key}`: {e}")))?;
+                    m.maps.retain(|x| x.kind != kind);
+                    m.maps.push(TextureMap { kind, file: file.replace('\\', "/"), path, options, line: i + 1 });
+                }
+                // PBR extensions (Pr, Pm, ...), Tf, sharpness and friends are not used.
+                None => log::debug!("{}:{}: ignoring `{key}`", path.display(), i + 1),
+            },
+        }
+    }
+    if let (Some(m), Some(t)) = (out.last_mut(), tr) {
+        m.d.get_or_insert(1.0 - t);
+    }
+    Ok(out)
 }
 
-/// The other way, to hand our parse back to tobj's OBJ loader.
-pub(crate) fn to_tobj(m: MtlMaterial) -> tobj::Material {
-    tobj::Material {
-        name: m.name,
-        ambient: m.ka,
-        diffuse: m.kd,
-        specular: m.ks,
-        shininess: m.ns,
-        optical_density: m.ni,
-        dissolve: m.d,
-        illumination_model: m.illum,
-        diffuse_texture: m.map_kd,
-        ..Default::default()
+/// How many arguments an option takes: (at least, at most).
+fn arity(opt: &str) -> Option<(usize, usize)> {
+    Some(match opt {
+        "-bm" | "-boost" | "-clamp" | "-blendu" | "-blendv" | "-cc" | "-imfchan" | "-texres" | "-colorspace" | "-type" => (1, 1),
+        "-mm" => (1, 2),
+        "-s" | "-o" | "-t" => (1, 3),
+        _ => return None,
+    })
+}
+
+/// Splits a map statement into its file name and options. Options may come before or after
+/// the name; the name may contain spaces.
+fn parse_map(cx: &Ctx, key: &str, rest: &str) -> Result<(String, TextureOptions), AssetError> {
+    let toks: Vec<(usize, &str)> = rest.split_whitespace().map(|t| (t.as_ptr() as usize - rest.as_ptr() as usize, t)).collect();
+    let mut o = TextureOptions::default();
+    let mut name: Option<(usize, usize)> = None; // byte range of the name within `rest`
+    let mut i = 0;
+    while i < toks.len() {
+        let (at, tok) = toks[i];
+        let Some((min, max)) = arity(tok) else {
+            let end = at + tok.len();
+            name = Some(name.map_or((at, end), |(s, _)| (s, end)));
+            i += 1;
+            continue;
+        };
+        // Numeric options take as many following numbers as there are, up to their maximum.
+        let numeric = matches!(tok, "-bm" | "-boost" | "-mm" | "-s" | "-o" | "-t");
+        let mut args = Vec::new();
+        while args.len() < max && i + 1 + args.len() < toks.len() {
+            let a = toks[i + 1 + args.len()].1;
+            if numeric && a.parse::<f32>().is_err() {
+                break;
+            }
+            args.push(a);
+        }
+        if args.len() < min {
+            return Err(cx.err(format!("`{key}`: option {tok} needs an argument")));
+        }
+        let nums = |defaults: [f32; 3]| -> Result<[f32; 3], AssetError> {
+            let mut v = defaults;
+            for (slot, a) in v.iter_mut().zip(&args) {
+                *slot = cx.num(tok, a)?;
+            }
+            Ok(v)
+        };
+        let onoff = |a: &str| match a {
+            "on" => Ok(true),
+            "off" => Ok(false),
+            other => Err(cx.err(format!("`{key}`: {tok} takes on or off, found `{other}`"))),
+        };
+        match tok {
+            "-bm" => o.bm = Some(cx.num(tok, args[0])?),
+            "-boost" => o.boost = Some(cx.num(tok, args[0])?),
+            "-s" => o.s = Some(nums([1.0; 3])?),
+            "-o" => o.o = Some(nums([0.0; 3])?),
+            "-t" => o.t = Some(nums([0.0; 3])?),
+            "-mm" => {
+                let v = nums([0.0, 1.0, 0.0])?;
+                o.mm = Some([v[0], v[1]]);
+            }
+            "-clamp" => o.clamp = Some(onoff(args[0])?),
+            "-blendu" => o.blendu = Some(onoff(args[0])?),
+            "-blendv" => o.blendv = Some(onoff(args[0])?),
+            "-cc" => o.cc = Some(onoff(args[0])?),
+            "-imfchan" => o.imfchan = Some(args[0].to_string()),
+            "-texres" => {
+                o.texres = Some(args[0].parse().map_err(|_| cx.err(format!("`{key}`: -texres takes an integer")))?)
+            }
+            "-colorspace" => o.colorspace = Some(args[0].to_string()),
+            "-type" => o.kind = Some(args[0].to_string()),
+            _ => unreachable!("arity() lists every option"),
+        }
+        i += 1 + args.len();
+    }
+    let (s, e) = name.ok_or_else(|| cx.err(format!("`{key}`: expected a file name")))?;
+    Ok((rest[s..e].to_string(), o))
+}
+
+/// Loads an MTL file; `Ok(None)` when it does not exist (the caller warns and uses grey).
+pub fn load(path: &Path, root: &AssetRoot) -> Result<Option<Vec<MtlMaterial>>, AssetError> {
+    match std::fs::read(path) {
+        Ok(bytes) => parse(path, &String::from_utf8_lossy(&bytes), root).map(Some),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(AssetError::new(path, None, format!("cannot read MTL file: {e}"))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse_str(text: &str) -> Result<Vec<MtlMaterial>, AssetError> {
+        let root = AssetRoot { dir: PathBuf::from("m"), allow_outside: false };
+        parse(Path::new("m/t.mtl"), text, &root)
+    }
+
+    #[test]
+    fn one_value_colours_and_tr() {
+        let m = &parse_str("newmtl a\nKd 0.5\nTr 0.25\n").unwrap()[0];
+        assert_eq!(m.kd, Some([0.5; 3]));
+        assert_eq!(m.d, Some(0.75));
+        let m = &parse_str("newmtl a\nd 0.5\nTr 0.25\n").unwrap()[0];
+        assert_eq!(m.d, Some(0.5), "d wins over Tr");
+    }
+
+    #[test]
+    fn options_before_and_after_and_spaces_in_names() {
+        let m = &parse_str("newmtl a\nmap_bump -imfchan r bumpmap2.jpg -bm 1.5\nmap_Kd -s 1 2 tex with  spaces.png\nrefl -type cube_top sky.png\n").unwrap()[0];
+        let bump = m.map(MapKind::Bump).unwrap();
+        assert_eq!(bump.file, "bumpmap2.jpg");
+        assert_eq!((bump.options.bm, bump.options.imfchan.as_deref()), (Some(1.5), Some("r")));
+        let kd = m.map(MapKind::Kd).unwrap();
+        assert_eq!(kd.file, "tex with  spaces.png");
+        assert_eq!(kd.options.s, Some([1.0, 2.0, 1.0]));
+        assert_eq!(m.map(MapKind::Refl).unwrap().options.kind.as_deref(), Some("cube_top"));
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let e = parse_str("newmtl a\nKd 1 x 1\n").unwrap_err().to_string();
+        assert!(e.starts_with("m/t.mtl:2:") && e.contains("`x`"), "{e}");
+        let e = parse_str("newmtl a\nKs nan 0 0\n").unwrap_err().to_string();
+        assert!(e.contains(":2:") && e.contains("finite"), "{e}");
+        let e = parse_str("Kd 1 1 1\n").unwrap_err().to_string();
+        assert!(e.contains(":1:") && e.contains("newmtl"), "{e}");
+        let e = parse_str("newmtl a\nmap_Kd ../../etc/passwd\n").unwrap_err().to_string();
+        assert!(e.contains(":2:") && e.contains(".."), "{e}");
     }
 }

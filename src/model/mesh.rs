@@ -4,7 +4,8 @@ use glam::Vec3;
 
 use super::material::Material;
 use super::normals;
-use crate::asset::obj::ObjFile;
+use super::triangulate::triangulate;
+use crate::asset::obj::ObjModel;
 
 /// A run of triangles drawn with one material.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -15,17 +16,32 @@ pub struct DrawRange {
     pub material: usize,
 }
 
+/// One object, group and material range of the source, in triangles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroupRange {
+    pub object: String,
+    pub group: String,
+    /// Index into [`Mesh::materials`].
+    pub material: usize,
+    pub first: u32,
+    pub count: u32,
+}
+
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
     pub positions: Vec<[f32; 3]>,
+    /// One per vertex, always: read from the file or generated.
     pub normals: Vec<[f32; 3]>,
-    /// Empty when the source had no texture coordinates.
-    pub texcoords: Vec<[f32; 2]>,
+    /// True when the file's faces referenced `vn` (some may still have been generated).
+    pub normals_from_file: bool,
+    /// Present when the file's faces referenced `vt`.
+    pub texcoords: Option<Vec<[f32; 2]>>,
     pub indices: Vec<u32>,
+    /// Draw ranges: consecutive groups with one material merged.
     pub ranges: Vec<DrawRange>,
+    /// Every object/group/material range, unmerged, for tools that report them.
+    pub groups: Vec<GroupRange>,
     pub materials: Vec<Material>,
-    /// True when the normals were generated rather than read.
-    pub generated_normals: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,71 +63,61 @@ impl Bounds {
 }
 
 impl Mesh {
-    /// Triangulates (a fan per polygon, in the seed's order), generates area-weighted normals
-    /// where the file has none, and makes one draw range per group with faces. Groups without
-    /// a material, and every group when the MTL is missing, use a grey fallback.
-    pub fn from_obj(obj: &ObjFile) -> Mesh {
-        let mut mesh = Mesh::default();
+    /// Triangulates the polygons (fans for convex ones, ear-clipping for the rest), fills in
+    /// missing normals (area-weighted, per position) and makes the draw ranges. Groups without
+    /// a material, or whose material is missing, use a grey fallback.
+    pub fn from_obj(obj: &ObjModel) -> Mesh {
+        let tri = triangulate(&obj.positions, obj.polygons());
+        for &p in &tri.fanned_fallbacks {
+            log::warn!(
+                "{}:{}: polygon could not be ear-clipped (self-intersecting?); it was fanned",
+                obj.path.display(),
+                obj.polygon_lines[p]
+            );
+        }
         let mut materials: Vec<Material> = obj.materials.iter().map(Material::from_mtl).collect();
         let mut grey = None;
-        let any_normals = obj.groups.iter().any(|g| !g.normals.is_empty());
-        let any_uvs = obj.groups.iter().any(|g| !g.texcoords.is_empty());
-        let mut needs_normals = false;
+        let mut groups = Vec::new();
+        let mut ranges: Vec<DrawRange> = Vec::new();
         for g in &obj.groups {
-            let base = mesh.positions.len() as u32;
-            mesh.positions.extend_from_slice(&g.positions);
-            // Keep attribute arrays aligned with positions even when only some groups have them.
-            if g.normals.len() == g.positions.len() {
-                mesh.normals.extend_from_slice(&g.normals);
-            } else {
-                needs_normals = true;
-                mesh.normals.extend(std::iter::repeat_n([f32::NAN; 3], g.positions.len()));
-            }
-            if any_uvs {
-                if g.texcoords.len() == g.positions.len() {
-                    mesh.texcoords.extend_from_slice(&g.texcoords);
-                } else {
-                    mesh.texcoords.extend(std::iter::repeat_n([0.0; 2], g.positions.len()));
-                }
-            }
-            let first = mesh.indices.len() as u32;
-            let mut at = 0usize;
-            for &arity in &g.face_arities {
-                let face = &g.indices[at..at + arity as usize];
-                at += arity as usize;
-                for k in 1..face.len().saturating_sub(1) {
-                    mesh.indices.extend_from_slice(&[base + face[0], base + face[k], base + face[k + 1]]);
-                }
-            }
-            let count = mesh.indices.len() as u32 - first;
+            let first = tri.polygon_first[g.first as usize];
+            let count = tri.polygon_first[(g.first + g.count) as usize] - first;
+            let material = g.material.unwrap_or_else(|| {
+                *grey.get_or_insert_with(|| {
+                    materials.push(Material::grey());
+                    materials.len() - 1
+                })
+            });
+            groups.push(GroupRange { object: g.object.clone(), group: g.group.clone(), material, first, count });
             if count == 0 {
                 continue;
             }
-            let material = match g.material {
-                Some(m) => m,
-                None => *grey.get_or_insert_with(|| {
-                    materials.push(Material::grey());
-                    materials.len() - 1
-                }),
-            };
-            // Consecutive groups with one material draw as one range.
-            match mesh.ranges.last_mut() {
+            // Index ranges count indices, three per triangle.
+            let (first, count) = (first * 3, count * 3);
+            match ranges.last_mut() {
                 Some(r) if r.material == material && r.first + r.count == first => r.count += count,
-                _ => mesh.ranges.push(DrawRange { first, count, material }),
+                _ => ranges.push(DrawRange { first, count, material }),
             }
         }
-        if needs_normals || !any_normals {
-            let tris: Vec<[u32; 3]> = mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
-            let generated = normals::area_weighted(&mesh.positions, &tris);
-            for (n, g) in mesh.normals.iter_mut().zip(generated) {
-                if n[0].is_nan() {
-                    *n = g;
-                }
-            }
-            mesh.generated_normals = true;
+        let indices: Vec<u32> = tri.triangles.iter().flatten().copied().collect();
+        let needs_generated = obj.normals.as_ref().is_none_or(|n| n.iter().any(Option::is_none));
+        let generated = needs_generated.then(|| normals::area_weighted(&obj.positions, &obj.position_ids, &tri.triangles));
+        let normals = match (&obj.normals, &generated) {
+            (Some(read), Some(gen)) => read.iter().zip(gen).map(|(r, g)| r.unwrap_or(*g)).collect(),
+            (Some(read), None) => read.iter().map(|r| r.expect("none missing")).collect(),
+            (None, Some(gen)) => gen.clone(),
+            (None, None) => unreachable!("generated when the file has none"),
+        };
+        Mesh {
+            positions: obj.positions.clone(),
+            normals,
+            normals_from_file: obj.normals.is_some(),
+            texcoords: obj.texcoords.clone(),
+            indices,
+            ranges,
+            groups,
+            materials,
         }
-        mesh.materials = materials;
-        mesh
     }
 
     /// `None` for a mesh with no vertices.

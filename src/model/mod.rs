@@ -6,8 +6,9 @@ pub mod mesh;
 pub mod normals;
 pub mod scene;
 pub mod scene_file;
+pub mod triangulate;
 
 pub use camera::Camera;
 pub use material::Material;
-pub use mesh::{Bounds, DrawRange, Mesh};
+pub use mesh::{Bounds, DrawRange, GroupRange, Mesh};
 pub use scene::{Light, Scene};

@@ -9,7 +9,8 @@ use glam::Vec3;
 
 use super::camera::Camera;
 use super::mesh::{Bounds, Mesh};
-use crate::asset::{obj, AssetError};
+use crate::asset::obj::{self, ObjOptions};
+use crate::asset::AssetError;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Output {
@@ -79,21 +80,25 @@ impl Scene {
 
     /// The seed's two-material cube (red `Material`, orange `Material.001`), embedded.
     pub fn builtin_default() -> Scene {
-        let path = Path::new("<built-in>/cube.obj");
-        let file = obj::parse(path, BUILTIN_CUBE_OBJ, &|name| match name {
-            "cube.mtl" => Ok(BUILTIN_CUBE_MTL.to_string()),
-            other => Err(format!("no built-in file {other}")),
+        let path = Path::new("builtin/cube.obj");
+        let file = obj::parse(path, BUILTIN_CUBE_OBJ, &ObjOptions::default(), &|p| {
+            Ok((p == Path::new("builtin/cube.mtl")).then(|| BUILTIN_CUBE_MTL.as_bytes().to_vec()))
         })
         .expect("the built-in cube parses");
         Scene::of_mesh("cube".into(), Mesh::from_obj(&file))
     }
 
-    /// A `.toml` scene file or a bare `.obj`.
+    /// A `.toml` scene file or a bare `.obj`, reading only files inside its folder.
     pub fn load(path: &Path) -> Result<Scene, AssetError> {
+        Self::load_with(path, &ObjOptions::default())
+    }
+
+    /// As [`Scene::load`]; `options` can allow files outside the scene's folder.
+    pub fn load_with(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
         let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
         match ext.as_deref() {
-            Some("obj") => Ok(Scene::of_mesh(object_name(path), load_mesh(path)?)),
-            Some("toml") => super::scene_file::load(path),
+            Some("obj") => Ok(Scene::of_mesh(object_name(path), load_mesh(path, options)?)),
+            Some("toml") => super::scene_file::load(path, options),
             _ => Err(AssetError::new(path, None, "expected a scene file (.toml) or a Wavefront OBJ (.obj)")),
         }
     }
@@ -132,13 +137,9 @@ fn object_name(path: &Path) -> String {
     path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "object".into())
 }
 
-/// Loads an OBJ into a mesh, warning (not failing) when its materials are missing.
-pub fn load_mesh(path: &Path) -> Result<Mesh, AssetError> {
-    let file = obj::load(path)?;
-    if let Some(problem) = &file.material_problem {
-        log::warn!("{}: {problem}; using neutral grey", path.display());
-    }
-    let mesh = Mesh::from_obj(&file);
+/// Loads an OBJ into a mesh. Missing MTL files and textures are warnings (grey), not errors.
+pub fn load_mesh(path: &Path, options: &ObjOptions) -> Result<Mesh, AssetError> {
+    let mesh = Mesh::from_obj(&obj::load(path, options)?);
     if mesh.triangle_count() == 0 {
         return Err(AssetError::new(path, None, "the OBJ has no faces to draw"));
     }

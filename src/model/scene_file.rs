@@ -25,6 +25,8 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::scene::{load_mesh, CameraSpec, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y};
+use crate::asset::obj::ObjOptions;
+use crate::asset::paths::AssetRoot;
 use crate::asset::AssetError;
 
 /// The largest image side accepted from a scene file; the device limit is checked at render.
@@ -100,7 +102,7 @@ impl Ctx<'_> {
     }
 }
 
-pub fn load(path: &Path) -> Result<Scene, AssetError> {
+pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| AssetError::new(path, None, format!("cannot read scene file: {e}")))?;
     let cx = Ctx { path, text: &text };
@@ -168,15 +170,19 @@ pub fn load(path: &Path) -> Result<Scene, AssetError> {
     if file.object.is_empty() {
         return Err(AssetError::new(path, None, "the scene has no [[object]]: expected at least one with `mesh = \"file.obj\"`"));
     }
+    let root = AssetRoot::of_file(path, options.allow_outside_assets);
     let dir = path.parent().unwrap_or(Path::new(""));
     let mut objects = Vec::new();
     for o in &file.object {
-        let mesh_path = dir.join(o.mesh.get_ref());
+        let mesh_path = match root.resolve(dir, o.mesh.get_ref()) {
+            Ok(p) => p,
+            Err(e) => return cx.err(o.mesh.span(), format!("`mesh`: {e}")),
+        };
         if !mesh_path.is_file() {
             return cx.err(o.mesh.span(), format!("mesh file {} not found", mesh_path.display()));
         }
         let name = o.mesh.get_ref().clone();
-        objects.push(Object { name, mesh: load_mesh(&mesh_path)? });
+        objects.push(Object { name, mesh: load_mesh(&mesh_path, options)? });
     }
     Ok(Scene { output, ambient, camera, lights, objects })
 }

@@ -1,5 +1,4 @@
-//! Writing frames as PNG, atomically: a temp file beside the target, then a rename, so a
-//! failed or interrupted write never leaves a partial image under the real name.
+//! Writing frames as PNG, atomically (see `asset::atomic`).
 
 use std::io;
 use std::path::Path;
@@ -8,6 +7,7 @@ use image::codecs::png::PngEncoder;
 use image::{ExtendedColorType, ImageEncoder};
 
 use super::renderer::Frame;
+use crate::asset::atomic::write_atomic;
 
 pub fn encode(frame: &Frame) -> io::Result<Vec<u8>> {
     let mut out = Vec::new();
@@ -15,18 +15,6 @@ pub fn encode(frame: &Frame) -> io::Result<Vec<u8>> {
         .write_image(&frame.rgba, frame.width, frame.height, ExtendedColorType::Rgba8)
         .map_err(io::Error::other)?;
     Ok(out)
-}
-
-/// Writes `bytes` to `path` through a temp file in the same folder.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().ok_or_else(|| io::Error::other("output path has no file name"))?;
-    let tmp = dir.join(format!(".{}.{}.tmp", name.to_string_lossy(), std::process::id()));
-    let result = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, path));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
 
 pub fn write_png(path: &Path, frame: &Frame) -> io::Result<()> {

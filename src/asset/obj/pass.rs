@@ -1,0 +1,416 @@
+//! The pass over an OBJ file that runs before tobj: it validates every statement with its line
+//! number, resolves relative indices, unwelds face corners, records objects, groups, material
+//! ranges and `mtllib`s, and hands tobj only the `v`, `vt` and `vn` lines, as a stream.
+//!
+//! tobj reindexes vertices per model in order of first use, which loses the file's own
+//! numbering. So the stream tobj reads ends with one synthetic face that visits every index in
+//! order: tobj's output arrays then hold the file's `v`, `vt` and `vn` in file order, and tobj
+//! is left with what it does well, parsing the numbers.
+
+use std::io::{self, BufRead, Read};
+use std::path::PathBuf;
+
+use rustc_hash::FxHashMap;
+
+use super::lines::{rest_text, words, LogicalLines};
+use crate::asset::AssetError;
+
+/// "No index": a corner without `vt` or `vn`.
+pub const NONE: u32 = u32::MAX;
+
+/// A run of polygons under one object, group and `usemtl` name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RawGroup {
+    pub object: String,
+    pub group: String,
+    pub material: Option<String>,
+    /// The `usemtl` line, for messages.
+    pub material_line: usize,
+    pub first: u32,
+    pub count: u32,
+}
+
+#[derive(Default)]
+pub struct PassResult {
+    /// Per unwelded vertex: (v, vt, vn), 0-based, `NONE` where absent.
+    pub keys: Vec<(u32, u32, u32)>,
+    /// Vertex ids of every polygon's corners, concatenated.
+    pub corners: Vec<u32>,
+    /// Corner count of each polygon.
+    pub arities: Vec<u32>,
+    /// Line of each polygon, for triangulation warnings.
+    pub polygon_lines: Vec<u32>,
+    pub groups: Vec<RawGroup>,
+    pub mtllibs: Vec<(String, usize)>,
+    pub counts: [u32; 3],
+    pub any_vt: bool,
+    pub any_vn: bool,
+    pub warnings: Vec<String>,
+}
+
+pub struct Pass<R> {
+    lines: LogicalLines<R>,
+    path: PathBuf,
+    line: Vec<u8>,
+    out: Vec<u8>,
+    pos: usize,
+    finished: bool,
+    map: FxHashMap<(u32, u32, u32), u32>,
+    object: String,
+    group: String,
+    material: Option<(String, usize)>,
+    missing_vt_line: Option<usize>,
+    missing_vn_line: Option<usize>,
+    skipped: Vec<usize>,
+    pub result: PassResult,
+    /// Set when the pass stops on bad input; tobj then sees a read error.
+    pub error: Option<AssetError>,
+}
+
+/// Bytes that can appear in a decimal float. Anything else (`nan`, `inf`, `1.#IND`, `x`) is
+/// caught here with its line; tobj still parses the number itself.
+fn numberish(w: &[u8]) -> bool {
+    !w.is_empty() && w.iter().all(|b| matches!(b, b'0'..=b'9' | b'.' | b'+' | b'-' | b'e' | b'E'))
+}
+
+fn parse_index(w: &[u8]) -> Option<i64> {
+    let (neg, digits) = match w {
+        [b'-', d @ ..] => (true, d),
+        [b'+', d @ ..] => (false, d),
+        d => (false, d),
+    };
+    if digits.is_empty() || digits.len() > 12 || !digits.iter().all(u8::is_ascii_digit) {
+        return None;
+    }
+    let v = digits.iter().fold(0i64, |a, &d| a * 10 + (d - b'0') as i64);
+    Some(if neg { -v } else { v })
+}
+
+impl<R: BufRead> Pass<R> {
+    pub fn new(src: R, path: PathBuf) -> Self {
+        Self {
+            lines: LogicalLines::new(src),
+            path,
+            line: Vec::with_capacity(256),
+            out: Vec::with_capacity(1 << 16),
+            pos: 0,
+            finished: false,
+            map: FxHashMap::default(),
+            object: String::new(),
+            group: String::new(),
+            material: None,
+            missing_vt_line: None,
+            missing_vn_line: None,
+            skipped: Vec::new(),
+            result: PassResult::default(),
+            error: None,
+        }
+    }
+
+    fn err(&self, line: usize, msg: impl Into<String>) -> AssetError {
+        AssetError::new(&self.path, Some(line), msg)
+    }
+
+    /// Processes lines until some output is buffered or the file ends.
+    fn fill(&mut self) -> Result<(), AssetError> {
+        self.out.clear();
+        self.pos = 0;
+        while self.out.len() < (1 << 16) {
+            let mut line = std::mem::take(&mut self.line);
+            let n = self
+                .lines
+                .next_into(&mut line)
+                .map_err(|e| AssetError::new(&self.path, None, format!("cannot read OBJ file: {e}")))?;
+            let r = match n {
+                Some(n) => self.statement(&line, n),
+                None => {
+                    self.line = line;
+                    self.finish();
+                    return Ok(());
+                }
+            };
+            self.line = line;
+            r?;
+        }
+        Ok(())
+    }
+
+    fn statement(&mut self, line: &[u8], n: usize) -> Result<(), AssetError> {
+        let start = line.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(line.len());
+        let line = &line[start..];
+        let kw_len = line.iter().position(u8::is_ascii_whitespace).unwrap_or(line.len());
+        match &line[..kw_len] {
+            b"" => {}
+            b"v" => self.coords(line, n, "v", 3, 3)?,
+            b"vt" => self.coords(line, n, "vt", 1, 2)?,
+            b"vn" => self.coords(line, n, "vn", 3, 3)?,
+            b"f" => self.face(line, n)?,
+            b"o" => self.object = rest_text(line, kw_len),
+            b"g" => self.group = rest_text(line, kw_len),
+            b"usemtl" => {
+                let name = rest_text(line, kw_len);
+                self.material = (!name.is_empty()).then_some((name, n));
+            }
+            b"mtllib" => {
+                for name in mtllib_names(&line[kw_len..]) {
+                    self.result.mtllibs.push((name, n));
+                }
+            }
+            // Points and lines draw no triangles; smoothing groups and free-form geometry are
+            // not used.
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// `v`/`vt`/`vn`: at least `min` numbers; the first `keep` go to tobj (a missing `vt` v is 0,
+    /// `v`'s w is accepted and not applied, vertex colours are dropped).
+    fn coords(&mut self, line: &[u8], n: usize, kw: &str, min: usize, keep: usize) -> Result<(), AssetError> {
+        self.out.extend_from_slice(kw.as_bytes());
+        let mut count = 0;
+        for w in words(line).skip(1) {
+            if count < keep {
+                if !numberish(w) {
+                    let w = String::from_utf8_lossy(w);
+                    let lower = w.to_ascii_lowercase();
+                    let what = if lower.contains("nan") || lower.contains("inf") || lower.contains("#ind") {
+                        format!("`{w}` is NaN or infinite; coordinates must be finite numbers")
+                    } else {
+                        format!("expected a number, found `{w}`")
+                    };
+                    return Err(self.err(n, format!("`{kw}`: {what}")));
+                }
+                self.out.push(b' ');
+                self.out.extend_from_slice(w);
+            }
+            count += 1;
+        }
+        if count < min {
+            return Err(self.err(n, format!("`{kw}`: expected at least {min} numbers, found {count}")));
+        }
+        for _ in count..keep {
+            self.out.extend_from_slice(b" 0");
+        }
+        self.out.push(b'\n');
+        let slot = match kw {
+            "v" => 0,
+            "vt" => 1,
+            _ => 2,
+        };
+        self.result.counts[slot] += 1;
+        Ok(())
+    }
+
+    fn resolve(&self, raw: &[u8], slot: usize, n: usize) -> Result<u32, AssetError> {
+        let names = ["vertex", "texture coordinate", "normal"];
+        let count = self.result.counts[slot] as i64;
+        let what = names[slot];
+        let i = parse_index(raw).ok_or_else(|| {
+            self.err(n, format!("`f`: expected a {what} index, found `{}`", String::from_utf8_lossy(raw)))
+        })?;
+        let abs = match i {
+            0 => return Err(self.err(n, format!("`f`: {what} index 0; OBJ indices start at 1 (or -1 for the last)"))),
+            i if i < 0 => count + i + 1,
+            i => i,
+        };
+        if abs < 1 || abs > count {
+            return Err(self.err(n, format!("`f`: {what} index {i} is out of range; {count} defined so far")));
+        }
+        Ok(abs as u32 - 1)
+    }
+
+    fn face(&mut self, line: &[u8], n: usize) -> Result<(), AssetError> {
+        let mut corners: Vec<(u32, u32, u32)> = Vec::with_capacity(4);
+        for w in words(line).skip(1) {
+            let mut parts = w.split(|&b| b == b'/');
+            let v = self.resolve(parts.next().unwrap_or(b""), 0, n)?;
+            let vt = match parts.next() {
+                Some(p) if !p.is_empty() => self.resolve(p, 1, n)?,
+                _ => NONE,
+            };
+            let vn = match parts.next() {
+                Some(p) if !p.is_empty() => self.resolve(p, 2, n)?,
+                _ => NONE,
+            };
+            if parts.next().is_some() {
+                return Err(self.err(n, format!("`f`: `{}` has more than v/vt/vn", String::from_utf8_lossy(w))));
+            }
+            corners.push((v, vt, vn));
+        }
+        let mut distinct: Vec<u32> = corners.iter().map(|c| c.0).collect();
+        distinct.sort_unstable();
+        distinct.dedup();
+        if distinct.len() < 3 {
+            self.skipped.push(n);
+            return Ok(());
+        }
+        for &(_, vt, vn) in &corners {
+            if vt == NONE {
+                self.missing_vt_line.get_or_insert(n);
+            } else {
+                self.result.any_vt = true;
+            }
+            if vn == NONE {
+                self.missing_vn_line.get_or_insert(n);
+            } else {
+                self.result.any_vn = true;
+            }
+        }
+        self.open_group();
+        let r = &mut self.result;
+        for key in corners.iter().copied() {
+            let next = r.keys.len() as u32;
+            let id = *self.map.entry(key).or_insert(next);
+            if id == next {
+                r.keys.push(key);
+            }
+            r.corners.push(id);
+        }
+        r.arities.push(corners.len() as u32);
+        r.polygon_lines.push(n as u32);
+        r.groups.last_mut().expect("open_group made one").count += 1;
+        Ok(())
+    }
+
+    /// Starts a new range when the object, group or material changed since the last face.
+    fn open_group(&mut self) {
+        let material = self.material.as_ref().map(|m| m.0.clone());
+        let same = self.result.groups.last().is_some_and(|g| {
+            g.object == self.object && g.group == self.group && g.material == material
+        });
+        if !same {
+            self.result.groups.push(RawGroup {
+                object: self.object.clone(),
+                group: self.group.clone(),
+                material,
+                material_line: self.material.as_ref().map_or(0, |m| m.1),
+                first: self.result.arities.len() as u32,
+                count: 0,
+            });
+        }
+    }
+
+    /// Appends the synthetic face that makes tobj return every attribute in file order.
+    fn finish(&mut self) {
+        self.finished = true;
+        let [nv, nvt, nvn] = self.result.counts;
+        let most = nv.max(nvt).max(nvn);
+        if nv > 0 {
+            self.out.push(b'f');
+            let mut b = itoa::Buffer::new();
+            for j in 1..=most {
+                self.out.push(b' ');
+                self.out.extend_from_slice(b.format(j.min(nv)).as_bytes());
+                if nvt > 0 || nvn > 0 {
+                    self.out.push(b'/');
+                }
+                if nvt > 0 {
+                    self.out.extend_from_slice(b.format(j.min(nvt)).as_bytes());
+                }
+                if nvn > 0 {
+                    self.out.push(b'/');
+                    self.out.extend_from_slice(b.format(j.min(nvn)).as_bytes());
+                }
+            }
+            self.out.push(b'\n');
+        }
+        let r = &mut self.result;
+        if r.any_vt {
+            if let Some(l) = self.missing_vt_line {
+                r.warnings.push(format!("{}:{l}: some corners have no texture coordinate; they get [0, 0]", self.path.display()));
+            }
+        }
+        if r.any_vn {
+            if let Some(l) = self.missing_vn_line {
+                r.warnings.push(format!("{}:{l}: some corners have no normal; it is generated from the faces at that position", self.path.display()));
+            }
+        }
+        if let Some(first) = self.skipped.first() {
+            r.warnings.push(format!(
+                "{}:{first}: skipped {} face(s) with fewer than 3 distinct vertices",
+                self.path.display(),
+                self.skipped.len()
+            ));
+        }
+    }
+}
+
+impl<R: BufRead> Read for Pass<R> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        if self.pos == self.out.len() {
+            if self.finished || self.error.is_some() {
+                return Ok(0);
+            }
+            if let Err(e) = self.fill() {
+                self.error = Some(e);
+                return Err(io::Error::other("invalid OBJ"));
+            }
+        }
+        let n = buf.len().min(self.out.len() - self.pos);
+        buf[..n].copy_from_slice(&self.out[self.pos..self.pos + n]);
+        self.pos += n;
+        Ok(n)
+    }
+}
+
+/// `mtllib` names: several per line, `\ ` escapes a space, and an unescaped space inside a
+/// name is kept when the words only end in `.mtl` together (`mtllib my file.mtl`).
+pub fn mtllib_names(rest: &[u8]) -> Vec<String> {
+    let text = String::from_utf8_lossy(rest);
+    let mut words: Vec<String> = Vec::new();
+    let mut cur = String::new();
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' if chars.peek() == Some(&' ') => {
+                cur.push(' ');
+                chars.next();
+            }
+            c if c.is_whitespace() => {
+                if !cur.is_empty() {
+                    words.push(std::mem::take(&mut cur));
+                }
+            }
+            c => cur.push(c),
+        }
+    }
+    if !cur.is_empty() {
+        words.push(cur);
+    }
+    let mut names = Vec::new();
+    let mut pending: Option<String> = None;
+    for w in words {
+        let joined = match pending.take() {
+            Some(p) => format!("{p} {w}"),
+            None => w,
+        };
+        if joined.to_ascii_lowercase().ends_with(".mtl") {
+            names.push(joined);
+        } else {
+            pending = Some(joined);
+        }
+    }
+    names.extend(pending);
+    names
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mtllib_forms() {
+        assert_eq!(mtllib_names(b" a.mtl b.mtl"), ["a.mtl", "b.mtl"]);
+        assert_eq!(mtllib_names(b" invalid\\ file\\ with\\ spaces.mtl  x.mtl"), ["invalid file with spaces.mtl", "x.mtl"]);
+        assert_eq!(mtllib_names(b" my file.MTL"), ["my file.MTL"]);
+        assert_eq!(mtllib_names(b" materials"), ["materials"]);
+    }
+
+    #[test]
+    fn index_parse() {
+        assert_eq!(parse_index(b"12"), Some(12));
+        assert_eq!(parse_index(b"-3"), Some(-3));
+        assert_eq!(parse_index(b"1.5"), None);
+        assert_eq!(parse_index(b""), None);
+    }
+}

@@ -1,0 +1,112 @@
+//! Polygons into triangles. A convex polygon becomes the fan (a,b,c), (a,c,d), ... in the
+//! seed's order; a concave or non-planar one is projected onto its best-fit plane (Newell's
+//! normal) and ear-clipped, so every triangle stays inside the polygon.
+
+use glam::DVec3;
+
+#[derive(Clone, Debug, Default)]
+pub struct Triangulation {
+    pub triangles: Vec<[u32; 3]>,
+    /// Index of the first triangle of each polygon (len = polygons + 1).
+    pub polygon_first: Vec<u32>,
+    /// Polygons (by index) that ear-clipping could not handle, e.g. self-intersecting ones;
+    /// they were fanned.
+    pub fanned_fallbacks: Vec<usize>,
+}
+
+pub fn triangulate<'a>(positions: &[[f32; 3]], polygons: impl Iterator<Item = &'a [u32]>) -> Triangulation {
+    let mut t = Triangulation::default();
+    let mut scratch = Vec::new();
+    for (i, poly) in polygons.enumerate() {
+        t.polygon_first.push(t.triangles.len() as u32);
+        if !polygon(positions, poly, &mut t.triangles, &mut scratch) {
+            t.fanned_fallbacks.push(i);
+        }
+    }
+    t.polygon_first.push(t.triangles.len() as u32);
+    t
+}
+
+fn fan(poly: &[u32], out: &mut Vec<[u32; 3]>) {
+    for k in 1..poly.len().saturating_sub(1) {
+        out.push([poly[0], poly[k], poly[k + 1]]);
+    }
+}
+
+/// Appends the triangles of one polygon; false when it had to fall back to a fan.
+fn polygon(positions: &[[f32; 3]], poly: &[u32], out: &mut Vec<[u32; 3]>, flat: &mut Vec<f64>) -> bool {
+    if poly.len() <= 3 {
+        fan(poly, out);
+        return true;
+    }
+    // f64 and centred: large coordinates (issue-319's are ~8000) keep their precision.
+    let pts: Vec<DVec3> = poly.iter().map(|&i| DVec3::from(positions[i as usize].map(f64::from))).collect();
+    let centre = pts.iter().copied().sum::<DVec3>() / pts.len() as f64;
+    let mut normal = DVec3::ZERO;
+    for (k, p) in pts.iter().enumerate() {
+        let (a, b) = (*p - centre, pts[(k + 1) % pts.len()] - centre);
+        normal += a.cross(b);
+    }
+    let Some(n) = normal.try_normalize() else {
+        fan(poly, out); // no area: nothing to get wrong
+        return true;
+    };
+    let u = n.any_orthonormal_vector();
+    let v = n.cross(u);
+    let p2: Vec<[f64; 2]> = pts.iter().map(|p| [(*p - centre).dot(u), (*p - centre).dot(v)]).collect();
+    // The winding is counter-clockwise about `n`, so a convex polygon turns left at every corner.
+    let scale = p2.iter().map(|p| p[0].abs().max(p[1].abs())).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    let turns_left = (0..p2.len()).all(|k| {
+        let (a, b, c) = (p2[k], p2[(k + 1) % p2.len()], p2[(k + 2) % p2.len()]);
+        let cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
+        cross >= -1e-12 * scale * scale
+    });
+    if turns_left {
+        fan(poly, out);
+        return true;
+    }
+    flat.clear();
+    flat.extend(p2.iter().flatten());
+    match earcutr::earcut(flat, &[], 2) {
+        Ok(idx) if idx.len() == 3 * (poly.len() - 2) => {
+            for t in idx.chunks_exact(3) {
+                let (a, b, c) = (p2[t[0]], p2[t[1]], p2[t[2]]);
+                let area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+                // Keep the polygon's own winding, whatever order earcut emits.
+                if area >= 0.0 {
+                    out.push([poly[t[0]], poly[t[1]], poly[t[2]]]);
+                } else {
+                    out.push([poly[t[0]], poly[t[2]], poly[t[1]]]);
+                }
+            }
+            true
+        }
+        _ => {
+            fan(poly, out);
+            false
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn convex_quad_keeps_fan_order() {
+        let p = [[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]];
+        let t = triangulate(&p, [&[0u32, 1, 2, 3][..]].into_iter());
+        assert_eq!(t.triangles, [[0, 1, 2], [0, 2, 3]]);
+    }
+
+    #[test]
+    fn concave_arrow_is_ear_clipped_inside() {
+        // A chevron whose fan from vertex 0 would cross outside.
+        let p = [[0.0, 0.0, 0.0], [2.0, 1.0, 0.0], [0.0, 2.0, 0.0], [0.5, 1.0, 0.0]];
+        let t = triangulate(&p, [&[0u32, 1, 2, 3][..]].into_iter());
+        assert_eq!(t.triangles.len(), 2);
+        assert!(t.fanned_fallbacks.is_empty());
+        // The reflex vertex 3 must be in both triangles (the only valid split is 1-3).
+        assert!(t.triangles.iter().all(|tri| tri.contains(&3) && tri.contains(&1)), "{:?}", t.triangles);
+    }
+}
