@@ -81,7 +81,7 @@ impl Scene {
     /// The seed's two-material cube (red `Material`, orange `Material.001`), embedded.
     pub fn builtin_default() -> Scene {
         let path = Path::new("builtin/cube.obj");
-        let file = obj::parse(path, BUILTIN_CUBE_OBJ, &ObjOptions::default(), &|p| {
+        let file = obj::parse(path, BUILTIN_CUBE_OBJ.as_bytes(), &ObjOptions::default(), &|p| {
             Ok((p == Path::new("builtin/cube.mtl")).then(|| BUILTIN_CUBE_MTL.as_bytes().to_vec()))
         })
         .expect("the built-in cube parses");

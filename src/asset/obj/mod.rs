@@ -69,7 +69,7 @@ impl ObjModel {
 /// Where the OBJ's text comes from; read twice only when reporting a bad number.
 enum Source<'a> {
     File(&'a Path),
-    Text(&'a str),
+    Bytes(&'a [u8]),
 }
 
 impl Source<'_> {
@@ -79,7 +79,7 @@ impl Source<'_> {
                 let f = std::fs::File::open(p).map_err(|e| AssetError::new(path, None, format!("cannot read OBJ file: {e}")))?;
                 Ok(Box::new(BufReader::with_capacity(1 << 16, f)))
             }
-            Source::Text(t) => Ok(Box::new(Cursor::new(t.as_bytes()))),
+            Source::Bytes(b) => Ok(Box::new(Cursor::new(*b))),
         }
     }
 }
@@ -90,15 +90,16 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<ObjModel, AssetError> {
     read(path, Source::File(path), &root, &|p: &Path| std::fs::read(p).map(Some).or_else(not_found_is_none))
 }
 
-/// Parses OBJ text; `read_file` returns the bytes of an MTL by path (`None`: missing).
+/// Parses OBJ bytes (any encoding: names are read lossily); `read_file` returns the bytes of
+/// an MTL or texture by path (`None`: missing).
 pub fn parse(
     path: &Path,
-    text: &str,
+    bytes: &[u8],
     options: &ObjOptions,
     read_file: &dyn Fn(&Path) -> std::io::Result<Option<Vec<u8>>>,
 ) -> Result<ObjModel, AssetError> {
     let root = AssetRoot::of_file(path, options.allow_outside_assets);
-    read(path, Source::Text(text), &root, read_file)
+    read(path, Source::Bytes(bytes), &root, read_file)
 }
 
 fn not_found_is_none(e: std::io::Error) -> std::io::Result<Option<Vec<u8>>> {
@@ -121,7 +122,6 @@ fn read(
         triangulate: false,
         ignore_points: false,
         ignore_lines: false,
-        ..Default::default()
     };
     let parsed = {
         let mut reader = BufReader::with_capacity(1 << 16, &mut pass);

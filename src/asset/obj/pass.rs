@@ -62,6 +62,8 @@ pub struct Pass<R> {
     missing_vt_line: Option<usize>,
     missing_vn_line: Option<usize>,
     skipped: Vec<usize>,
+    /// First line referencing `vt`/`vn` when the file had none yet.
+    dangling: Option<(usize, &'static str)>,
     pub result: PassResult,
     /// Set when the pass stops on bad input; tobj then sees a read error.
     pub error: Option<AssetError>,
@@ -102,6 +104,7 @@ impl<R: BufRead> Pass<R> {
             missing_vt_line: None,
             missing_vn_line: None,
             skipped: Vec::new(),
+            dangling: None,
             result: PassResult::default(),
             error: None,
         }
@@ -201,9 +204,17 @@ impl<R: BufRead> Pass<R> {
         Ok(())
     }
 
-    fn resolve(&self, raw: &[u8], slot: usize, n: usize) -> Result<u32, AssetError> {
+    fn resolve(&mut self, raw: &[u8], slot: usize, n: usize) -> Result<u32, AssetError> {
         let names = ["vertex", "texture coordinate", "normal"];
         let count = self.result.counts[slot] as i64;
+        if slot > 0 && count == 0 {
+            // Some exporters write `v//n` with no `vn` at all: treat as absent (normals are
+            // generated, texcoords default) rather than refuse the file.
+            if self.dangling.is_none() {
+                self.dangling = Some((n, names[slot]));
+            }
+            return Ok(NONE);
+        }
         let what = names[slot];
         let i = parse_index(raw).ok_or_else(|| {
             self.err(n, format!("`f`: expected a {what} index, found `{}`", String::from_utf8_lossy(raw)))
@@ -324,6 +335,9 @@ impl<R: BufRead> Pass<R> {
             if let Some(l) = self.missing_vn_line {
                 r.warnings.push(format!("{}:{l}: some corners have no normal; it is generated from the faces at that position", self.path.display()));
             }
+        }
+        if let Some((l, what)) = self.dangling {
+            r.warnings.push(format!("{}:{l}: faces reference a {what} but none is defined before them; ignored", self.path.display()));
         }
         if let Some(first) = self.skipped.first() {
             r.warnings.push(format!(
