@@ -7,12 +7,11 @@ pub struct LogicalLines<R> {
     src: R,
     /// Number of the next physical line to read.
     next: usize,
-    raw: Vec<u8>,
 }
 
 impl<R: BufRead> LogicalLines<R> {
     pub fn new(src: R) -> Self {
-        Self { src, next: 1, raw: Vec::with_capacity(256) }
+        Self { src, next: 1 }
     }
 
     /// Fills `line` with the next logical line (comment removed, ends trimmed) and returns its
@@ -21,34 +20,35 @@ impl<R: BufRead> LogicalLines<R> {
         line.clear();
         let start = self.next;
         loop {
-            self.raw.clear();
-            if self.src.read_until(b'\n', &mut self.raw)? == 0 {
+            let from = line.len();
+            if self.src.read_until(b'\n', line)? == 0 {
                 if start == self.next {
                     return Ok(None);
                 }
                 break;
             }
             self.next += 1;
-            let mut r = &self.raw[..];
-            while let [rest @ .., b'\n' | b'\r'] = r {
-                r = rest;
+            while let [.., b'\n' | b'\r'] = line[from..] {
+                line.pop();
             }
-            if let [rest @ .., b'\\'] = r {
+            if line.last() == Some(&b'\\') {
                 // Continuation: the line goes on on the next one.
-                line.extend_from_slice(rest);
-                line.push(b' ');
+                *line.last_mut().unwrap() = b' ';
                 continue;
             }
-            line.extend_from_slice(r);
             break;
         }
-        if let Some(hash) = line.iter().position(|&b| b == b'#') {
+        if let Some(hash) = memchr_hash(line) {
             line.truncate(hash);
         }
         let end = line.iter().rposition(|b| !b.is_ascii_whitespace()).map_or(0, |e| e + 1);
         line.truncate(end);
         Ok(Some(start))
     }
+}
+
+fn memchr_hash(line: &[u8]) -> Option<usize> {
+    line.iter().position(|&b| b == b'#')
 }
 
 /// Splits on ASCII whitespace.

@@ -9,12 +9,13 @@ mod pass;
 
 use std::io::{BufRead, BufReader, Cursor};
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use super::error::AssetError;
 use super::mtl::{self, MtlMaterial};
 use super::paths::AssetRoot;
 use lines::{words, LogicalLines};
-use pass::{Pass, NONE};
+use pass::{ChunkReader, Pass, NONE};
 
 pub use pass::mtllib_names;
 
@@ -53,6 +54,18 @@ pub struct ObjModel {
     pub materials: Vec<MtlMaterial>,
     /// Things worth telling a person (already logged as warnings).
     pub warnings: Vec<String>,
+    pub stats: LoadStats,
+}
+
+/// Where a load's time went, for `ashlar bench obj`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LoadStats {
+    /// Our statement pass (validation, unwelding, the stream tobj reads), on its own thread.
+    pub pass: Duration,
+    /// Wall time until both the pass and tobj (parsing the coordinates) were done.
+    pub parse: Duration,
+    /// Everything: pass, tobj, gathering attributes, MTL files.
+    pub total: Duration,
 }
 
 impl ObjModel {
@@ -73,7 +86,7 @@ enum Source<'a> {
 }
 
 impl Source<'_> {
-    fn open(&self, path: &Path) -> Result<Box<dyn BufRead + '_>, AssetError> {
+    fn open(&self, path: &Path) -> Result<Box<dyn BufRead + Send + '_>, AssetError> {
         match self {
             Source::File(p) => {
                 let f = std::fs::File::open(p).map_err(|e| AssetError::new(path, None, format!("cannot read OBJ file: {e}")))?;
@@ -116,21 +129,28 @@ fn read(
     root: &AssetRoot,
     read_file: &dyn Fn(&Path) -> std::io::Result<Option<Vec<u8>>>,
 ) -> Result<ObjModel, AssetError> {
-    let mut pass = Pass::new(source.open(path)?, path.to_path_buf());
+    let start = Instant::now();
+    let input = source.open(path)?;
+    let pass = Pass::new(input, path.to_path_buf());
     let opts = tobj::LoadOptions {
         single_index: false,
         triangulate: false,
         ignore_points: false,
         ignore_lines: false,
     };
-    let parsed = {
-        let mut reader = BufReader::with_capacity(1 << 16, &mut pass);
-        tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::GenericFailure))
-    };
-    if let Some(e) = pass.error.take() {
+    let (tx, rx) = std::sync::mpsc::sync_channel(16);
+    let (parsed, (r, error)) = std::thread::scope(|s| {
+        let producer = s.spawn(move || pass.run(tx));
+        let mut reader = ChunkReader::new(rx);
+        let parsed = tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::GenericFailure));
+        // Hang up first, so a pass still sending (tobj failed early) stops.
+        drop(reader);
+        (parsed, producer.join().expect("the OBJ pass does not panic"))
+    });
+    if let Some(e) = error {
         return Err(e);
     }
-    let r = pass.result;
+    let parsed_at = start.elapsed();
     let (models, _) = match parsed {
         Ok(m) => m,
         Err(e) => return Err(locate_bad_number(path, &source).unwrap_or_else(|| {
@@ -189,6 +209,7 @@ fn read(
         groups,
         materials,
         warnings,
+        stats: LoadStats { pass: r.time, parse: parsed_at, total: start.elapsed() },
     })
 }
 

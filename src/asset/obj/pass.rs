@@ -6,8 +6,12 @@
 //! numbering. So the stream tobj reads ends with one synthetic face that visits every index in
 //! order: tobj's output arrays then hold the file's `v`, `vt` and `vn` in file order, and tobj
 //! is left with what it does well, parsing the numbers.
+//!
+//! The pass runs on its own thread and tobj reads its output through a bounded channel, so on
+//! a machine with two cores the two overlap instead of adding up.
 
 use std::io::{self, BufRead, Read};
+use std::sync::mpsc::{Receiver, SyncSender};
 use std::path::PathBuf;
 
 use rustc_hash::FxHashMap;
@@ -46,6 +50,8 @@ pub struct PassResult {
     pub any_vt: bool,
     pub any_vn: bool,
     pub warnings: Vec<String>,
+    /// Time spent in this pass (on its own thread, alongside tobj).
+    pub time: std::time::Duration,
 }
 
 pub struct Pass<R> {
@@ -53,7 +59,6 @@ pub struct Pass<R> {
     path: PathBuf,
     line: Vec<u8>,
     out: Vec<u8>,
-    pos: usize,
     finished: bool,
     map: FxHashMap<(u32, u32, u32), u32>,
     object: String,
@@ -62,11 +67,15 @@ pub struct Pass<R> {
     missing_vt_line: Option<usize>,
     missing_vn_line: Option<usize>,
     skipped: Vec<usize>,
+    /// Set by `o`, `g` and `usemtl`: the next face may open a new range.
+    group_changed: bool,
+    /// Reused per face, so a face costs no allocation.
+    corners: Vec<(u32, u32, u32)>,
     /// First line referencing `vt`/`vn` when the file had none yet.
     dangling: Option<(usize, &'static str)>,
     pub result: PassResult,
-    /// Set when the pass stops on bad input; tobj then sees a read error.
-    pub error: Option<AssetError>,
+    /// Set when the pass stops on bad input; tobj then sees the stream end early.
+    error: Option<AssetError>,
 }
 
 /// Bytes that can appear in a decimal float. Anything else (`nan`, `inf`, `1.#IND`, `x`) is
@@ -95,7 +104,6 @@ impl<R: BufRead> Pass<R> {
             path,
             line: Vec::with_capacity(256),
             out: Vec::with_capacity(1 << 16),
-            pos: 0,
             finished: false,
             map: FxHashMap::default(),
             object: String::new(),
@@ -104,6 +112,8 @@ impl<R: BufRead> Pass<R> {
             missing_vt_line: None,
             missing_vn_line: None,
             skipped: Vec::new(),
+            group_changed: true,
+            corners: Vec::with_capacity(8),
             dangling: None,
             result: PassResult::default(),
             error: None,
@@ -116,8 +126,6 @@ impl<R: BufRead> Pass<R> {
 
     /// Processes lines until some output is buffered or the file ends.
     fn fill(&mut self) -> Result<(), AssetError> {
-        self.out.clear();
-        self.pos = 0;
         while self.out.len() < (1 << 16) {
             let mut line = std::mem::take(&mut self.line);
             let n = self
@@ -142,19 +150,27 @@ impl<R: BufRead> Pass<R> {
         let start = line.iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(line.len());
         let line = &line[start..];
         let kw_len = line.iter().position(u8::is_ascii_whitespace).unwrap_or(line.len());
-        match &line[..kw_len] {
-            b"" => {}
-            b"v" => self.coords(line, n, "v", 3, 3)?,
-            b"vt" => self.coords(line, n, "vt", 1, 2)?,
-            b"vn" => self.coords(line, n, "vn", 3, 3)?,
-            b"f" => self.face(line, n)?,
-            b"o" => self.object = rest_text(line, kw_len),
-            b"g" => self.group = rest_text(line, kw_len),
-            b"usemtl" => {
+        // Dispatch on the keyword's bytes directly: this runs once per line of huge files.
+        match (kw_len, line.first(), line.get(1)) {
+            (0, _, _) => {}
+            (1, Some(b'v'), _) => self.coords(line, n, "v", 3, 3)?,
+            (2, Some(b'v'), Some(b't')) => self.coords(line, n, "vt", 1, 2)?,
+            (2, Some(b'v'), Some(b'n')) => self.coords(line, n, "vn", 3, 3)?,
+            (1, Some(b'f'), _) => self.face(line, n)?,
+            (1, Some(b'o'), _) => {
+                self.object = rest_text(line, kw_len);
+                self.group_changed = true;
+            }
+            (1, Some(b'g'), _) => {
+                self.group = rest_text(line, kw_len);
+                self.group_changed = true;
+            }
+            _ if &line[..kw_len] == b"usemtl" => {
                 let name = rest_text(line, kw_len);
                 self.material = (!name.is_empty()).then_some((name, n));
+                self.group_changed = true;
             }
-            b"mtllib" => {
+            _ if &line[..kw_len] == b"mtllib" => {
                 for name in mtllib_names(&line[kw_len..]) {
                     self.result.mtllibs.push((name, n));
                 }
@@ -231,7 +247,15 @@ impl<R: BufRead> Pass<R> {
     }
 
     fn face(&mut self, line: &[u8], n: usize) -> Result<(), AssetError> {
-        let mut corners: Vec<(u32, u32, u32)> = Vec::with_capacity(4);
+        let mut corners = std::mem::take(&mut self.corners);
+        corners.clear();
+        let parsed = self.corners_of(line, n, &mut corners);
+        let r = parsed.map(|()| self.add_polygon(&corners, n));
+        self.corners = corners;
+        r
+    }
+
+    fn corners_of(&mut self, line: &[u8], n: usize, corners: &mut Vec<(u32, u32, u32)>) -> Result<(), AssetError> {
         for w in words(line).skip(1) {
             let mut parts = w.split(|&b| b == b'/');
             let v = self.resolve(parts.next().unwrap_or(b""), 0, n)?;
@@ -248,14 +272,17 @@ impl<R: BufRead> Pass<R> {
             }
             corners.push((v, vt, vn));
         }
-        let mut distinct: Vec<u32> = corners.iter().map(|c| c.0).collect();
-        distinct.sort_unstable();
-        distinct.dedup();
-        if distinct.len() < 3 {
+        Ok(())
+    }
+
+    fn add_polygon(&mut self, corners: &[(u32, u32, u32)], n: usize) {
+        // Fewer than 3 distinct positions is no polygon (quadratic, but faces are small).
+        let distinct = (0..corners.len()).filter(|&i| corners[..i].iter().all(|c| c.0 != corners[i].0)).take(3).count();
+        if distinct < 3 {
             self.skipped.push(n);
-            return Ok(());
+            return;
         }
-        for &(_, vt, vn) in &corners {
+        for &(_, vt, vn) in corners {
             if vt == NONE {
                 self.missing_vt_line.get_or_insert(n);
             } else {
@@ -267,9 +294,11 @@ impl<R: BufRead> Pass<R> {
                 self.result.any_vn = true;
             }
         }
-        self.open_group();
+        if self.group_changed {
+            self.open_group();
+        }
         let r = &mut self.result;
-        for key in corners.iter().copied() {
+        for &key in corners {
             let next = r.keys.len() as u32;
             let id = *self.map.entry(key).or_insert(next);
             if id == next {
@@ -280,11 +309,11 @@ impl<R: BufRead> Pass<R> {
         r.arities.push(corners.len() as u32);
         r.polygon_lines.push(n as u32);
         r.groups.last_mut().expect("open_group made one").count += 1;
-        Ok(())
     }
 
     /// Starts a new range when the object, group or material changed since the last face.
     fn open_group(&mut self) {
+        self.group_changed = false;
         let material = self.material.as_ref().map(|m| m.0.clone());
         let same = self.result.groups.last().is_some_and(|g| {
             g.object == self.object && g.group == self.group && g.material == material
@@ -349,21 +378,66 @@ impl<R: BufRead> Pass<R> {
     }
 }
 
-impl<R: BufRead> Read for Pass<R> {
-    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
-        if self.pos == self.out.len() {
-            if self.finished || self.error.is_some() {
-                return Ok(0);
-            }
+impl<R: BufRead> Pass<R> {
+    /// Runs the pass to the end, sending the stream for tobj in chunks. Stops early, without
+    /// error, when the receiver hangs up (tobj gave up first).
+    pub fn run(mut self, tx: SyncSender<Vec<u8>>) -> (PassResult, Option<AssetError>) {
+        let t = std::time::Instant::now();
+        while !self.finished {
             if let Err(e) = self.fill() {
                 self.error = Some(e);
-                return Err(io::Error::other("invalid OBJ"));
+                break;
+            }
+            let chunk = std::mem::replace(&mut self.out, Vec::with_capacity(1 << 16));
+            if !chunk.is_empty() && tx.send(chunk).is_err() {
+                break;
             }
         }
-        let n = buf.len().min(self.out.len() - self.pos);
-        buf[..n].copy_from_slice(&self.out[self.pos..self.pos + n]);
-        self.pos += n;
+        self.result.time = t.elapsed();
+        (self.result, self.error)
+    }
+}
+
+/// The consumer side: tobj reads the chunks as one stream.
+pub struct ChunkReader {
+    rx: Receiver<Vec<u8>>,
+    chunk: Vec<u8>,
+    pos: usize,
+}
+
+impl ChunkReader {
+    pub fn new(rx: Receiver<Vec<u8>>) -> Self {
+        Self { rx, chunk: Vec::new(), pos: 0 }
+    }
+}
+
+impl Read for ChunkReader {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        let avail = self.fill_buf()?;
+        let n = buf.len().min(avail.len());
+        buf[..n].copy_from_slice(&avail[..n]);
+        self.consume(n);
         Ok(n)
+    }
+}
+
+impl BufRead for ChunkReader {
+    fn fill_buf(&mut self) -> io::Result<&[u8]> {
+        while self.pos == self.chunk.len() {
+            match self.rx.recv() {
+                Ok(c) => {
+                    self.chunk = c;
+                    self.pos = 0;
+                }
+                // The pass ended (or failed: its error is reported by the caller).
+                Err(_) => return Ok(&[]),
+            }
+        }
+        Ok(&self.chunk[self.pos..])
+    }
+
+    fn consume(&mut self, n: usize) {
+        self.pos = (self.pos + n).min(self.chunk.len());
     }
 }
 

@@ -1,4 +1,4 @@
-//! `ashlar bench`: how long a render takes and where the time goes, on the current device.
+//! `ashlar bench render`: how long a render takes and where the time goes, on this device.
 //!
 //! Three figures, each the median of several runs, measured in one run of the command so they
 //! can be read as ratios on a shared, noisy machine:
@@ -7,17 +7,18 @@
 //! 2. the in-process split: context, pipeline, upload, draw, readback, PNG encode;
 //! 3. draws per second with no readback.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
 use crate::gpu::{Context, ContextOptions};
 use crate::model::Scene;
 use crate::render::{png, Prepared};
+use super::{median, ms, ratio, scratch};
 use crate::{Error, Result};
 
 #[derive(clap::Args, Debug, Clone)]
-pub struct BenchArgs {
+pub struct RenderBenchArgs {
     /// Runs per measurement (the median is reported)
     #[arg(long, default_value_t = 5)]
     pub runs: usize,
@@ -32,20 +33,6 @@ pub struct BenchArgs {
     pub device: Option<String>,
 }
 
-fn median(mut v: Vec<Duration>) -> Duration {
-    v.sort();
-    v[v.len() / 2]
-}
-
-fn ms(d: Duration) -> f64 {
-    d.as_secs_f64() * 1e3
-}
-
-fn scratch() -> Result<PathBuf> {
-    let dir = std::env::temp_dir().join(format!("ashlar-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|source| Error::Io { path: dir.clone(), source })?;
-    Ok(dir)
-}
 
 /// Runs the `ashlar` binary with `args`, timing it from spawn to exit.
 /// `cache` is ashlar's pipeline-cache folder, `mesa` Mesa's own shader-cache folder.
@@ -92,7 +79,13 @@ fn split_once(scene: &Scene, device: &Option<String>) -> Result<Split> {
     Ok(Split { context, pipeline: tm.pipeline, upload: tm.upload, draw: tm.draw, readback: tm.readback, encode: t.elapsed() })
 }
 
-pub fn run(args: &BenchArgs) -> Result<()> {
+impl Default for RenderBenchArgs {
+    fn default() -> Self {
+        Self { runs: 5, frames: 200, size: 512, device: None }
+    }
+}
+
+pub fn run(args: &RenderBenchArgs) -> Result<()> {
     let runs = args.runs.max(1);
     let exe = std::env::current_exe().map_err(|source| Error::Io { path: "ashlar".into(), source })?;
     let dir = scratch()?;
@@ -178,8 +171,4 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     drop(ctx);
     let _ = std::fs::remove_dir_all(&dir);
     Ok(())
-}
-
-fn ratio(a: Duration, b: Duration) -> f64 {
-    a.as_secs_f64() / b.as_secs_f64().max(1e-9)
 }

@@ -1,0 +1,57 @@
+//! `ashlar bench`: speed figures, always as ratios against a baseline measured in the same run
+//! (these machines are shared and noisy).
+//! - `render`: render wall time (cold/warm caches), its split, and draw rate.
+//! - `obj`: OBJ load-to-mesh time and peak memory against plain tobj, and obj2json throughput.
+
+pub mod obj;
+pub mod render;
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use crate::{Error, Result};
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    pub what: Option<BenchCommand>,
+}
+
+#[derive(clap::Subcommand, Debug, Clone)]
+pub enum BenchCommand {
+    /// Render time of the built-in cube (the default)
+    Render(render::RenderBenchArgs),
+    /// OBJ loading on a generated 2M-triangle grid, against tobj
+    Obj(obj::ObjBenchArgs),
+    /// One measured load in a fresh process (used by `bench obj`)
+    #[command(hide = true)]
+    ObjOne(obj::ObjOneArgs),
+}
+
+pub fn run(args: &BenchArgs) -> Result<()> {
+    match &args.what {
+        None => render::run(&render::RenderBenchArgs::default()),
+        Some(BenchCommand::Render(a)) => render::run(a),
+        Some(BenchCommand::Obj(a)) => obj::run(a),
+        Some(BenchCommand::ObjOne(a)) => obj::run_one(a),
+    }
+}
+
+pub(crate) fn median(mut v: Vec<Duration>) -> Duration {
+    v.sort();
+    v[v.len() / 2]
+}
+
+pub(crate) fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+pub(crate) fn ratio(a: Duration, b: Duration) -> f64 {
+    a.as_secs_f64() / b.as_secs_f64().max(1e-9)
+}
+
+pub(crate) fn scratch() -> Result<PathBuf> {
+    let dir = std::env::temp_dir().join(format!("ashlar-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|source| Error::Io { path: dir.clone(), source })?;
+    Ok(dir)
+}
