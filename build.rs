@@ -19,7 +19,19 @@ use std::path::{Path, PathBuf};
 /// Shader permutations: (file, variant name, defines). A file not listed here gets one variant,
 /// `default`, with no defines.
 type Variant = (&'static str, &'static str, &'static [(&'static str, &'static str)]);
-const VARIANTS: &[Variant] = &[];
+const VARIANTS: &[Variant] = &[
+    ("mesh.vert", "plain", &[("HAS_UV", "0")]),
+    ("mesh.vert", "uv", &[("HAS_UV", "1")]),
+    ("mesh.frag", "units0", &[("UNITS", "0")]),
+    ("mesh.frag", "units1", &[("UNITS", "1")]),
+    ("mesh.frag", "units2", &[("UNITS", "2")]),
+    ("mesh.frag", "units3", &[("UNITS", "3")]),
+    ("mesh.frag", "units4", &[("UNITS", "4")]),
+    ("mesh.frag", "units5", &[("UNITS", "5")]),
+    ("mesh.frag", "units6", &[("UNITS", "6")]),
+    ("mesh.frag", "units7", &[("UNITS", "7")]),
+    ("mesh.frag", "units8", &[("UNITS", "8")]),
+];
 
 /// Files compiled by glslang alone, with the reason. Naga's GLSL front end reads vertex, fragment
 /// and compute shaders only; a tessellation or geometry shader missing from this list fails the

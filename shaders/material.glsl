@@ -1,7 +1,12 @@
-// Blinn-Phong material from the MTL values: set 1, binding 0.
-// Mirrors `render::uniforms::MaterialUniforms`.
+// Material: set 1. Binding 0 is this block (mirrors `render::uniforms::MaterialUniforms`);
+// texture unit i uses binding 1 + 2i (texture2D) and 2 + 2i (sampler), declared in units.glsl.
+#define MAX_UNITS 8
+
 layout(set = 1, binding = 0) uniform Material {
-    vec4 ambient;   // rgb: Ka
-    vec4 diffuse;   // rgb: Kd, a: d (dissolve)
-    vec4 specular;  // rgb: Ks, a: Ns (shininess)
+    vec4 ambient;           // rgb: Ka
+    vec4 diffuse;           // rgb: Kd, a: d (dissolve)
+    vec4 specular;          // rgb: Ks, a: Ns (shininess)
+    vec4 uv[MAX_UNITS];     // per unit: xy scale, zw offset (MTL -s / -o)
+    uvec4 combine[2];       // per unit: 0 modulate, 1 decal, 2 add
+    uvec4 flags;            // x: 1 = unlit (colour = Kd, then the units)
 } material;

@@ -1,14 +1,26 @@
 #version 450
+// Permutations (build.rs): UNITS = 0..8 texture units, compiled for exactly the number a
+// material uses.
 #include "frame.glsl"
 #include "material.glsl"
 #include "blinn_phong.glsl"
+#include "units.glsl"
 
 layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
+#if UNITS > 0
+layout(location = 2) in vec2 v_uv;
+#endif
 
 layout(location = 0) out vec4 out_color;
 
 void main() {
+    vec4 color = material.flags.x == 1u
+        ? material.diffuse
+        : vec4(blinn_phong(v_normal, v_world), material.diffuse.a);
+#if UNITS > 0
+    color = apply_units(color, v_uv);
+#endif
     // The target is sRGB: write linear colour and let the hardware encode it.
-    out_color = vec4(blinn_phong(v_normal, v_world), material.diffuse.a);
+    out_color = color;
 }

@@ -139,3 +139,41 @@ fn unknown_device_exits_3_listing_devices() {
     assert!(stderr(&o).contains("no-such-gpu"), "{}", stderr(&o));
     assert!(listing(dir.path()).is_empty());
 }
+
+#[test]
+fn obj2json_writes_seed_output_and_refuses_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = common::asset("cube/cube.obj");
+    let o = ashlar(dir.path(), &["obj2json", cube.to_str().unwrap()]);
+    assert_ok(&o);
+    let got: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let want: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(common::asset("cube/expected.json")).unwrap()).unwrap();
+    assert_eq!(got, want);
+
+    let o = ashlar(dir.path(), &["obj2json", cube.to_str().unwrap(), "--js", "-o", "cube.js"]);
+    assert_ok(&o);
+    let js = std::fs::read_to_string(dir.path().join("cube.js")).unwrap();
+    assert!(js.starts_with("var obj = {\n    positions : [\n        [ 1, -1, -1 ],"), "{js}");
+
+    std::fs::write(dir.path().join("bad.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n").unwrap();
+    let before = listing(dir.path());
+    let o = ashlar(dir.path(), &["obj2json", "bad.obj", "-o", "bad.json"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("bad.obj:4:") && stderr(&o).contains("index 0"), "{}", stderr(&o));
+    assert_eq!(listing(dir.path()), before, "no partial output");
+}
+
+#[test]
+fn scene_mesh_outside_its_folder_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let sub = dir.path().join("scenes");
+    std::fs::create_dir(&sub).unwrap();
+    std::fs::copy(common::asset("cube/cube.obj"), dir.path().join("cube.obj")).unwrap();
+    std::fs::write(sub.join("s.toml"), "[[object]]\nmesh = \"../cube.obj\"\n").unwrap();
+    let o = ashlar(&sub, &["render", "s.toml", "-o", "out.png"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("s.toml:2") && stderr(&o).contains("--allow-outside-assets"), "{}", stderr(&o));
+    let o = ashlar(&sub, &["render", "s.toml", "-o", "out.png", "--size", "32x32", "--allow-outside-assets"]);
+    assert_ok(&o);
+}

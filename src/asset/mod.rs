@@ -2,6 +2,7 @@
 
 pub mod atomic;
 pub mod error;
+pub mod image;
 pub mod mtl;
 pub mod obj;
 pub mod paths;

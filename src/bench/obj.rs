@@ -86,12 +86,13 @@ pub fn run_one(args: &ObjOneArgs) -> Result<()> {
         }
         "ashlar" | "obj2json" => {
             let model = obj::load(&args.file, &ObjOptions::default())?;
+            let stats = model.stats;
             let tris = if args.loader == "obj2json" {
                 std::hint::black_box(crate::obj2json::convert(&model, false, false)).len()
             } else {
-                Mesh::from_obj(&model).triangle_count()
+                Mesh::from_obj_owned(model).triangle_count()
             };
-            (model.stats.pass.as_secs_f64(), model.stats.parse.as_secs_f64(), tris)
+            (stats.pass.as_secs_f64(), stats.parse.as_secs_f64(), tris)
         }
         other => return Err(Error::Usage(format!("unknown loader `{other}`"))),
     };
@@ -155,7 +156,7 @@ pub fn run(args: &ObjBenchArgs) -> Result<()> {
     println!("\n   {:<44} {:>9} {:>7} {:>10} {:>7}", "", "time", "ratio", "peak RSS", "ratio");
     let label = |l: &str| match l {
         "tobj" => "baseline: tobj::load_obj, GPU_LOAD_OPTIONS",
-        "ashlar" => "ashlar: obj::load + Mesh::from_obj",
+        "ashlar" => "ashlar: obj::load + Mesh::from_obj_owned",
         _ => "obj2json: load + convert to JSON text",
     };
     for (loader, t, m, _, _) in &results {

@@ -9,10 +9,14 @@ pub mod error;
 pub mod image;
 pub mod info;
 pub mod instance;
+pub mod mips;
+pub mod mips_cpu;
 pub mod pipeline;
 pub mod readback;
+pub mod sampler;
 pub mod shader;
 pub mod submit;
+pub mod texture;
 pub mod validation;
 
 pub use ash::vk;

@@ -13,24 +13,38 @@ pub struct Readback {
     buffer: Buffer,
     pub width: u32,
     pub height: u32,
+    pub level: u32,
+    texel: usize,
 }
 
 impl Readback {
     /// A buffer for level 0 of a 4-byte-per-texel colour image.
     pub fn new(device: &Device, image: &Image) -> Result<Self, GpuError> {
-        let vk::Extent2D { width, height } = image.desc.extent;
-        let size = width as u64 * height as u64 * 4;
-        let buffer = Buffer::new(device, "readback", size, vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuToCpu)?;
-        Ok(Self { buffer, width, height })
+        Self::level(device, image, 0, 4)
     }
 
-    /// Moves `image` from `from` to TRANSFER_SRC, copies level 0 into the buffer and makes the
-    /// copy visible to the host.
+    /// A buffer for mip `level` of an image with `texel`-byte texels.
+    pub fn level(device: &Device, image: &Image, level: u32, texel: usize) -> Result<Self, GpuError> {
+        let vk::Extent2D { width, height } = image.desc.extent;
+        let (width, height) = ((width >> level).max(1), (height >> level).max(1));
+        let size = width as u64 * height as u64 * texel as u64;
+        let buffer = Buffer::new(device, "readback", size, vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuToCpu)?;
+        Ok(Self { buffer, width, height, level, texel })
+    }
+
+    /// Moves the level from `from` to TRANSFER_SRC, copies it into the buffer and makes the
+    /// copy visible to the host. The level stays in TRANSFER_SRC.
     pub fn record(&self, device: &Device, cmd: vk::CommandBuffer, image: &Image, from: Access) {
-        let level0 = vk::ImageSubresourceRange::default().aspect_mask(image.aspect).level_count(1).layer_count(1);
-        transition(device, cmd, &[(image, level0, from, Access::TRANSFER_SRC)]);
+        let range = vk::ImageSubresourceRange::default()
+            .aspect_mask(image.aspect)
+            .base_mip_level(self.level)
+            .level_count(1)
+            .layer_count(1);
+        transition(device, cmd, &[(image, range, from, Access::TRANSFER_SRC)]);
         let region = vk::BufferImageCopy::default()
-            .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(image.aspect).layer_count(1))
+            .image_subresource(
+                vk::ImageSubresourceLayers::default().aspect_mask(image.aspect).mip_level(self.level).layer_count(1),
+            )
             .image_extent(vk::Extent3D { width: self.width, height: self.height, depth: 1 });
         unsafe {
             device.raw.cmd_copy_image_to_buffer(cmd, image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, self.buffer.raw, &[region]);
@@ -51,6 +65,6 @@ impl Readback {
     /// The texels, row by row from the top, after the submit that recorded the copy completed.
     pub fn bytes(&self) -> Result<Vec<u8>, GpuError> {
         let mapped = self.buffer.mapped().ok_or_else(|| GpuError::Config("readback buffer is not mapped".into()))?;
-        Ok(mapped[..(self.width as usize * self.height as usize * 4)].to_vec())
+        Ok(mapped[..(self.width as usize * self.height as usize * self.texel)].to_vec())
     }
 }

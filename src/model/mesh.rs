@@ -67,7 +67,20 @@ impl Mesh {
     /// missing normals (area-weighted, per position) and makes the draw ranges. Groups without
     /// a material, or whose material is missing, use a grey fallback.
     pub fn from_obj(obj: &ObjModel) -> Mesh {
-        let tri = triangulate(&obj.positions, obj.polygons());
+        Self::build(obj, obj.positions.clone(), obj.texcoords.clone())
+    }
+
+    /// As [`Mesh::from_obj`], taking the model so its big arrays move instead of copying.
+    pub fn from_obj_owned(mut obj: ObjModel) -> Mesh {
+        let positions = std::mem::take(&mut obj.positions);
+        let texcoords = obj.texcoords.take();
+        let mut mesh = Self::build(&ObjModel { positions: Vec::new(), ..obj }, positions, texcoords);
+        mesh.positions.shrink_to_fit();
+        mesh
+    }
+
+    fn build(obj: &ObjModel, positions: Vec<[f32; 3]>, texcoords: Option<Vec<[f32; 2]>>) -> Mesh {
+        let tri = triangulate(&positions, obj.polygons());
         for &p in &tri.fanned_fallbacks {
             log::warn!(
                 "{}:{}: polygon could not be ear-clipped (self-intersecting?); it was fanned",
@@ -101,7 +114,7 @@ impl Mesh {
         }
         let indices: Vec<u32> = tri.triangles.iter().flatten().copied().collect();
         let needs_generated = obj.normals.as_ref().is_none_or(|n| n.iter().any(Option::is_none));
-        let generated = needs_generated.then(|| normals::area_weighted(&obj.positions, &obj.position_ids, &tri.triangles));
+        let generated = needs_generated.then(|| normals::area_weighted(&positions, &obj.position_ids, &tri.triangles));
         let normals = match (&obj.normals, &generated) {
             (Some(read), Some(gen)) => read.iter().zip(gen).map(|(r, g)| r.unwrap_or(*g)).collect(),
             (Some(read), None) => read.iter().map(|r| r.expect("none missing")).collect(),
@@ -109,10 +122,10 @@ impl Mesh {
             (None, None) => unreachable!("generated when the file has none"),
         };
         Mesh {
-            positions: obj.positions.clone(),
+            positions,
             normals,
             normals_from_file: obj.normals.is_some(),
-            texcoords: obj.texcoords.clone(),
+            texcoords,
             indices,
             ranges,
             groups,

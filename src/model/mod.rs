@@ -6,6 +6,7 @@ pub mod mesh;
 pub mod normals;
 pub mod scene;
 pub mod scene_file;
+pub mod texture;
 pub mod triangulate;
 
 pub use camera::Camera;

@@ -139,7 +139,7 @@ fn object_name(path: &Path) -> String {
 
 /// Loads an OBJ into a mesh. Missing MTL files and textures are warnings (grey), not errors.
 pub fn load_mesh(path: &Path, options: &ObjOptions) -> Result<Mesh, AssetError> {
-    let mesh = Mesh::from_obj(&obj::load(path, options)?);
+    let mesh = Mesh::from_obj_owned(obj::load(path, options)?);
     if mesh.triangle_count() == 0 {
         return Err(AssetError::new(path, None, "the OBJ has no faces to draw"));
     }

@@ -16,7 +16,7 @@ pub struct Triangulation {
 
 pub fn triangulate<'a>(positions: &[[f32; 3]], polygons: impl Iterator<Item = &'a [u32]>) -> Triangulation {
     let mut t = Triangulation::default();
-    let mut scratch = Vec::new();
+    let mut scratch = Scratch::default();
     for (i, poly) in polygons.enumerate() {
         t.polygon_first.push(t.triangles.len() as u32);
         if !polygon(positions, poly, &mut t.triangles, &mut scratch) {
@@ -33,14 +33,24 @@ fn fan(poly: &[u32], out: &mut Vec<[u32; 3]>) {
     }
 }
 
+/// Buffers reused from polygon to polygon: a million quads should not mean a million allocations.
+#[derive(Default)]
+struct Scratch {
+    pts: Vec<DVec3>,
+    p2: Vec<[f64; 2]>,
+    flat: Vec<f64>,
+}
+
 /// Appends the triangles of one polygon; false when it had to fall back to a fan.
-fn polygon(positions: &[[f32; 3]], poly: &[u32], out: &mut Vec<[u32; 3]>, flat: &mut Vec<f64>) -> bool {
+fn polygon(positions: &[[f32; 3]], poly: &[u32], out: &mut Vec<[u32; 3]>, scratch: &mut Scratch) -> bool {
     if poly.len() <= 3 {
         fan(poly, out);
         return true;
     }
+    let Scratch { pts, p2, flat } = scratch;
     // f64 and centred: large coordinates (issue-319's are ~8000) keep their precision.
-    let pts: Vec<DVec3> = poly.iter().map(|&i| DVec3::from(positions[i as usize].map(f64::from))).collect();
+    pts.clear();
+    pts.extend(poly.iter().map(|&i| DVec3::from(positions[i as usize].map(f64::from))));
     let centre = pts.iter().copied().sum::<DVec3>() / pts.len() as f64;
     let mut normal = DVec3::ZERO;
     for (k, p) in pts.iter().enumerate() {
@@ -53,7 +63,8 @@ fn polygon(positions: &[[f32; 3]], poly: &[u32], out: &mut Vec<[u32; 3]>, flat: 
     };
     let u = n.any_orthonormal_vector();
     let v = n.cross(u);
-    let p2: Vec<[f64; 2]> = pts.iter().map(|p| [(*p - centre).dot(u), (*p - centre).dot(v)]).collect();
+    p2.clear();
+    p2.extend(pts.iter().map(|p| [(*p - centre).dot(u), (*p - centre).dot(v)]));
     // The winding is counter-clockwise about `n`, so a convex polygon turns left at every corner.
     let scale = p2.iter().map(|p| p[0].abs().max(p[1].abs())).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
     let turns_left = (0..p2.len()).all(|k| {
@@ -67,7 +78,7 @@ fn polygon(positions: &[[f32; 3]], poly: &[u32], out: &mut Vec<[u32; 3]>, flat: 
     }
     flat.clear();
     flat.extend(p2.iter().flatten());
-    match earcutr::earcut(flat, &[], 2) {
+    match earcutr::earcut(&flat[..], &[], 2) {
         Ok(idx) if idx.len() == 3 * (poly.len() - 2) => {
             for t in idx.chunks_exact(3) {
                 let (a, b, c) = (p2[t[0]], p2[t[1]], p2[t[2]]);

@@ -1,9 +1,11 @@
 //! Layer 4: turns a model into GPU work and draws it to an offscreen target.
 
+pub mod pipelines;
 pub mod png;
 pub mod renderer;
 pub mod target;
+pub mod textures;
 pub mod uniforms;
 pub mod upload;
 
-pub use renderer::{render, Frame, Prepared, Timings};
+pub use renderer::{render, Frame, Prepared, RenderOptions, Timings};

@@ -6,16 +6,17 @@ use std::time::{Duration, Instant};
 use ash::vk;
 use glam::Mat4;
 
-use super::target::{RenderTarget, COLOR_FORMAT, DEPTH_FORMAT};
-use super::uniforms::{FrameUniforms, MaterialUniforms, ObjectPush, MAX_LIGHTS};
-use super::upload::{GpuScene, FRAME_SET, MATERIAL_SET};
-use crate::gpu::descriptors::PipelineLayout;
+use std::collections::BTreeMap;
+
+use super::pipelines::{self, MeshPipeline};
+use super::target::RenderTarget;
+use super::uniforms::{FrameUniforms, ObjectPush, MAX_LIGHTS};
+use super::upload::{used_unit_counts, GpuScene, FRAME_SET, MATERIAL_SET};
 use crate::gpu::image::Access;
-use crate::gpu::pipeline::{GraphicsDesc, Pipeline, VertexStream};
 use crate::gpu::readback::Readback;
-use crate::gpu::shader::{self, ShaderModule};
 use crate::gpu::{Context, GpuError};
 use crate::model::Scene;
+use crate::Result;
 
 /// An RGBA8 image, sRGB-encoded, rows from the top.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,62 +35,48 @@ pub struct Timings {
     pub readback: Duration,
 }
 
-/// A scene made ready to draw: pipeline, target and uploaded data.
-pub struct Prepared<'a> {
-    ctx: &'a Context,
-    layout: PipelineLayout,
-    pipeline: Pipeline,
-    target: RenderTarget,
-    scene: GpuScene,
-    background: [f32; 3],
-    pub timings: Timings,
-    // Shader modules are only needed while the pipeline is created, but are cheap to keep.
-    _modules: [ShaderModule; 2],
+/// Choices about how, not what, to render.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RenderOptions {
+    /// Make every mip chain on the CPU even where the GPU could blit it.
+    pub force_cpu_mips: bool,
 }
 
-const VERTEX_STREAMS: [VertexStream; 2] = [
-    VertexStream { location: 0, format: vk::Format::R32G32B32_SFLOAT, stride: 12 },
-    VertexStream { location: 1, format: vk::Format::R32G32B32_SFLOAT, stride: 12 },
-];
+/// A scene made ready to draw: pipelines, target and uploaded data.
+pub struct Prepared<'a> {
+    ctx: &'a Context,
+    // Drop order: data referencing the pipelines' layouts goes first.
+    scene: GpuScene,
+    pipelines: BTreeMap<u32, MeshPipeline>,
+    target: RenderTarget,
+    background: [f32; 3],
+    pub timings: Timings,
+}
 
 impl<'a> Prepared<'a> {
-    pub fn new(ctx: &'a Context, scene: &Scene) -> Result<Self, GpuError> {
+    pub fn new(ctx: &'a Context, scene: &Scene) -> Result<Self> {
+        Self::with_options(ctx, scene, &RenderOptions::default())
+    }
+
+    pub fn with_options(ctx: &'a Context, scene: &Scene, options: &RenderOptions) -> Result<Self> {
         let device = &ctx.device;
         if scene.lights.len() > MAX_LIGHTS {
             return Err(GpuError::Unsupported(format!(
                 "the scene has {} lights; at most {MAX_LIGHTS} are supported",
                 scene.lights.len()
-            )));
+            ))
+            .into());
         }
         let [w, h] = scene.output.size;
         let target = RenderTarget::new(device, w, h, scene.output.samples)?;
 
         let t = Instant::now();
-        let vs = ShaderModule::new(device, shader::find("mesh.vert", "default")?, ctx.shader_compiler)?;
-        let fs = ShaderModule::new(device, shader::find("mesh.frag", "default")?, ctx.shader_compiler)?;
-        let layout = PipelineLayout::from_shaders(device, &[&vs, &fs])?;
-        layout.expect_uniform(FRAME_SET, 0, std::mem::size_of::<FrameUniforms>())?;
-        layout.expect_uniform(MATERIAL_SET, 0, std::mem::size_of::<MaterialUniforms>())?;
-        layout.expect_push_constant(std::mem::size_of::<ObjectPush>())?;
-        let pipeline = Pipeline::graphics(
-            device,
-            &ctx.pipeline_cache,
-            &GraphicsDesc {
-                vertex: &vs,
-                fragment: &fs,
-                layout: &layout,
-                streams: &VERTEX_STREAMS,
-                color_format: COLOR_FORMAT,
-                depth_format: DEPTH_FORMAT,
-                samples: target.samples,
-                // OBJ files disagree about winding; draw both sides and let depth sort it out.
-                cull_mode: vk::CullModeFlags::NONE,
-            },
-        )?;
+        // Compile only the permutations the scene's materials use.
+        let pipelines = pipelines::for_units(ctx, used_unit_counts(scene), target.samples)?;
         let pipeline_time = t.elapsed();
 
         let t = Instant::now();
-        let mut gpu_scene = GpuScene::upload(device, &layout, scene)?;
+        let mut gpu_scene = GpuScene::upload(device, &pipelines, scene, options.force_cpu_mips)?;
         let camera = scene.camera();
         let lights = scene.lights_for(&camera);
         gpu_scene.set_frame(&FrameUniforms::new(&camera, scene.aspect(), scene.ambient, &lights))?;
@@ -97,18 +84,21 @@ impl<'a> Prepared<'a> {
 
         Ok(Self {
             ctx,
-            layout,
-            pipeline,
-            target,
             scene: gpu_scene,
+            pipelines,
+            target,
             background: scene.output.background,
             timings: Timings { pipeline: pipeline_time, upload, ..Default::default() },
-            _modules: [vs, fs],
         })
     }
 
+    /// How many pipelines (permutations) this scene compiled.
+    pub fn pipeline_count(&self) -> usize {
+        self.pipelines.len()
+    }
+
     /// Draws the scene into the target and waits for it.
-    pub fn draw(&mut self) -> Result<(), GpuError> {
+    pub fn draw(&mut self) -> Result<()> {
         let t = Instant::now();
         let device = &self.ctx.device;
         device.one_shot(|cmd| {
@@ -124,20 +114,26 @@ impl<'a> Prepared<'a> {
         let raw = &device.raw;
         self.target.begin(device, cmd, self.background);
         let push = ObjectPush::new(Mat4::IDENTITY);
+        let mut bound: Option<u32> = None;
         unsafe {
-            raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
-            raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layout.raw, FRAME_SET, &[self.scene.frame_set], &[]);
             for o in &self.scene.objects {
-                let buffers: Vec<vk::Buffer> = o.streams.iter().map(|b| b.raw).collect();
-                let offsets = vec![0; buffers.len()];
-                raw.cmd_bind_vertex_buffers(cmd, 0, &buffers, &offsets);
                 raw.cmd_bind_index_buffer(cmd, o.indices.raw, 0, vk::IndexType::UINT32);
-                if let Some(range) = self.layout.push_constant {
-                    raw.cmd_push_constants(cmd, self.layout.raw, range.stage_flags, 0, bytemuck::bytes_of(&push));
-                }
-                for (r, set) in &o.draws {
-                    raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layout.raw, MATERIAL_SET, &[*set], &[]);
-                    raw.cmd_draw_indexed(cmd, r.count, 1, r.first, 0, 0);
+                for d in &o.draws {
+                    let p = &self.pipelines[&d.units];
+                    if bound != Some(d.units) {
+                        raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p.pipeline.raw);
+                        raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, FRAME_SET, &[self.scene.frame_set], &[]);
+                        bound = Some(d.units);
+                    }
+                    // Each draw binds the streams its permutation reads: UVs only when textured.
+                    let n = if p.uses_uv { 3 } else { 2 };
+                    let buffers: Vec<vk::Buffer> = o.streams.iter().take(n).map(|b| b.raw).collect();
+                    raw.cmd_bind_vertex_buffers(cmd, 0, &buffers, &vec![0; buffers.len()]);
+                    if let Some(range) = p.layout.push_constant {
+                        raw.cmd_push_constants(cmd, p.layout.raw, range.stage_flags, 0, bytemuck::bytes_of(&push));
+                    }
+                    raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, MATERIAL_SET, &[d.set], &[]);
+                    raw.cmd_draw_indexed(cmd, d.range.count, 1, d.range.first, 0, 0);
                 }
             }
         }
@@ -145,7 +141,7 @@ impl<'a> Prepared<'a> {
     }
 
     /// Copies the last drawn image to host memory.
-    pub fn read(&mut self) -> Result<Frame, GpuError> {
+    pub fn read(&mut self) -> Result<Frame> {
         let t = Instant::now();
         let device = &self.ctx.device;
         let readback = Readback::new(device, &self.target.output)?;
@@ -160,7 +156,7 @@ impl<'a> Prepared<'a> {
 }
 
 /// Prepares, draws and reads back `scene` once.
-pub fn render(ctx: &Context, scene: &Scene) -> Result<(Frame, Timings), GpuError> {
+pub fn render(ctx: &Context, scene: &Scene) -> Result<(Frame, Timings)> {
     let mut p = Prepared::new(ctx, scene)?;
     p.draw()?;
     let frame = p.read()?;

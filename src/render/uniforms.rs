@@ -4,6 +4,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 
+use crate::model::texture::Combine;
 use crate::model::{Camera, Light, Material};
 
 /// `MAX_LIGHTS` in `shaders/frame.glsl`.
@@ -42,6 +43,9 @@ impl FrameUniforms {
     }
 }
 
+/// `MAX_UNITS` in `shaders/material.glsl`.
+pub const MAX_UNITS: usize = 8;
+
 /// `Material` in `shaders/material.glsl`: set 1, binding 0.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
@@ -49,6 +53,9 @@ pub struct MaterialUniforms {
     pub ambient: [f32; 4],
     pub diffuse: [f32; 4],
     pub specular: [f32; 4],
+    pub uv: [[f32; 4]; MAX_UNITS],
+    pub combine: [u32; MAX_UNITS],
+    pub flags: [u32; 4],
 }
 
 impl From<&Material> for MaterialUniforms {
@@ -56,7 +63,23 @@ impl From<&Material> for MaterialUniforms {
         let [ar, ag, ab] = m.ambient;
         let [dr, dg, db] = m.diffuse;
         let [sr, sg, sb] = m.specular;
-        Self { ambient: [ar, ag, ab, 0.0], diffuse: [dr, dg, db, m.dissolve], specular: [sr, sg, sb, m.shininess] }
+        let mut u = Self {
+            ambient: [ar, ag, ab, 0.0],
+            diffuse: [dr, dg, db, m.dissolve],
+            specular: [sr, sg, sb, m.shininess],
+            uv: [[1.0, 1.0, 0.0, 0.0]; MAX_UNITS],
+            combine: [0; MAX_UNITS],
+            flags: [m.unlit as u32, 0, 0, 0],
+        };
+        for (i, unit) in m.units.iter().take(MAX_UNITS).enumerate() {
+            u.uv[i] = [unit.uv_scale[0], unit.uv_scale[1], unit.uv_offset[0], unit.uv_offset[1]];
+            u.combine[i] = match unit.combine {
+                Combine::Modulate => 0,
+                Combine::Decal => 1,
+                Combine::Add => 2,
+            };
+        }
+        u
     }
 }
 

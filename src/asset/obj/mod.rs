@@ -97,6 +97,12 @@ impl Source<'_> {
     }
 }
 
+/// Chunks (64 KiB each) the pass may run ahead of tobj. Files put their `v` lines first and
+/// their faces after; the faces produce no output, so the further the pass can run ahead
+/// through the coordinates, the more of its face work overlaps tobj's number parsing. 512
+/// chunks (32 MiB) lets it; more buys little and costs peak memory.
+const CHANNEL_CHUNKS: usize = 512;
+
 /// Loads an OBJ file and the MTL files it names.
 pub fn load(path: &Path, options: &ObjOptions) -> Result<ObjModel, AssetError> {
     let root = AssetRoot::of_file(path, options.allow_outside_assets);
@@ -138,7 +144,7 @@ fn read(
         ignore_points: false,
         ignore_lines: false,
     };
-    let (tx, rx) = std::sync::mpsc::sync_channel(16);
+    let (tx, rx) = std::sync::mpsc::sync_channel(CHANNEL_CHUNKS);
     let (parsed, (r, error)) = std::thread::scope(|s| {
         let producer = s.spawn(move || pass.run(tx));
         let mut reader = ChunkReader::new(rx);

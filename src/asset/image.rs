@@ -1,0 +1,88 @@
+//! Image files into texels: PNG, JPEG, GIF, BMP, TGA as 8-bit RGBA; HDR and EXR as f32 RGBA.
+//!
+//! The header is read first, so an absurd size is refused before anything is decoded, and
+//! decoding runs under `image::Limits`, so a decompression bomb is an error, not an abort.
+//! 1-, 2- and 3-channel images are expanded to 4 channels (lavapipe cannot blit RGB formats).
+
+use std::path::Path;
+
+use image::{DynamicImage, ImageReader, Limits};
+
+use super::AssetError;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Texels {
+    /// Four bytes per texel, rows from the top.
+    Rgba8(Vec<u8>),
+    /// Four f32 per texel, rows from the top (HDR, EXR).
+    Rgba32F(Vec<f32>),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct TexelImage {
+    pub width: u32,
+    pub height: u32,
+    pub texels: Texels,
+}
+
+impl TexelImage {
+    /// Mirrors the rows: the seed's `UNPACK_FLIP_Y_WEBGL`.
+    pub fn flip_rows(&mut self) {
+        let (w, h) = (self.width as usize, self.height as usize);
+        fn flip<T>(data: &mut [T], row: usize, h: usize) {
+            for y in 0..h / 2 {
+                let (top, bottom) = data.split_at_mut((h - 1 - y) * row);
+                top[y * row..(y + 1) * row].swap_with_slice(&mut bottom[..row]);
+            }
+        }
+        match &mut self.texels {
+            Texels::Rgba8(d) => flip(d, w * 4, h),
+            Texels::Rgba32F(d) => flip(d, w * 4, h),
+        }
+    }
+}
+
+/// Bytes a decoder may allocate: 1 GiB covers a 16384² RGBA f32 image.
+const MAX_ALLOC: u64 = 1 << 30;
+
+/// Decodes `path`, refusing images wider or taller than `max_dim` (the device's limit).
+pub fn load(path: &Path, max_dim: u32) -> Result<TexelImage, AssetError> {
+    let err = |m: String| AssetError::new(path, None, m);
+    let open = || {
+        ImageReader::open(path)
+            .map_err(|e| err(format!("cannot read texture: {e}")))?
+            .with_guessed_format()
+            .map_err(|e| err(format!("cannot read texture: {e}")))
+    };
+    let (w, h) = open()?.into_dimensions().map_err(|e| err(format!("not a readable image: {e}")))?;
+    if w == 0 || h == 0 || w > max_dim || h > max_dim {
+        return Err(err(format!("the image is {w}x{h}; textures must be 1..={max_dim} on each side on this device")));
+    }
+    let mut reader = open()?;
+    let mut limits = Limits::default();
+    limits.max_image_width = Some(max_dim);
+    limits.max_image_height = Some(max_dim);
+    limits.max_alloc = Some(MAX_ALLOC);
+    reader.limits(limits);
+    let img = reader.decode().map_err(|e| err(format!("cannot decode image: {e}")))?;
+    Ok(from_dynamic(img))
+}
+
+fn from_dynamic(img: DynamicImage) -> TexelImage {
+    let (width, height) = (img.width(), img.height());
+    let float = matches!(img, DynamicImage::ImageRgb32F(_) | DynamicImage::ImageRgba32F(_));
+    let texels = if float { Texels::Rgba32F(img.into_rgba32f().into_raw()) } else { Texels::Rgba8(img.into_rgba8().into_raw()) };
+    TexelImage { width, height, texels }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flip_rows_mirrors() {
+        let mut i = TexelImage { width: 1, height: 3, texels: Texels::Rgba8((0..12).collect()) };
+        i.flip_rows();
+        assert_eq!(i.texels, Texels::Rgba8(vec![8, 9, 10, 11, 4, 5, 6, 7, 0, 1, 2, 3]));
+    }
+}

@@ -1,0 +1,139 @@
+//! Textures as a scene describes them: where the texels come from, how they are sampled, and
+//! how each texture unit combines with the colour so far.
+
+use std::path::PathBuf;
+
+use crate::asset::image::{self, TexelImage, Texels};
+use crate::asset::AssetError;
+use crate::gpu::sampler::SamplerDesc;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum TextureSource {
+    File(PathBuf),
+    /// The seed's procedural checkerboard: `size`² texels of `rows`×`cols` patches, 0 and 255.
+    Checkerboard { size: u32, rows: u32, cols: u32 },
+    /// One texel of this linear RGBA colour.
+    Solid([f32; 4]),
+    /// Raw RGBA8 texels, rows from v = 0 (the seed's `Uint8Array`).
+    Texels { width: u32, height: u32, rgba: Vec<u8> },
+}
+
+/// How texel values are read: the material role decides, an override is allowed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ColorSpace {
+    /// Colour maps: `R8G8B8A8_SRGB`, filtered in linear light.
+    #[default]
+    Srgb,
+    /// Data maps (normals, heights): `R8G8B8A8_UNORM`.
+    Linear,
+}
+
+/// How a unit's sample joins the colour so far.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Combine {
+    /// The seed's `color * texture(Tex0, uv) * texture(Tex1, uv)`.
+    #[default]
+    Modulate,
+    /// The texture over the colour by its alpha.
+    Decal,
+    Add,
+}
+
+impl std::str::FromStr for Combine {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "modulate" => Ok(Self::Modulate),
+            "decal" => Ok(Self::Decal),
+            "add" => Ok(Self::Add),
+            _ => Err(format!("unknown combine `{s}`; expected modulate, decal or add")),
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    pub source: TextureSource,
+    /// Further mip levels, each its own image (the seed's `level` parameter); empty: generated.
+    pub levels: Vec<TextureSource>,
+    /// Mirror rows on upload (`UNPACK_FLIP_Y_WEBGL`). Image files default to true, so OBJ
+    /// texture coordinates (origin bottom-left) show them the right way up.
+    pub flip_y: bool,
+    pub color_space: ColorSpace,
+}
+
+impl Texture {
+    pub fn new(source: TextureSource) -> Self {
+        let flip_y = matches!(source, TextureSource::File(_));
+        Self { source, levels: Vec::new(), flip_y, color_space: ColorSpace::Srgb }
+    }
+}
+
+/// One texture unit: a texture, its sampler, a UV transform and a combine op.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TextureUnit {
+    pub texture: Texture,
+    pub sampler: SamplerDesc,
+    /// uv' = uv * scale + offset (MTL's `-s` and `-o`).
+    pub uv_scale: [f32; 2],
+    pub uv_offset: [f32; 2],
+    pub combine: Combine,
+}
+
+impl TextureUnit {
+    pub fn new(texture: Texture) -> Self {
+        Self { texture, sampler: SamplerDesc::default(), uv_scale: [1.0; 2], uv_offset: [0.0; 2], combine: Combine::Modulate }
+    }
+}
+
+/// The seed's texel loop, exactly: patch parity by `floor(i / (size / rows))`.
+pub fn checkerboard(size: u32, rows: u32, cols: u32) -> Vec<u8> {
+    let mut texels = vec![0u8; 4 * size as usize * size as usize];
+    let (pr, pc) = (size as f64 / rows as f64, size as f64 / cols as f64);
+    for i in 0..size as usize {
+        for j in 0..size as usize {
+            let patchx = (i as f64 / pr).floor() as u64;
+            let patchy = (j as f64 / pc).floor() as u64;
+            let c = if patchx % 2 != patchy % 2 { 255 } else { 0 };
+            let at = 4 * i * size as usize + 4 * j;
+            texels[at..at + 4].copy_from_slice(&[c, c, c, 255]);
+        }
+    }
+    texels
+}
+
+/// Resolves a source to texels (files decoded under `max_dim`), flipped if asked.
+pub fn load_source(source: &TextureSource, flip_y: bool, max_dim: u32) -> Result<TexelImage, AssetError> {
+    let mut img = match source {
+        TextureSource::File(p) => image::load(p, max_dim)?,
+        TextureSource::Checkerboard { size, rows, cols } => {
+            TexelImage { width: *size, height: *size, texels: Texels::Rgba8(checkerboard(*size, *rows, *cols)) }
+        }
+        TextureSource::Solid(c) => {
+            let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+            let srgb = |v: f32| q(crate::gpu::mips_cpu::linear_to_srgb(v.clamp(0.0, 1.0)));
+            TexelImage { width: 1, height: 1, texels: Texels::Rgba8(vec![srgb(c[0]), srgb(c[1]), srgb(c[2]), q(c[3])]) }
+        }
+        TextureSource::Texels { width, height, rgba } => {
+            TexelImage { width: *width, height: *height, texels: Texels::Rgba8(rgba.clone()) }
+        }
+    };
+    if flip_y {
+        img.flip_rows();
+    }
+    Ok(img)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seed_checkerboard() {
+        let t = checkerboard(64, 8, 8);
+        // Texel (i=0, j=8): patch (0, 1), different parity: white. (8, 8): black.
+        assert_eq!(&t[4 * 8..4 * 8 + 4], &[255, 255, 255, 255]);
+        assert_eq!(&t[4 * (8 * 64 + 8)..][..4], &[0, 0, 0, 255]);
+        assert_eq!(&t[..4], &[0, 0, 0, 255]);
+    }
+}

@@ -1,0 +1,54 @@
+//! A scene's textures on the GPU: each distinct texture uploaded once, with its mips.
+
+use ash::vk;
+
+use crate::asset::image::Texels;
+use crate::gpu::texture::{Texture as GpuTexture, TextureDesc};
+use crate::gpu::Device;
+use crate::model::texture::{load_source, ColorSpace, Texture};
+use crate::Error;
+
+/// Uploads `texture`; `mipmaps` when its sampler uses them.
+pub fn upload(device: &Device, texture: &Texture, mipmaps: bool, force_cpu_mips: bool) -> Result<GpuTexture, Error> {
+    let max = device.limits().max_image_dimension2_d;
+    let base = load_source(&texture.source, texture.flip_y, max)?;
+    let (format, to_bytes): (vk::Format, fn(Texels) -> Vec<u8>) = match (&base.texels, texture.color_space) {
+        (Texels::Rgba32F(_), _) => (vk::Format::R32G32B32A32_SFLOAT, float_bytes),
+        (Texels::Rgba8(_), ColorSpace::Srgb) => (vk::Format::R8G8B8A8_SRGB, rgba8_bytes),
+        (Texels::Rgba8(_), ColorSpace::Linear) => (vk::Format::R8G8B8A8_UNORM, rgba8_bytes),
+    };
+    let (w, h) = (base.width, base.height);
+    let mut levels = vec![to_bytes(base.texels)];
+    for (i, src) in texture.levels.iter().enumerate() {
+        let l = load_source(src, texture.flip_y, max)?;
+        let want = ((w >> (i + 1)).max(1), (h >> (i + 1)).max(1));
+        if (l.width, l.height) != want {
+            return Err(Error::Usage(format!(
+                "mip level {} is {}x{}; level {} of a {w}x{h} texture must be {}x{}",
+                i + 1,
+                l.width,
+                l.height,
+                i + 1,
+                want.0,
+                want.1
+            )));
+        }
+        levels.push(to_bytes(l.texels));
+    }
+    let desc = TextureDesc { width: w, height: h, format, levels: &levels, mipmaps, force_cpu_mips };
+    Ok(GpuTexture::upload(device, "texture", &desc)?)
+}
+
+fn rgba8_bytes(t: Texels) -> Vec<u8> {
+    match t {
+        Texels::Rgba8(v) => v,
+        Texels::Rgba32F(_) => unreachable!("chosen by format"),
+    }
+}
+
+fn float_bytes(t: Texels) -> Vec<u8> {
+    match t {
+        Texels::Rgba32F(v) => v.iter().flat_map(|f| f.to_le_bytes()).collect(),
+        Texels::Rgba8(_) => unreachable!("chosen by format"),
+    }
+}
