@@ -4,6 +4,7 @@ pub mod camera;
 pub mod material;
 pub mod mesh;
 pub mod normals;
+pub mod primitives;
 pub mod scene;
 pub mod scene_file;
 pub mod texture;

@@ -15,7 +15,22 @@
 //! direction = [-0.4, -1.0, -0.6]  # the way the light travels
 //! color = [1.0, 1.0, 1.0]
 //! [[object]]
-//! mesh = "cube.obj"               # relative to the scene file
+//! mesh = "cube.obj"               # relative to the scene file, or quad, plane, cube, sphere
+//! unlit = false                   # true: Kd and the textures only
+//! [[object.texture]]              # unit 0; more [[object.texture]] are units 1, 2, ...
+//! source = "brick.gif"            # or { checkerboard = { size = 64, rows = 8, cols = 8 } }
+//!                                 # or { color = [r, g, b, a] }
+//! flip_y = true                   # default: true for files, false for procedural sources
+//! mag_filter = "NEAREST"          # NEAREST, LINEAR (or lower case)
+//! min_filter = "LINEAR_MIPMAP_LINEAR" # NEAREST, LINEAR, {NEAREST,LINEAR}_MIPMAP_{NEAREST,LINEAR}
+//! anisotropy = 8                  # 1..16, clamped to the device
+//! wrap = ["repeat", "clamp"]      # or one of repeat, clamp, mirror for both axes
+//! uv_scale = [4.0, 4.0]           # uv' = uv * scale + offset
+//! uv_offset = [0.0, 0.0]
+//! combine = "modulate"            # modulate, decal, add
+//! lod_bias = 0.0                  # also min_lod, max_lod
+//! color_space = "srgb"            # srgb (colour maps) or linear (data maps)
+//! levels = ["l1.png", "l2.png"]   # optional: each mip level as its own image
 //! ```
 
 use std::path::Path;
@@ -24,6 +39,8 @@ use glam::Vec3;
 use serde::Deserialize;
 use toml::Spanned;
 
+use super::primitives;
+use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
 use super::scene::{load_mesh, CameraSpec, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y};
 use crate::asset::obj::ObjOptions;
 use crate::asset::paths::AssetRoot;
@@ -73,6 +90,63 @@ struct LightTable {
 #[serde(deny_unknown_fields)]
 struct ObjectTable {
     mesh: Spanned<String>,
+    /// Colour = Kd and the texture units, without lighting.
+    #[serde(default)]
+    unlit: bool,
+    /// Texture units 0..N; they replace the units of every material of the mesh.
+    #[serde(default)]
+    texture: Vec<Spanned<TextureTable>>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum SourceSpec {
+    Path(String),
+    Table(SourceTable),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SourceTable {
+    checkerboard: Option<CheckerTable>,
+    /// Linear RGBA.
+    color: Option<[f32; 4]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CheckerTable {
+    size: u32,
+    rows: u32,
+    cols: u32,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum WrapSpec {
+    Both(String),
+    PerAxis([String; 2]),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TextureTable {
+    source: SourceSpec,
+    flip_y: Option<bool>,
+    mag_filter: Option<String>,
+    min_filter: Option<String>,
+    anisotropy: Option<f32>,
+    wrap: Option<WrapSpec>,
+    uv_scale: Option<[f32; 2]>,
+    uv_offset: Option<[f32; 2]>,
+    combine: Option<String>,
+    lod_bias: Option<f32>,
+    min_lod: Option<f32>,
+    max_lod: Option<f32>,
+    color_space: Option<String>,
+    /// Mip levels 1.. as their own images (the seed's `level` parameter).
+    #[serde(default)]
+    levels: Vec<SourceSpec>,
 }
 
 struct Ctx<'a> {
@@ -100,6 +174,99 @@ impl Ctx<'_> {
         }
         Ok(x)
     }
+}
+
+impl Ctx<'_> {
+    fn source(&self, root: &AssetRoot, dir: &Path, span: &std::ops::Range<usize>, s: &SourceSpec) -> Result<TextureSource, AssetError> {
+        match s {
+            SourceSpec::Path(p) => {
+                let resolved = root.resolve(dir, p).or_else(|e| self.err(span.clone(), format!("texture `source`: {e}")))?;
+                if !resolved.is_file() {
+                    return self.err(span.clone(), format!("texture file {} not found", resolved.display()));
+                }
+                Ok(TextureSource::File(resolved))
+            }
+            SourceSpec::Table(SourceTable { checkerboard: Some(c), color: None }) => {
+                if c.size == 0 || c.size > MAX_SIZE || c.rows == 0 || c.cols == 0 {
+                    return self.err(span.clone(), "`checkerboard` needs size in 1..=16384 and rows, cols >= 1");
+                }
+                Ok(TextureSource::Checkerboard { size: c.size, rows: c.rows, cols: c.cols })
+            }
+            SourceSpec::Table(SourceTable { checkerboard: None, color: Some(c) }) => {
+                if c.iter().any(|x| !x.is_finite()) {
+                    return self.err(span.clone(), "`color` must be four finite numbers");
+                }
+                Ok(TextureSource::Solid(*c))
+            }
+            SourceSpec::Table(_) => self.err(span.clone(), "texture `source` must be a file name, { checkerboard = {...} } or { color = [r, g, b, a] }"),
+        }
+    }
+
+    fn unit(&self, root: &AssetRoot, dir: &Path, t: &Spanned<TextureTable>) -> Result<TextureUnit, AssetError> {
+        let span = t.span();
+        let t = t.get_ref();
+        let bad = |msg: String| self.err::<TextureUnit>(span.clone(), msg);
+        let mut texture = Texture::new(self.source(root, dir, &span, &t.source)?);
+        for l in &t.levels {
+            texture.levels.push(self.source(root, dir, &span, l)?);
+        }
+        if let Some(f) = t.flip_y {
+            texture.flip_y = f;
+        }
+        match t.color_space.as_deref().map(str::to_ascii_lowercase).as_deref() {
+            None | Some("srgb") => {}
+            Some("linear") => texture.color_space = ColorSpace::Linear,
+            Some(other) => return bad(format!("unknown color_space `{other}`; expected srgb or linear")),
+        }
+        let mut unit = TextureUnit::new(texture);
+        if let Some(m) = &t.mag_filter {
+            unit.sampler.mag = m.parse().or_else(bad_str(&bad))?;
+        }
+        if let Some(m) = &t.min_filter {
+            unit.sampler.min = m.parse().or_else(bad_str(&bad))?;
+        }
+        match &t.wrap {
+            None => {}
+            Some(WrapSpec::Both(w)) => unit.sampler.wrap = [w.parse().or_else(bad_str(&bad))?; 2],
+            Some(WrapSpec::PerAxis([u, v])) => {
+                unit.sampler.wrap = [u.parse().or_else(bad_str(&bad))?, v.parse().or_else(bad_str(&bad))?]
+            }
+        }
+        if let Some(a) = t.anisotropy {
+            if !(1.0..=16.0).contains(&a) {
+                return bad(format!("`anisotropy` must be 1..16, got {a}"));
+            }
+            unit.sampler.anisotropy = a;
+        }
+        let finite = |name: &str, v: &[f32]| if v.iter().all(|x| x.is_finite()) { Ok(()) } else { bad(format!("`{name}` must be finite")).map(|_| ()) };
+        if let Some(s) = t.uv_scale {
+            finite("uv_scale", &s)?;
+            unit.uv_scale = s;
+        }
+        if let Some(o) = t.uv_offset {
+            finite("uv_offset", &o)?;
+            unit.uv_offset = o;
+        }
+        if let Some(c) = &t.combine {
+            unit.combine = c.parse().or_else(bad_str(&bad))?;
+        }
+        for (name, v, slot) in [("lod_bias", t.lod_bias, 0), ("min_lod", t.min_lod, 1)] {
+            if let Some(v) = v {
+                finite(name, &[v])?;
+                if slot == 0 { unit.sampler.lod_bias = v } else { unit.sampler.min_lod = v }
+            }
+        }
+        if let Some(v) = t.max_lod {
+            finite("max_lod", &[v])?;
+            unit.sampler.max_lod = Some(v);
+        }
+        Ok(unit)
+    }
+}
+
+/// Turns a parse message into this texture's error at its line.
+fn bad_str<'a, T>(bad: &'a dyn Fn(String) -> Result<TextureUnit, AssetError>) -> impl Fn(String) -> Result<T, AssetError> + 'a {
+    move |m| Err(bad(m).unwrap_err())
 }
 
 pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
@@ -174,15 +341,31 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
     let dir = path.parent().unwrap_or(Path::new(""));
     let mut objects = Vec::new();
     for o in &file.object {
-        let mesh_path = match root.resolve(dir, o.mesh.get_ref()) {
-            Ok(p) => p,
-            Err(e) => return cx.err(o.mesh.span(), format!("`mesh`: {e}")),
-        };
-        if !mesh_path.is_file() {
-            return cx.err(o.mesh.span(), format!("mesh file {} not found", mesh_path.display()));
-        }
         let name = o.mesh.get_ref().clone();
-        objects.push(Object { name, mesh: load_mesh(&mesh_path, options)? });
+        let mut mesh = match primitives::by_name(&name) {
+            Some(m) => m,
+            None => {
+                let mesh_path = match root.resolve(dir, &name) {
+                    Ok(p) => p,
+                    Err(e) => return cx.err(o.mesh.span(), format!("`mesh`: {e}")),
+                };
+                if !mesh_path.is_file() {
+                    return cx.err(
+                        o.mesh.span(),
+                        format!("mesh file {} not found (built-ins: {})", mesh_path.display(), primitives::NAMES.join(", ")),
+                    );
+                }
+                load_mesh(&mesh_path, options)?
+            }
+        };
+        let units = o.texture.iter().map(|t| cx.unit(&root, dir, t)).collect::<Result<Vec<_>, _>>()?;
+        for m in &mut mesh.materials {
+            if !o.texture.is_empty() {
+                m.units = units.clone();
+            }
+            m.unlit |= o.unlit;
+        }
+        objects.push(Object { name, mesh });
     }
     Ok(Scene { output, ambient, camera, lights, objects })
 }

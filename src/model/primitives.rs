@@ -1,0 +1,130 @@
+//! Built-in meshes a scene can name instead of a file: `quad`, `plane`, `cube`, `sphere`.
+//! Each has texture coordinates and a white material, so textures show as they are.
+
+use std::f32::consts::PI;
+
+use super::material::Material;
+use super::mesh::{DrawRange, GroupRange, Mesh};
+
+pub const NAMES: [&str; 4] = ["quad", "plane", "cube", "sphere"];
+
+pub fn by_name(name: &str) -> Option<Mesh> {
+    Some(match name {
+        "quad" => quad(),
+        "plane" => plane(),
+        "cube" => cube(),
+        "sphere" => sphere(48, 24),
+        _ => return None,
+    })
+}
+
+fn finish(positions: Vec<[f32; 3]>, normals: Vec<[f32; 3]>, texcoords: Vec<[f32; 2]>, indices: Vec<u32>, name: &str) -> Mesh {
+    let count = indices.len() as u32;
+    Mesh {
+        positions,
+        normals,
+        normals_from_file: true,
+        texcoords: Some(texcoords),
+        indices,
+        ranges: vec![DrawRange { first: 0, count, material: 0 }],
+        groups: vec![GroupRange { object: name.into(), group: String::new(), material: 0, first: 0, count: count / 3 }],
+        materials: vec![Material::white()],
+    }
+}
+
+/// The seed's square: ±0.7 in XY facing +Z, UVs 0..1, indices [0,1,2, 0,2,3].
+pub fn quad() -> Mesh {
+    let s = 0.7;
+    finish(
+        vec![[-s, -s, 0.0], [s, -s, 0.0], [s, s, 0.0], [-s, s, 0.0]],
+        vec![[0.0, 0.0, 1.0]; 4],
+        vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+        vec![0, 1, 2, 0, 2, 3],
+        "quad",
+    )
+}
+
+/// 20×20 in XZ at y = 0, normal +Y, UVs 0..1 across the whole plane (u along +x, v along −z).
+pub fn plane() -> Mesh {
+    let h = 10.0;
+    finish(
+        vec![[-h, 0.0, h], [h, 0.0, h], [h, 0.0, -h], [-h, 0.0, -h]],
+        vec![[0.0, 1.0, 0.0]; 4],
+        vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
+        vec![0, 1, 2, 0, 2, 3],
+        "plane",
+    )
+}
+
+/// 2×2×2, centred, UVs 0..1 on every face, counter-clockwise seen from outside.
+pub fn cube() -> Mesh {
+    let (mut p, mut n, mut t, mut idx) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    // (normal, u axis, v axis): u × v = normal, so each face winds outwards.
+    let faces: [([f32; 3], [f32; 3], [f32; 3]); 6] = [
+        ([1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]),
+        ([-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]),
+        ([0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]),
+        ([0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+        ([0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        ([0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+    ];
+    for (normal, u, v) in faces {
+        let base = p.len() as u32;
+        for (su, sv) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            p.push(std::array::from_fn(|k| normal[k] + su * u[k] + sv * v[k]));
+            n.push(normal);
+            t.push([(su + 1.0) / 2.0, (sv + 1.0) / 2.0]);
+        }
+        idx.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+    }
+    finish(p, n, t, idx, "cube")
+}
+
+/// Radius 1; u by longitude (0..1 from −x round through +z), v by latitude (0 south, 1 north).
+/// The seam column is duplicated so u runs 0..1 without wrapping back.
+pub fn sphere(slices: u32, stacks: u32) -> Mesh {
+    let (mut p, mut t) = (Vec::new(), Vec::new());
+    for j in 0..=stacks {
+        let v = j as f32 / stacks as f32;
+        let lat = (v - 0.5) * PI;
+        for i in 0..=slices {
+            let u = i as f32 / slices as f32;
+            let lon = u * 2.0 * PI;
+            p.push([-lat.cos() * lon.cos(), lat.sin(), lat.cos() * lon.sin()]);
+            t.push([u, v]);
+        }
+    }
+    let mut idx = Vec::new();
+    let row = slices + 1;
+    for j in 0..stacks {
+        for i in 0..slices {
+            let a = j * row + i;
+            let (b, c, d) = (a + 1, a + row + 1, a + row);
+            idx.extend_from_slice(&[a, c, b, a, d, c]);
+        }
+    }
+    let n = p.clone();
+    finish(p, n, t, idx, "sphere")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn windings_face_outwards() {
+        for name in NAMES {
+            let m = by_name(name).unwrap();
+            for tri in m.indices.chunks_exact(3) {
+                let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| Vec3::from(m.positions[i as usize]));
+                let face = (b - a).cross(c - a);
+                if face.length() < 1e-9 {
+                    continue; // pole triangles of the sphere
+                }
+                let n = Vec3::from(m.normals[tri[0] as usize]);
+                assert!(face.dot(n) > 0.0, "{name}: triangle {tri:?} winds inwards");
+            }
+        }
+    }
+}
