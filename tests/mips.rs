@@ -167,3 +167,33 @@ fn forced_cpu_chain_matches_the_blit_chain_on_pot() {
     }
     common::finish(ctx);
 }
+
+#[test]
+fn float_images_load_as_float_and_blit() {
+    use ashlar::asset::image::{load, Texels};
+    let img = load(&common::asset("hdri/city.exr"), 16384).unwrap();
+    let Texels::Rgba32F(data) = &img.texels else { panic!("EXR must decode to f32") };
+    assert!(data.iter().any(|&v| v > 1.0), "HDR values above 1 survive");
+    let ctx = common::context(None);
+    let bytes: Vec<u8> = data.iter().flat_map(|f| f.to_le_bytes()).collect();
+    let levels = [bytes.clone()];
+    let desc = TextureDesc {
+        width: img.width,
+        height: img.height,
+        format: vk::Format::R32G32B32A32_SFLOAT,
+        levels: &levels,
+        mipmaps: true,
+        force_cpu_mips: false,
+    };
+    let t = Texture::upload(&ctx.device, "hdr", &desc).unwrap();
+    assert_eq!(t.path, MipPath::Blit);
+    let d = &ctx.device;
+    let r = Readback::level(d, &t.image, 0, 16).unwrap();
+    d.one_shot(|cmd| {
+        r.record(d, cmd, &t.image, Access::FRAGMENT_SAMPLED);
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!(r.bytes().unwrap(), bytes, "level 0 round-trips exactly");
+    common::finish(ctx);
+}

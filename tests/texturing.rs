@@ -85,7 +85,7 @@ fn nine_units_are_refused() {
     }
     let s = scene(dir.path(), &body, [8, 8]);
     let ctx = common::context(None);
-    let e = render(&ctx, &s).err().expect("9 units must fail").to_string();
+    let e = render(&ctx, &s).expect_err("9 units must fail").to_string();
     assert!(e.contains("9 texture units") && e.contains("at most 8"), "{e}");
     common::finish(ctx);
 }
@@ -218,6 +218,13 @@ fn receding_plane_goldens_for_every_filter() {
         let v: Vec<i32> = (78..88).flat_map(|y| (0..256).map(move |x| (x, y))).map(|(x, y)| pixel(f, x, y)[0] as i32).collect();
         v.iter().max().unwrap() - v.iter().min().unwrap()
     };
+    // Every min filter is in effect: no two of the six images are the same (maxLod = 0 would
+    // make NEAREST and LINEAR both read as the mag filter).
+    for i in 0..frames.len() {
+        for j in i + 1..frames.len() {
+            assert_ne!(frames[i].rgba, frames[j].rgba, "min filters {i} and {j} render the same");
+        }
+    }
     assert!(spread(&frames[0]) > 2 * spread(&frames[5]), "NEAREST ({}) should alias more than LINEAR_MIPMAP_LINEAR ({})", spread(&frames[0]), spread(&frames[5]));
     common::finish(ctx);
 }
@@ -245,12 +252,12 @@ fn texture_errors_name_the_file() {
         .unwrap();
     std::fs::write(dir.path().join("cut.png"), &png[..png.len() / 2]).unwrap();
     let s = Scene::load(&write("[[object.texture]]\nsource = \"cut.png\"\n")).unwrap();
-    let e = render(&ctx, &s).err().expect("a truncated PNG must fail").to_string();
+    let e = render(&ctx, &s).expect_err("a truncated PNG must fail").to_string();
     assert!(e.contains("cut.png") && e.contains("decode"), "{e}");
     // A 20000×20000 header: refused before decoding, naming the size.
     std::fs::write(dir.path().join("huge.png"), png_header(20000, 20000)).unwrap();
     let s = Scene::load(&write("[[object.texture]]\nsource = \"huge.png\"\n")).unwrap();
-    let e = render(&ctx, &s).err().expect("a 20000² PNG must fail").to_string();
+    let e = render(&ctx, &s).expect_err("a 20000² PNG must fail").to_string();
     assert!(e.contains("huge.png") && e.contains("20000x20000"), "{e}");
     common::finish(ctx);
 }

@@ -1,10 +1,12 @@
 //! `ashlar bench`: speed figures, always as ratios against a baseline measured in the same run
 //! (these machines are shared and noisy).
 //! - `render`: render wall time (cold/warm caches), its split, and draw rate.
+//! - `texture`: mip chains (blit vs CPU) and upload throughput against memcpy.
 //! - `obj`: OBJ load-to-mesh time and peak memory against plain tobj, and obj2json throughput.
 
 pub mod obj;
 pub mod render;
+pub mod texture;
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -23,6 +25,8 @@ pub enum BenchCommand {
     Render(render::RenderBenchArgs),
     /// OBJ loading on a generated 2M-triangle grid, against tobj
     Obj(obj::ObjBenchArgs),
+    /// Mip chains for a 4096² texture, blit against CPU, and upload throughput
+    Texture(texture::TextureBenchArgs),
     /// One measured load in a fresh process (used by `bench obj`)
     #[command(hide = true)]
     ObjOne(obj::ObjOneArgs),
@@ -34,6 +38,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         Some(BenchCommand::Render(a)) => render::run(a),
         Some(BenchCommand::Obj(a)) => obj::run(a),
         Some(BenchCommand::ObjOne(a)) => obj::run_one(a),
+        Some(BenchCommand::Texture(a)) => texture::run(a),
     }
 }
 

@@ -17,7 +17,8 @@ pub enum MagFilter {
     Linear,
 }
 
-/// `TEXTURE_MIN_FILTER` values. The non-mipmapped two sample level 0 only (`maxLod = 0`).
+/// `TEXTURE_MIN_FILTER` values. The non-mipmapped two sample level 0 only (`maxLod = 0.25`,
+/// see [`SamplerCache::get`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum MinFilter {
     Nearest,
@@ -177,7 +178,11 @@ impl SamplerCache {
         let aniso = desc.anisotropy.max(1.0);
         let clamped = aniso.min(max_aniso);
         let (min, mipmap, level0) = desc.min.vk();
-        let max_lod = if level0 { 0.0 } else { desc.max_lod.unwrap_or(vk::LOD_CLAMP_NONE) };
+        // Level 0 only: maxLod 0.25, not 0. Vulkan picks magnification when the clamped LOD is
+        // <= 0, so maxLod = 0 would never minify and NEAREST/LINEAR would read as the mag
+        // filter. 0.25 with mipmapMode NEAREST still selects level 0 (the spec's own recipe
+        // for GL's non-mipmapped minification).
+        let max_lod = if level0 { 0.25 } else { desc.max_lod.unwrap_or(vk::LOD_CLAMP_NONE) };
         let key = Key { mag: desc.mag, min: desc.min, wrap: desc.wrap, floats: [clamped, desc.lod_bias, desc.min_lod, max_lod].map(f32::to_bits) };
         let mut map = self.samplers.lock().map_err(|_| GpuError::Config("sampler cache lock poisoned".into()))?;
         if let Some(s) = map.get(&key) {

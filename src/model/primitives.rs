@@ -100,7 +100,7 @@ pub fn sphere(slices: u32, stacks: u32) -> Mesh {
         for i in 0..slices {
             let a = j * row + i;
             let (b, c, d) = (a + 1, a + row + 1, a + row);
-            idx.extend_from_slice(&[a, c, b, a, d, c]);
+            idx.extend_from_slice(&[a, b, c, a, c, d]);
         }
     }
     let n = p.clone();
