@@ -344,3 +344,29 @@ fn mtl_map_kd_becomes_unit_0_with_its_options() {
     assert!(green > (f.width * f.height / 20) as usize, "the green texel fills the clamped region: {green} px");
     common::finish(ctx);
 }
+
+#[test]
+fn raw_texel_arrays_from_the_library_api() {
+    use ashlar::model::texture::{Texture, TextureSource, TextureUnit};
+    // The seed's Uint8Array route: 2x1 texels, red then blue, rows from v = 0.
+    let mut s = Scene::of_mesh("quad".into(), ashlar::model::primitives::quad());
+    s.output.size = [32, 32];
+    s.output.samples = 1;
+    s.camera = Some(ashlar::model::scene::CameraSpec {
+        eye: glam::Vec3::new(0.0, 0.0, FILL),
+        target: glam::Vec3::ZERO,
+        up: glam::Vec3::Y,
+        fov_y: 45.0,
+    });
+    let mut unit = TextureUnit::new(Texture::new(TextureSource::Texels { width: 2, height: 1, rgba: vec![255, 0, 0, 255, 0, 0, 255, 255] }));
+    unit.sampler.mag = ashlar::gpu::sampler::MagFilter::Nearest;
+    unit.sampler.min = ashlar::gpu::sampler::MinFilter::Nearest;
+    let m = &mut s.objects[0].mesh.materials[0];
+    m.units = vec![unit];
+    m.unlit = true;
+    let ctx = common::context(None);
+    let (f, _) = render(&ctx, &s).unwrap();
+    assert_eq!(&pixel(&f, 8, 16)[..3], &[255, 0, 0]);
+    assert_eq!(&pixel(&f, 24, 16)[..3], &[0, 0, 255]);
+    common::finish(ctx);
+}
