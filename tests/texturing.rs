@@ -370,3 +370,24 @@ fn raw_texel_arrays_from_the_library_api() {
     assert_eq!(&pixel(&f, 24, 16)[..3], &[0, 0, 255]);
     common::finish(ctx);
 }
+
+#[test]
+fn decal_and_add_combine_like_the_cpu() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = ([0.6, 0.2, 0.1], [0.1, 0.3, 0.5]);
+    let ctx = common::context(None);
+    for (op, alpha) in [("decal", 0.5f32), ("add", 1.0)] {
+        let body = format!(
+            "[[object]]\nmesh = \"quad\"\nunlit = true\n[[object.texture]]\nsource = {{ color = [{}, {}, {}, 1.0] }}\n[[object.texture]]\nsource = {{ color = [{}, {}, {}, {alpha}] }}\ncombine = \"{op}\"\n",
+            a[0], a[1], a[2], b[0], b[1], b[2]
+        );
+        let (f, _) = render(&ctx, &scene(dir.path(), &body, [16, 16])).unwrap();
+        let t_alpha = (alpha * 255.0).round() / 255.0;
+        let want = [0, 1, 2].map(|k| match op {
+            "decal" => stored(a[k]) * (1.0 - t_alpha) + stored(b[k]) * t_alpha,
+            _ => stored(a[k]) + stored(b[k]),
+        });
+        close(pixel(&f, 8, 8), want, 2, op);
+    }
+    common::finish(ctx);
+}
