@@ -13,6 +13,8 @@ pub enum Error {
     Gpu(#[from] GpuError),
     #[error("{}: {source}", path.display())]
     Io { path: PathBuf, source: std::io::Error },
+    #[error(transparent)]
+    Diff(#[from] crate::diff::DiffError),
     /// A bad argument or option value.
     #[error("{0}")]
     Usage(String),
@@ -32,7 +34,7 @@ pub mod exit {
 impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Asset(_) | Error::Usage(_) | Error::Io { .. } => exit::BAD_INPUT,
+            Error::Asset(_) | Error::Usage(_) | Error::Io { .. } | Error::Diff(_) => exit::BAD_INPUT,
             Error::Gpu(g) if g.is_no_device() => exit::NO_DEVICE,
             Error::Gpu(GpuError::Unsupported(_)) => exit::BAD_INPUT,
             Error::Gpu(_) => exit::FAILURE,

@@ -33,6 +33,8 @@ enum Command {
     Render(RenderArgs),
     /// List the Vulkan devices with the limits and format support ashlar uses
     Info(DeviceArgs),
+    /// Compare two images (or two folders of images): exit 0 pass, 1 fail, 2 unusable input
+    Diff(ashlar::diff::cli::DiffArgs),
     /// Convert an OBJ to the seed's JSON (unwelded positions, normals, texCoords, triangles)
     Obj2json(ashlar::obj2json::Obj2JsonArgs),
     /// Measure render time (cold and warm pipeline cache), its split, and draw rate
@@ -63,6 +65,18 @@ struct RenderArgs {
     /// Read meshes, MTL files and textures outside the scene's folder (absolute paths, `..`)
     #[arg(long)]
     allow_outside_assets: bool,
+    /// Compare the render with this image: exit 1 and write OUT-diff.png beside OUT on failure
+    #[arg(long, value_name = "REF.png")]
+    reference: Option<PathBuf>,
+    /// Threshold for the metric's main figure [default: the metric's]
+    #[arg(long, value_name = "T", requires = "reference")]
+    reference_threshold: Option<f64>,
+    /// Metric for --reference
+    #[arg(long, value_enum, default_value_t = ashlar::diff::Metric::Flip, requires = "reference")]
+    metric: ashlar::diff::Metric,
+    /// With --reference: (re)write the reference from this render and pass
+    #[arg(long, requires = "reference")]
+    bless: bool,
 }
 
 fn parse_size(s: &str) -> std::result::Result<[u32; 2], String> {
@@ -84,10 +98,19 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Render(args) => render(args),
+        Command::Render(args) => render(args).map(|code| {
+            if code != 0 {
+                std::process::exit(code);
+            }
+        }),
         Command::Info(args) => info(args),
         Command::Bench(args) => ashlar::bench::run(&args),
         Command::Obj2json(args) => ashlar::obj2json::run(&args),
+        Command::Diff(args) => ashlar::diff::cli::run(&args).map(|code| {
+            if code != 0 {
+                std::process::exit(code);
+            }
+        }),
     };
     match result {
         Ok(()) => ExitCode::from(exit::OK as u8),
@@ -103,7 +126,7 @@ fn main() -> ExitCode {
     }
 }
 
-fn render(args: RenderArgs) -> Result<()> {
+fn render(args: RenderArgs) -> Result<i32> {
     let start = Instant::now();
     let (mut scene, default_out) = match &args.input {
         None => (Scene::builtin_default(), PathBuf::from("ashlar.png")),
@@ -119,10 +142,10 @@ fn render(args: RenderArgs) -> Result<()> {
     if let Some(s) = &args.samples {
         scene.output.samples = s.parse().map_err(|_| Error::Usage(format!("bad sample count {s}")))?;
     }
-    let output = args.output.unwrap_or(default_out);
+    let output = args.output.clone().unwrap_or(default_out);
     let t = Instant::now();
     let ctx = Context::new(&ContextOptions {
-        device: args.device.device,
+        device: args.device.device.clone(),
         validation: None,
         shader_compiler: args.shader_compiler,
     })?;
@@ -145,7 +168,42 @@ fn render(args: RenderArgs) -> Result<()> {
     if problems > 0 {
         log::warn!("the validation layer reported {problems} problem(s)");
     }
-    Ok(())
+    drop(prepared);
+    drop(ctx);
+    match &args.reference {
+        Some(reference) => check_reference(&output, reference, &args),
+        None => Ok(0),
+    }
+}
+
+/// `render --reference`: like f3d's. A missing reference is created from this render (exit 1,
+/// so CI notices, unless --bless); a failed comparison writes OUT-diff.png and exits 1.
+fn check_reference(output: &std::path::Path, reference: &std::path::Path, args: &RenderArgs) -> Result<i32> {
+    let copy = |why: &str| -> Result<()> {
+        let bytes = std::fs::read(output).map_err(|source| Error::Io { path: output.to_path_buf(), source })?;
+        ashlar::asset::atomic::write_atomic(reference, &bytes).map_err(|source| Error::Io { path: reference.to_path_buf(), source })?;
+        eprintln!("{why} reference {}", reference.display());
+        Ok(())
+    };
+    if args.bless {
+        copy("blessed")?;
+        return Ok(0);
+    }
+    if !reference.exists() {
+        copy("created the missing")?;
+        return Ok(1);
+    }
+    let options = ashlar::diff::DiffOptions { metric: args.metric, threshold: args.reference_threshold, ..Default::default() };
+    let report = ashlar::diff::compare_files(reference, output, &options)?;
+    println!("{}", report.line());
+    if report.passed {
+        return Ok(0);
+    }
+    let stem = output.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "ashlar".into());
+    let diff = output.with_file_name(format!("{stem}-diff.png"));
+    ashlar::diff::output::write_png(&diff, &report.diff_image).map_err(|source| Error::Io { path: diff.clone(), source })?;
+    eprintln!("wrote {}", diff.display());
+    Ok(1)
 }
 
 fn ms(d: std::time::Duration) -> f64 {

@@ -50,8 +50,9 @@ fn naga_and_glslang_spirv_render_alike() {
     let naga = common::context(Some(ShaderCompiler::Naga));
     let (b, _) = render(&naga, &scene).unwrap();
     common::finish(naga);
-    let c = golden::compare(&a, &b);
-    assert!(c.passes(), "naga vs glslang: {:.3}% over tolerance, max {}", c.failing_fraction * 100.0, c.max_diff);
+    if let Err(e) = golden::agree(&a, &b) {
+        panic!("naga vs glslang: {e}");
+    }
 }
 
 #[test]

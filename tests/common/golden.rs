@@ -1,55 +1,26 @@
-//! Golden-image checks. `ASHLAR_BLESS=1` rewrites the golden; a mismatch writes the actual
-//! image and a difference image to `target/golden-diffs/`.
-//!
-//! The comparison is per channel: at most 0.1% of pixels may differ by more than 5/255
-//! (Filament's renderdiff rule). `compare` is the one place to swap for the diff module.
+//! Golden-image checks through `ashlar::diff`: FLIP mean ≤ 0.01 and at most 0.1% of pixels more
+//! than 5/255 off. `ASHLAR_BLESS=1` rewrites the golden; a mismatch writes the actual image,
+//! the FLIP map and the triptych to `target/golden-diffs/`.
 
 use std::path::PathBuf;
 
+use ashlar::diff::output::{triptych, write_png};
 use ashlar::render::{png, Frame};
+use image::RgbImage;
 
-pub const PIXEL_TOLERANCE: u8 = 5;
-pub const MAX_FAILING_FRACTION: f64 = 0.001;
-
-#[derive(Debug)]
-pub struct Comparison {
-    pub max_diff: u8,
-    pub failing_fraction: f64,
-    pub diff: Frame,
+pub fn rgb(frame: &Frame) -> RgbImage {
+    let rgb: Vec<u8> = frame.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+    RgbImage::from_raw(frame.width, frame.height, rgb).expect("frame size")
 }
 
-impl Comparison {
-    pub fn passes(&self) -> bool {
-        self.failing_fraction <= MAX_FAILING_FRACTION
+/// Whether two frames agree under the golden rule, with a message when not.
+pub fn agree(expected: &Frame, actual: &Frame) -> Result<(), String> {
+    let (flip, abs) = ashlar::diff::golden_check(&rgb(expected), &rgb(actual)).map_err(|e| e.to_string())?;
+    if flip.passed && abs.passed {
+        Ok(())
+    } else {
+        Err(format!("{}; {}", flip.line(), abs.line()))
     }
-}
-
-pub fn compare(expected: &Frame, actual: &Frame) -> Comparison {
-    assert_eq!((expected.width, expected.height), (actual.width, actual.height), "image sizes differ");
-    let mut failing = 0usize;
-    let mut max_diff = 0u8;
-    let mut diff = Vec::with_capacity(actual.rgba.len());
-    for (e, a) in expected.rgba.chunks_exact(4).zip(actual.rgba.chunks_exact(4)) {
-        let d = e.iter().zip(a).map(|(x, y)| x.abs_diff(*y)).max().unwrap();
-        max_diff = max_diff.max(d);
-        if d > PIXEL_TOLERANCE {
-            failing += 1;
-        }
-        // Red where over tolerance, grey scaled by the difference elsewhere.
-        let v = d.saturating_mul(16);
-        diff.extend_from_slice(&if d > PIXEL_TOLERANCE { [255, 0, 0, 255] } else { [v, v, v, 255] });
-    }
-    let pixels = (actual.width * actual.height) as f64;
-    Comparison {
-        max_diff,
-        failing_fraction: failing as f64 / pixels,
-        diff: Frame { width: actual.width, height: actual.height, rgba: diff },
-    }
-}
-
-pub fn load_png(path: &std::path::Path) -> Frame {
-    let img = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgba8();
-    Frame { width: img.width(), height: img.height(), rgba: img.into_raw() }
 }
 
 fn golden_path(name: &str) -> PathBuf {
@@ -69,20 +40,15 @@ pub fn check(name: &str, actual: &Frame) {
         "no golden {}; render it on purpose with ASHLAR_BLESS=1 and commit it with the reason",
         path.display()
     );
-    let expected = load_png(&path);
-    let c = compare(&expected, actual);
-    if !c.passes() {
+    let expected = ashlar::diff::load(&path, [0, 0, 0]).unwrap();
+    let actual_rgb = rgb(actual);
+    let (flip, abs) = ashlar::diff::golden_check(&expected, &actual_rgb).unwrap_or_else(|e| panic!("{name}: {e}"));
+    if !(flip.passed && abs.passed) {
         let dir = super::target_dir().join("golden-diffs");
         std::fs::create_dir_all(&dir).unwrap();
         png::write_png(&dir.join(format!("{name}-actual.png")), actual).unwrap();
-        png::write_png(&dir.join(format!("{name}-diff.png")), &c.diff).unwrap();
-        panic!(
-            "{name}: {:.3}% of pixels differ by more than {PIXEL_TOLERANCE}/255 (max {}), allowed {:.1}%; \
-             actual and diff images in {}",
-            c.failing_fraction * 100.0,
-            c.max_diff,
-            MAX_FAILING_FRACTION * 100.0,
-            dir.display()
-        );
+        write_png(&dir.join(format!("{name}-flip.png")), &flip.diff_image).unwrap();
+        write_png(&dir.join(format!("{name}-triptych.png")), &triptych(&expected, &flip.diff_image, &actual_rgb)).unwrap();
+        panic!("{name}: {}; {}; actual, FLIP map and triptych in {}", flip.line(), abs.line(), dir.display());
     }
 }

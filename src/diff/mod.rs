@@ -1,0 +1,217 @@
+//! Image comparison for CI: FLIP, SSIM, per-pixel and edge-forgiving metrics with thresholds,
+//! verdicts, heat maps and reports. `ashlar diff` and `ashlar render --reference` are thin
+//! layers over this module, and ashlar's own golden tests use it, so an engine's tests can too.
+
+pub mod batch;
+pub mod cli;
+mod load;
+pub mod metrics;
+pub mod output;
+
+use std::path::{Path, PathBuf};
+
+use image::RgbImage;
+use serde::Serialize;
+
+pub use load::load;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Metric {
+    /// NVIDIA's FLIP (mean, weighted percentiles)
+    #[default]
+    Flip,
+    /// Mean SSIM, reported as 1 − SSIM
+    Ssim,
+    /// Per-channel absolute difference: max, RMSE, PSNR, fraction over tolerance
+    Abs,
+    /// Absolute difference forgiving one-pixel shifts (VK-GL-CTS fuzzyCompare style)
+    Fuzzy,
+}
+
+impl Metric {
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::Flip => "flip mean",
+            Metric::Ssim => "1-ssim",
+            Metric::Abs => "abs failing fraction",
+            Metric::Fuzzy => "fuzzy failing fraction",
+        }
+    }
+}
+
+/// Defaults and where they come from.
+pub mod defaults {
+    /// FLIP's pixels per degree: a 0.7 m view of a 24" 4K monitor (FLIP's reference setting).
+    pub const PPD: f32 = 67.0;
+    /// FLIP mean: ashlar's own golden-image default.
+    pub const FLIP_MEAN: f64 = 0.01;
+    /// 1 − SSIM: f3d's default threshold (0.04).
+    pub const SSIM: f64 = 0.04;
+    /// Per-channel tolerance and the fraction of pixels allowed over it: Filament's renderdiff
+    /// rules (maxAbsDiff 5/255, failing fraction 0.001).
+    pub const PIXEL_TOLERANCE: f64 = 5.0 / 255.0;
+    pub const MAX_FAILING_FRACTION: f64 = 0.001;
+}
+
+#[derive(Clone, Debug)]
+pub struct DiffOptions {
+    pub metric: Metric,
+    /// The main figure's threshold; `None` takes the metric's default.
+    pub threshold: Option<f64>,
+    /// FLIP weighted percentiles that must stay under a value: (percentile 0..100, threshold).
+    pub percentiles: Vec<(f64, f64)>,
+    pub pixel_tolerance: f64,
+    pub max_failing_fraction: f64,
+    pub ppd: f32,
+    /// Alpha is composited over this before comparing.
+    pub background: [u8; 3],
+    /// Resize ACTUAL to EXPECTED's size instead of refusing different sizes.
+    pub resize: bool,
+}
+
+impl Default for DiffOptions {
+    fn default() -> Self {
+        Self {
+            metric: Metric::Flip,
+            threshold: None,
+            percentiles: Vec::new(),
+            pixel_tolerance: defaults::PIXEL_TOLERANCE,
+            max_failing_fraction: defaults::MAX_FAILING_FRACTION,
+            ppd: defaults::PPD,
+            background: [0, 0, 0],
+            resize: false,
+        }
+    }
+}
+
+/// Why a comparison could not be made: exit code 2, distinct from a failed comparison.
+#[derive(Debug, thiserror::Error)]
+pub enum DiffError {
+    #[error("{}: {message}", path.display())]
+    Unusable { path: PathBuf, message: String },
+    #[error("image sizes differ: expected {0}x{1}, actual {2}x{3} (use --resize to compare anyway)")]
+    SizeMismatch(u32, u32, u32, u32),
+}
+
+/// One thing that must hold for a pass.
+#[derive(Clone, Debug, Serialize)]
+pub struct Check {
+    pub name: String,
+    pub value: f64,
+    pub limit: f64,
+    pub passed: bool,
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Figures {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flip: Option<metrics::FlipFigures>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ssim: Option<metrics::SsimFigures>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub abs: Option<metrics::AbsFigures>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fuzzy: Option<metrics::FuzzyFigures>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    pub metric: Metric,
+    /// The metric's main figure (FLIP mean, 1 − SSIM, or the failing fraction for abs and fuzzy).
+    pub value: f64,
+    pub threshold: f64,
+    pub passed: bool,
+    pub width: u32,
+    pub height: u32,
+    pub checks: Vec<Check>,
+    pub figures: Figures,
+    /// The error map: FLIP's magma colouring, or a heat map for the other metrics.
+    #[serde(skip)]
+    pub diff_image: RgbImage,
+}
+
+impl Report {
+    /// One human line: metric, value, threshold, verdict.
+    pub fn line(&self) -> String {
+        let verdict = if self.passed { "PASS" } else { "FAIL" };
+        let failed: Vec<&str> = self.checks.iter().filter(|c| !c.passed).map(|c| c.name.as_str()).collect();
+        let why = if failed.is_empty() { String::new() } else { format!(" ({} over)", failed.join(", ")) };
+        format!("{}: {:.6} (threshold {}) {verdict}{why}", self.metric.name(), self.value, self.threshold)
+    }
+}
+
+fn check(name: &str, value: f64, limit: f64) -> Check {
+    Check { name: name.into(), value, limit, passed: value <= limit }
+}
+
+/// Compares two loaded images under `options`.
+pub fn compare(expected: &RgbImage, actual: &RgbImage, options: &DiffOptions) -> Result<Report, DiffError> {
+    let resized;
+    let actual = if expected.dimensions() != actual.dimensions() {
+        if !options.resize {
+            let (a, b) = (expected.dimensions(), actual.dimensions());
+            return Err(DiffError::SizeMismatch(a.0, a.1, b.0, b.1));
+        }
+        resized = image::imageops::resize(actual, expected.width(), expected.height(), image::imageops::FilterType::Triangle);
+        &resized
+    } else {
+        actual
+    };
+    let (w, h) = expected.dimensions();
+    let mut figures = Figures::default();
+    let mut checks = Vec::new();
+    let (value, threshold, diff_image) = match options.metric {
+        Metric::Flip => {
+            let asked: Vec<f64> = options.percentiles.iter().map(|p| p.0).collect();
+            let (f, map) = metrics::flip(expected, actual, options.ppd, &asked);
+            let t = options.threshold.unwrap_or(defaults::FLIP_MEAN);
+            checks.push(check("mean", f.mean, t));
+            for (&(p, limit), &(_, value)) in options.percentiles.iter().zip(&f.extra) {
+                checks.push(check(&format!("p{p}"), value, limit));
+            }
+            figures.flip = Some(f.clone());
+            (f.mean, t, map)
+        }
+        Metric::Ssim => {
+            let (s, map) = metrics::ssim(expected, actual);
+            let t = options.threshold.unwrap_or(defaults::SSIM);
+            checks.push(check("1-ssim", s.one_minus_ssim, t));
+            figures.ssim = Some(s.clone());
+            (s.one_minus_ssim, t, map)
+        }
+        Metric::Abs => {
+            let (a, map) = metrics::abs(expected, actual, options.pixel_tolerance);
+            checks.push(check("failing_fraction", a.failing_fraction, options.max_failing_fraction));
+            // `--threshold` adds a limit on the largest difference (Filament's maxAbsDiff).
+            if let Some(t) = options.threshold {
+                checks.push(check("max", a.max, t));
+            }
+            figures.abs = Some(a.clone());
+            (a.failing_fraction, options.max_failing_fraction, map)
+        }
+        Metric::Fuzzy => {
+            let (z, map) = metrics::fuzzy(expected, actual, options.pixel_tolerance);
+            let t = options.threshold.unwrap_or(options.max_failing_fraction);
+            checks.push(check("failing_fraction", z.failing_fraction, t));
+            figures.fuzzy = Some(z.clone());
+            (z.failing_fraction, t, map)
+        }
+    };
+    let passed = checks.iter().all(|c| c.passed);
+    Ok(Report { metric: options.metric, value, threshold, passed, width: w, height: h, checks, figures, diff_image })
+}
+
+/// Loads and compares two files.
+pub fn compare_files(expected: &Path, actual: &Path, options: &DiffOptions) -> Result<Report, DiffError> {
+    let e = load(expected, options.background)?;
+    let a = load(actual, options.background)?;
+    compare(&e, &a, options)
+}
+
+/// The golden-test rule: FLIP mean ≤ 0.01 and at most 0.1% of pixels over 5/255.
+pub fn golden_check(expected: &RgbImage, actual: &RgbImage) -> Result<(Report, Report), DiffError> {
+    let flip = compare(expected, actual, &DiffOptions::default())?;
+    let abs = compare(expected, actual, &DiffOptions { metric: Metric::Abs, ..Default::default() })?;
+    Ok((flip, abs))
+}
