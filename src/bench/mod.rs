@@ -1,9 +1,11 @@
 //! `ashlar bench`: speed figures, always as ratios against a baseline measured in the same run
 //! (these machines are shared and noisy).
 //! - `render`: render wall time (cold/warm caches), its split, and draw rate.
+//! - `diff`: `ashlar diff` per metric against ImageMagick's `compare`.
 //! - `texture`: mip chains (blit vs CPU) and upload throughput against memcpy.
 //! - `obj`: OBJ load-to-mesh time and peak memory against plain tobj, and obj2json throughput.
 
+pub mod diff;
 pub mod obj;
 pub mod render;
 pub mod texture;
@@ -25,6 +27,8 @@ pub enum BenchCommand {
     Render(render::RenderBenchArgs),
     /// OBJ loading on a generated 2M-triangle grid, against tobj
     Obj(obj::ObjBenchArgs),
+    /// `ashlar diff` per metric on 4096² images, against ImageMagick's compare
+    Diff(diff::DiffBenchArgs),
     /// Mip chains for a 4096² texture, blit against CPU, and upload throughput
     Texture(texture::TextureBenchArgs),
     /// One measured load in a fresh process (used by `bench obj`)
@@ -39,6 +43,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         Some(BenchCommand::Obj(a)) => obj::run(a),
         Some(BenchCommand::ObjOne(a)) => obj::run_one(a),
         Some(BenchCommand::Texture(a)) => texture::run(a),
+        Some(BenchCommand::Diff(a)) => diff::run(a),
     }
 }
 
