@@ -16,6 +16,11 @@ fn ashlar(dir: &Path, args: &[&str]) -> Output {
         .env("LP_NUM_THREADS", "2")
         .env("ASHLAR_CACHE_DIR", common::target_dir().join("test-pipeline-cache"))
         .output()
+        .map(|o| {
+            // Renders run under validation (setup exports ASHLAR_VALIDATION=1): none may report.
+            assert!(!String::from_utf8_lossy(&o.stderr).contains("validation layer reported"), "{}", String::from_utf8_lossy(&o.stderr));
+            o
+        })
         .unwrap()
 }
 
