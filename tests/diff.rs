@@ -183,3 +183,19 @@ fn render_reference_create_pass_fail_bless() {
     let o = ashlar(d, &["render", "-o", "out.png", size[0], size[1], "--reference", "ref.png", "--metric", "abs"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
 }
+
+#[test]
+fn jpeg_inputs_compare() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = picture(30);
+    a.save(dir.path().join("a.png")).unwrap();
+    let mut jpg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpg, 95).encode_image(&a).unwrap();
+    std::fs::write(dir.path().join("a.jpg"), jpg).unwrap();
+    // JPEG is lossy: it decodes and compares (exit 0 or 1, never 2), close but not equal.
+    let o = ashlar(dir.path(), &["diff", "a.png", "a.jpg", "--json"]);
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mean = v["value"].as_f64().unwrap();
+    assert!(mean > 0.0 && mean < 0.1, "{v}");
+}
