@@ -3,26 +3,11 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use ashlar::diff::{compare, DiffOptions, Metric};
 use image::{Rgb, RgbImage};
 
-fn ashlar(dir: &Path, args: &[&str]) -> Output {
-    common::setup();
-    Command::new(env!("CARGO_BIN_EXE_ashlar"))
-        .args(args)
-        .current_dir(dir)
-        .env("LP_NUM_THREADS", "2")
-        .env("ASHLAR_CACHE_DIR", common::target_dir().join("test-pipeline-cache"))
-        .output()
-        .map(|o| {
-            // Renders run under validation (setup exports ASHLAR_VALIDATION=1): none may report.
-            assert!(!String::from_utf8_lossy(&o.stderr).contains("validation layer reported"), "{}", String::from_utf8_lossy(&o.stderr));
-            o
-        })
-        .unwrap()
-}
+use common::ashlar;
 
 fn opts(metric: Metric) -> DiffOptions {
     DiffOptions { metric, ..Default::default() }

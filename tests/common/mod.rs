@@ -34,6 +34,23 @@ pub fn asset(rel: &str) -> PathBuf {
     manifest_dir().join("tests/assets").join(rel)
 }
 
+/// Runs the `ashlar` binary in `dir` with lavapipe pinned and the shared pipeline cache.
+/// Validation is on (setup() exports ASHLAR_VALIDATION=1) and a render that saw any report
+/// says so on stderr, which no successful test run may contain.
+pub fn ashlar(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    setup();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .args(args)
+        .current_dir(dir)
+        .env("LP_NUM_THREADS", "2")
+        .env("ASHLAR_CACHE_DIR", target_dir().join("test-pipeline-cache"))
+        .output()
+        .expect("run ashlar");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("validation layer reported"), "{err}");
+    o
+}
+
 /// A validated context; `compiler` None means the default (glslang).
 pub fn context(compiler: Option<ShaderCompiler>) -> Context {
     setup();
