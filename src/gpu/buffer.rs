@@ -52,23 +52,6 @@ impl Buffer {
         Ok(b)
     }
 
-    /// A device-local buffer filled through a staging copy, so it is fast on discrete GPUs too.
-    pub fn device_local(
-        device: &Device,
-        name: &str,
-        bytes: &[u8],
-        usage: vk::BufferUsageFlags,
-    ) -> Result<Self, GpuError> {
-        let staging = Self::with_data(device, name, bytes, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
-        let dst = Self::new(device, name, bytes.len() as u64, usage | vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuOnly)?;
-        device.one_shot(|cmd| {
-            let region = [vk::BufferCopy::default().size(bytes.len().max(1) as u64)];
-            unsafe { device.raw.cmd_copy_buffer(cmd, staging.raw, dst.raw, &region) };
-            Ok(())
-        })?;
-        Ok(dst)
-    }
-
     /// Host-visible bytes; `None` for device-local memory.
     pub fn mapped(&self) -> Option<&[u8]> {
         self.allocation.as_ref()?.mapped_slice()

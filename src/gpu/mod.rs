@@ -15,6 +15,7 @@ pub mod pipeline;
 pub mod readback;
 pub mod sampler;
 pub mod shader;
+pub mod staging;
 pub mod submit;
 pub mod texture;
 pub mod validation;

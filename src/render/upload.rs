@@ -14,6 +14,7 @@ use super::uniforms::{FrameUniforms, MaterialUniforms};
 use crate::gpu::buffer::Buffer;
 use crate::gpu::descriptors::{write_uniform, DescriptorPool};
 use crate::gpu::sampler::SamplerCache;
+use crate::gpu::staging::Staging;
 use crate::gpu::texture::Texture as GpuTexture;
 use crate::gpu::Device;
 use crate::model::texture::Texture;
@@ -105,9 +106,11 @@ impl GpuScene {
             let at = slot * stride as usize;
             material_bytes[at..at + size as usize].copy_from_slice(bytemuck::bytes_of(&u));
         }
+        // Every device-local buffer goes through one batched copy and one wait.
+        let mut staging = Staging::new(device);
         let materials = match slots.is_empty() {
             true => None,
-            false => Some(Buffer::device_local(device, "materials", &material_bytes, vk::BufferUsageFlags::UNIFORM_BUFFER)?),
+            false => Some(staging.buffer("materials", &material_bytes, vk::BufferUsageFlags::UNIFORM_BUFFER)?),
         };
 
         let samplers = SamplerCache::new(device);
@@ -140,8 +143,8 @@ impl GpuScene {
             let m = &o.mesh;
             let vertex = vk::BufferUsageFlags::VERTEX_BUFFER;
             let mut streams = vec![
-                Buffer::device_local(device, "positions", bytes_of(&m.positions), vertex)?,
-                Buffer::device_local(device, "normals", bytes_of(&m.normals), vertex)?,
+                staging.buffer("positions", bytes_of(&m.positions), vertex)?,
+                staging.buffer("normals", bytes_of(&m.normals), vertex)?,
             ];
             let textured = m.ranges.iter().any(|r| !m.materials[r.material].units.is_empty());
             if textured {
@@ -154,9 +157,9 @@ impl GpuScene {
                         &zeros
                     }
                 };
-                streams.push(Buffer::device_local(device, "texcoords", bytes_of(uv), vertex)?);
+                streams.push(staging.buffer("texcoords", bytes_of(uv), vertex)?);
             }
-            let indices = Buffer::device_local(device, "indices", bytes_of(&m.indices), vk::BufferUsageFlags::INDEX_BUFFER)?;
+            let indices = staging.buffer("indices", bytes_of(&m.indices), vk::BufferUsageFlags::INDEX_BUFFER)?;
             let draws = m
                 .ranges
                 .iter()
@@ -167,6 +170,7 @@ impl GpuScene {
                 .collect();
             objects.push(GpuObject { streams, indices, draws });
         }
+        staging.finish()?;
         Ok(Self { objects, frame_set, frame, _materials: materials, _textures: textures, _pools: pools, samplers })
     }
 
