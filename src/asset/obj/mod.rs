@@ -98,10 +98,11 @@ impl Source<'_> {
 }
 
 /// Chunks (64 KiB each) the pass may run ahead of tobj. Files put their `v` lines first and
-/// their faces after; the faces produce no output, so the further the pass can run ahead
-/// through the coordinates, the more of its face work overlaps tobj's number parsing. 512
-/// chunks (32 MiB) lets it; more buys little and costs peak memory.
-const CHANNEL_CHUNKS: usize = 512;
+/// their faces after; the faces produce no output for tobj, so the further the pass runs ahead
+/// through the coordinates, the more of its face work overlaps tobj's number parsing. Measured
+/// on the 166 MB bench grid: 512 chunks (32 MiB) 1.11x tobj's time at 1.17x its peak memory,
+/// 2048 (128 MiB) 1.05x at 1.25x. Time is the goal, so the larger cap.
+const CHANNEL_CHUNKS: usize = 2048;
 
 /// Loads an OBJ file and the MTL files it names.
 pub fn load(path: &Path, options: &ObjOptions) -> Result<ObjModel, AssetError> {

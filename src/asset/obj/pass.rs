@@ -84,6 +84,71 @@ fn numberish(w: &[u8]) -> bool {
     !w.is_empty() && w.iter().all(|b| matches!(b, b'0'..=b'9' | b'.' | b'+' | b'-' | b'e' | b'E'))
 }
 
+/// True when `rest` is exactly `count` whitespace-separated tokens of number characters.
+fn exact_numbers(rest: &[u8], count: usize) -> bool {
+    let (mut tokens, mut in_token) = (0, false);
+    for &b in rest {
+        match b {
+            b' ' | b'\t' => in_token = false,
+            b'0'..=b'9' | b'.' | b'+' | b'-' | b'e' | b'E' => {
+                if !in_token {
+                    tokens += 1;
+                    in_token = true;
+                }
+            }
+            _ => return false,
+        }
+    }
+    tokens == count
+}
+
+/// Parses `a`, `a/b`, `a//c`, `a/b/c` corners with plain (signed) integers in one pass over the
+/// bytes; 0 stands for "absent" (a real 0 index is refused by the general path). `None` for
+/// anything unusual, which the general path then reads and reports.
+fn fast_corners(rest: &[u8]) -> Option<smallvec::SmallVec<[(i64, i64, i64); 8]>> {
+    let mut out = smallvec::SmallVec::new();
+    let mut i = 0;
+    let int = |i: &mut usize| -> Option<i64> {
+        let neg = rest.get(*i) == Some(&b'-');
+        if neg {
+            *i += 1;
+        }
+        let start = *i;
+        let mut v: i64 = 0;
+        while let Some(d @ b'0'..=b'9') = rest.get(*i) {
+            v = v * 10 + (d - b'0') as i64;
+            *i += 1;
+        }
+        let len = *i - start;
+        (len > 0 && len <= 12 && v != 0).then_some(if neg { -v } else { v })
+    };
+    loop {
+        while matches!(rest.get(i), Some(b' ' | b'\t')) {
+            i += 1;
+        }
+        if i >= rest.len() {
+            break;
+        }
+        let v = int(&mut i)?;
+        let (mut vt, mut vn) = (0, 0);
+        if rest.get(i) == Some(&b'/') {
+            i += 1;
+            if rest.get(i) != Some(&b'/') {
+                vt = int(&mut i)?;
+            }
+            if rest.get(i) == Some(&b'/') {
+                i += 1;
+                vn = int(&mut i)?;
+            }
+        }
+        if !matches!(rest.get(i), None | Some(b' ' | b'\t')) {
+            return None;
+        }
+        out.push((v, vt, vn));
+    }
+    Some(out)
+}
+
 fn parse_index(w: &[u8]) -> Option<i64> {
     let (neg, digits) = match w {
         [b'-', d @ ..] => (true, d),
@@ -185,6 +250,18 @@ impl<R: BufRead> Pass<R> {
     /// `v`/`vt`/`vn`: at least `min` numbers; the first `keep` go to tobj (a missing `vt` v is 0,
     /// `v`'s w is accepted and not applied, vertex colours are dropped).
     fn coords(&mut self, line: &[u8], n: usize, kw: &str, min: usize, keep: usize) -> Result<(), AssetError> {
+        let slot = match kw {
+            "v" => 0,
+            "vt" => 1,
+            _ => 2,
+        };
+        // The common line (`v 1.0 2.0 3.0`, exactly the numbers tobj takes) goes through as is.
+        if exact_numbers(&line[kw.len()..], keep) {
+            self.out.extend_from_slice(line);
+            self.out.push(b'\n');
+            self.result.counts[slot] += 1;
+            return Ok(());
+        }
         self.out.extend_from_slice(kw.as_bytes());
         let mut count = 0;
         for w in words(line).skip(1) {
@@ -211,16 +288,19 @@ impl<R: BufRead> Pass<R> {
             self.out.extend_from_slice(b" 0");
         }
         self.out.push(b'\n');
-        let slot = match kw {
-            "v" => 0,
-            "vt" => 1,
-            _ => 2,
-        };
         self.result.counts[slot] += 1;
         Ok(())
     }
 
     fn resolve(&mut self, raw: &[u8], slot: usize, n: usize) -> Result<u32, AssetError> {
+        let i = parse_index(raw).ok_or_else(|| {
+            let what = ["vertex", "texture coordinate", "normal"][slot];
+            self.err(n, format!("`f`: expected a {what} index, found `{}`", String::from_utf8_lossy(raw)))
+        })?;
+        self.resolve_value(i, slot, n)
+    }
+
+    fn resolve_value(&mut self, i: i64, slot: usize, n: usize) -> Result<u32, AssetError> {
         let names = ["vertex", "texture coordinate", "normal"];
         let count = self.result.counts[slot] as i64;
         if slot > 0 && count == 0 {
@@ -232,9 +312,6 @@ impl<R: BufRead> Pass<R> {
             return Ok(NONE);
         }
         let what = names[slot];
-        let i = parse_index(raw).ok_or_else(|| {
-            self.err(n, format!("`f`: expected a {what} index, found `{}`", String::from_utf8_lossy(raw)))
-        })?;
         let abs = match i {
             0 => return Err(self.err(n, format!("`f`: {what} index 0; OBJ indices start at 1 (or -1 for the last)"))),
             i if i < 0 => count + i + 1,
@@ -256,6 +333,18 @@ impl<R: BufRead> Pass<R> {
     }
 
     fn corners_of(&mut self, line: &[u8], n: usize, corners: &mut Vec<(u32, u32, u32)>) -> Result<(), AssetError> {
+        // Fast path: plain `v`, `v/vt`, `v//vn`, `v/vt/vn` corners; anything else (and every
+        // error) takes the general path below, which names the problem.
+        if let Some(raw) = fast_corners(&line[1..]) {
+            for (v, vt, vn) in raw {
+                let v = self.resolve_value(v, 0, n)?;
+                let vt = if vt == 0 { NONE } else { self.resolve_value(vt, 1, n)? };
+                let vn = if vn == 0 { NONE } else { self.resolve_value(vn, 2, n)? };
+                corners.push((v, vt, vn));
+            }
+            return Ok(());
+        }
+        corners.clear();
         for w in words(line).skip(1) {
             let mut parts = w.split(|&b| b == b'/');
             let v = self.resolve(parts.next().unwrap_or(b""), 0, n)?;
