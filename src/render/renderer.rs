@@ -1,12 +1,11 @@
-//! Turns a [`Scene`] into GPU work: decides the pipeline, uploads the scene, records the pass,
+//! Turns a [`Scene`] into GPU work: decides the pipelines, uploads the scene, records the pass,
 //! and reads the image back.
 
+use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 use ash::vk;
 use glam::Mat4;
-
-use std::collections::BTreeMap;
 
 use super::pipelines::{self, MeshPipeline};
 use super::target::RenderTarget;
