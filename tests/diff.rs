@@ -142,6 +142,13 @@ fn batch_mode_reports_worst_verdict_and_html() {
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("report.json")).unwrap()).unwrap();
     assert_eq!(v["exit_code"], 2);
     assert_eq!(v["images"].as_array().unwrap().len(), 3);
+    // A corrupt image is unusable for its row only: the rest are still compared.
+    std::fs::write(e.join("corrupt.png"), b"\x89PNG\r\n\x1a\nbroken").unwrap();
+    std::fs::write(a.join("corrupt.png"), b"\x89PNG\r\n\x1a\nbroken").unwrap();
+    let o = ashlar(dir.path(), &["diff", "--dir", "expected", "actual", "--report", "report.html"]);
+    assert_eq!(o.status.code(), Some(2));
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert!(html.contains("<tr class=\"unusable\"><td>corrupt.png</td>") && html.contains("<tr class=\"pass\"><td>same.png</td>"), "{html}");
 }
 
 #[test]

@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use image::{DynamicImage, ImageReader, Limits};
+use image::{DynamicImage, ImageDecoder, ImageReader, Limits};
 
 use super::AssetError;
 
@@ -48,23 +48,22 @@ const MAX_ALLOC: u64 = 1 << 30;
 /// Decodes `path`, refusing images wider or taller than `max_dim` (the device's limit).
 pub fn load(path: &Path, max_dim: u32) -> Result<TexelImage, AssetError> {
     let err = |m: String| AssetError::new(path, None, m);
-    let open = || {
-        ImageReader::open(path)
-            .map_err(|e| err(format!("cannot read texture: {e}")))?
-            .with_guessed_format()
-            .map_err(|e| err(format!("cannot read texture: {e}")))
-    };
-    let (w, h) = open()?.into_dimensions().map_err(|e| err(format!("not a readable image: {e}")))?;
+    let mut decoder = ImageReader::open(path)
+        .map_err(|e| err(format!("cannot read texture: {e}")))?
+        .with_guessed_format()
+        .map_err(|e| err(format!("cannot read texture: {e}")))?
+        .into_decoder()
+        .map_err(|e| err(format!("not a readable image: {e}")))?;
+    let (w, h) = decoder.dimensions();
     if w == 0 || h == 0 || w > max_dim || h > max_dim {
         return Err(err(format!("the image is {w}x{h}; textures must be 1..={max_dim} on each side on this device")));
     }
-    let mut reader = open()?;
     let mut limits = Limits::default();
     limits.max_image_width = Some(max_dim);
     limits.max_image_height = Some(max_dim);
     limits.max_alloc = Some(MAX_ALLOC);
-    reader.limits(limits);
-    let img = reader.decode().map_err(|e| err(format!("cannot decode image: {e}")))?;
+    decoder.set_limits(limits).map_err(|e| err(format!("cannot decode image: {e}")))?;
+    let img = DynamicImage::from_decoder(decoder).map_err(|e| err(format!("cannot decode image: {e}")))?;
     Ok(from_dynamic(img))
 }
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use base64::Engine as _;
 
 use super::output::{json, png_bytes, triptych};
-use super::{compare_files, load, DiffError, DiffOptions, Report};
+use super::{compare, load, DiffError, DiffOptions, Report};
 
 pub struct Entry {
     pub name: String,
@@ -48,23 +48,19 @@ pub fn run(expected: &Path, actual: &Path, options: &DiffOptions) -> Result<Vec<
     let mut out = Vec::new();
     for name in names {
         let (e, a) = (expected.join(&name), actual.join(&name));
-        let result = if !e.exists() || !a.exists() {
+        // Each image is decoded once, for the comparison and its triptych.
+        let loaded = if !e.exists() || !a.exists() {
             let missing: PathBuf = if e.exists() { a.clone() } else { e.clone() };
             Err(DiffError::Unusable { path: missing, message: "no image of this name on this side".into() })
         } else {
-            compare_files(&e, &a, options)
+            load(&e, options.background).and_then(|ei| Ok((ei, load(&a, options.background)?)))
         };
-        let triptych_png = match &result {
-            Ok(r) => {
-                let (ei, ai) = (load(&e, options.background)?, load(&a, options.background)?);
-                let ai = if ai.dimensions() != ei.dimensions() {
-                    image::imageops::resize(&ai, ei.width(), ei.height(), image::imageops::FilterType::Triangle)
-                } else {
-                    ai
-                };
-                png_bytes(&triptych(&ei, &r.diff_image, &ai)).ok()
+        let (result, triptych_png) = match loaded.and_then(|(ei, ai)| compare(&ei, &ai, options).map(|r| (r, ei, ai))) {
+            Ok((r, ei, ai)) => {
+                let png = png_bytes(&triptych(&ei, &r.diff_image, &ai)).ok();
+                (Ok(r), png)
             }
-            Err(_) => None,
+            Err(err) => (Err(err), None),
         };
         out.push(Entry { name, result, triptych_png });
     }

@@ -124,11 +124,6 @@ pub fn run(args: &DiffArgs) -> Result<i32> {
         write_png(p, &report.diff_image).map_err(io(p))?;
     }
     if let Some(p) = &args.triptych {
-        let a = if a.dimensions() != e.dimensions() {
-            image::imageops::resize(&a, e.width(), e.height(), image::imageops::FilterType::Triangle)
-        } else {
-            a
-        };
         write_png(p, &triptych(&e, &report.diff_image, &a)).map_err(io(p))?;
     }
     if args.json {

@@ -16,9 +16,17 @@ pub fn heat(v: f64) -> Rgb<u8> {
     Rgb([ch(t), ch(t - 1.0), ch(t - 2.0)])
 }
 
-/// expected | diff | actual, side by side.
+/// expected | diff | actual, side by side; ACTUAL is resized to EXPECTED's size if it differs
+/// (as `--resize` compared it).
 pub fn triptych(expected: &RgbImage, diff: &RgbImage, actual: &RgbImage) -> RgbImage {
     let (w, h) = expected.dimensions();
+    let resized;
+    let actual = if actual.dimensions() != (w, h) {
+        resized = image::imageops::resize(actual, w, h, image::imageops::FilterType::Triangle);
+        &resized
+    } else {
+        actual
+    };
     let mut out = RgbImage::new(w * 3, h);
     for (i, img) in [expected, diff, actual].into_iter().enumerate() {
         image::imageops::replace(&mut out, img, (i as u32 * w) as i64, 0);

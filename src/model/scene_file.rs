@@ -205,7 +205,8 @@ impl Ctx<'_> {
     fn unit(&self, root: &AssetRoot, dir: &Path, t: &Spanned<TextureTable>) -> Result<TextureUnit, AssetError> {
         let span = t.span();
         let t = t.get_ref();
-        let bad = |msg: String| self.err::<TextureUnit>(span.clone(), msg);
+        let err = |msg: String| AssetError::new(self.path, Some(self.line(span.start)), msg);
+        let bad = |msg: String| Err::<TextureUnit, _>(err(msg));
         let mut texture = Texture::new(self.source(root, dir, &span, &t.source)?);
         for l in &t.levels {
             texture.levels.push(self.source(root, dir, &span, l)?);
@@ -220,16 +221,16 @@ impl Ctx<'_> {
         }
         let mut unit = TextureUnit::new(texture);
         if let Some(m) = &t.mag_filter {
-            unit.sampler.mag = m.parse().or_else(bad_str(&bad))?;
+            unit.sampler.mag = m.parse().map_err(err)?;
         }
         if let Some(m) = &t.min_filter {
-            unit.sampler.min = m.parse().or_else(bad_str(&bad))?;
+            unit.sampler.min = m.parse().map_err(err)?;
         }
         match &t.wrap {
             None => {}
-            Some(WrapSpec::Both(w)) => unit.sampler.wrap = [w.parse().or_else(bad_str(&bad))?; 2],
+            Some(WrapSpec::Both(w)) => unit.sampler.wrap = [w.parse().map_err(err)?; 2],
             Some(WrapSpec::PerAxis([u, v])) => {
-                unit.sampler.wrap = [u.parse().or_else(bad_str(&bad))?, v.parse().or_else(bad_str(&bad))?]
+                unit.sampler.wrap = [u.parse().map_err(err)?, v.parse().map_err(err)?]
             }
         }
         if let Some(a) = t.anisotropy {
@@ -238,7 +239,10 @@ impl Ctx<'_> {
             }
             unit.sampler.anisotropy = a;
         }
-        let finite = |name: &str, v: &[f32]| if v.iter().all(|x| x.is_finite()) { Ok(()) } else { bad(format!("`{name}` must be finite")).map(|_| ()) };
+        let finite = |name: &str, v: &[f32]| match v.iter().all(|x| x.is_finite()) {
+            true => Ok(()),
+            false => Err(err(format!("`{name}` must be finite"))),
+        };
         if let Some(s) = t.uv_scale {
             finite("uv_scale", &s)?;
             unit.uv_scale = s;
@@ -248,7 +252,7 @@ impl Ctx<'_> {
             unit.uv_offset = o;
         }
         if let Some(c) = &t.combine {
-            unit.combine = c.parse().or_else(bad_str(&bad))?;
+            unit.combine = c.parse().map_err(err)?;
         }
         for (name, v, slot) in [("lod_bias", t.lod_bias, 0), ("min_lod", t.min_lod, 1)] {
             if let Some(v) = v {
@@ -262,11 +266,6 @@ impl Ctx<'_> {
         }
         Ok(unit)
     }
-}
-
-/// Turns a parse message into this texture's error at its line.
-fn bad_str<'a, T>(bad: &'a dyn Fn(String) -> Result<TextureUnit, AssetError>) -> impl Fn(String) -> Result<T, AssetError> + 'a {
-    move |m| Err(bad(m).unwrap_err())
 }
 
 pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {

@@ -23,8 +23,12 @@ pub fn upload(device: &Device, texture: &Texture, mipmaps: bool, force_cpu_mips:
         let l = load_source(src, texture.flip_y, max)?;
         let want = ((w >> (i + 1)).max(1), (h >> (i + 1)).max(1));
         if (l.width, l.height) != want {
+            let what = match src {
+                crate::model::texture::TextureSource::File(p) => p.display().to_string(),
+                other => format!("{other:?}"),
+            };
             return Err(Error::Usage(format!(
-                "mip level {} is {}x{}; level {} of a {w}x{h} texture must be {}x{}",
+                "{what}: mip level {} is {}x{}; level {} of a {w}x{h} texture must be {}x{}",
                 i + 1,
                 l.width,
                 l.height,

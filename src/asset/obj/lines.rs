@@ -38,17 +38,13 @@ impl<R: BufRead> LogicalLines<R> {
             }
             break;
         }
-        if let Some(hash) = memchr_hash(line) {
+        if let Some(hash) = line.iter().position(|&b| b == b'#') {
             line.truncate(hash);
         }
         let end = line.iter().rposition(|b| !b.is_ascii_whitespace()).map_or(0, |e| e + 1);
         line.truncate(end);
         Ok(Some(start))
     }
-}
-
-fn memchr_hash(line: &[u8]) -> Option<usize> {
-    line.iter().position(|&b| b == b'#')
 }
 
 /// Splits on ASCII whitespace.
