@@ -36,7 +36,7 @@ impl Error {
         match self {
             Error::Asset(_) | Error::Usage(_) | Error::Io { .. } | Error::Diff(_) => exit::BAD_INPUT,
             Error::Gpu(g) if g.is_no_device() => exit::NO_DEVICE,
-            Error::Gpu(GpuError::Unsupported(_)) => exit::BAD_INPUT,
+            Error::Gpu(GpuError::Unsupported(_) | GpuError::MissingRequirement(_)) => exit::BAD_INPUT,
             Error::Gpu(_) => exit::FAILURE,
         }
     }

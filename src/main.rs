@@ -10,7 +10,7 @@ use ashlar::asset::obj::ObjOptions;
 use ashlar::error::exit;
 use ashlar::gpu::{Context, ContextOptions, ShaderCompiler};
 use ashlar::model::Scene;
-use ashlar::render::{png, Prepared};
+use ashlar::render::{png, RenderOptions, Renderer};
 use ashlar::{Error, Result};
 
 #[derive(Parser)]
@@ -43,11 +43,14 @@ enum Command {
 
 #[derive(clap::Args)]
 struct RenderArgs {
-    /// Scene file (.toml) or Wavefront OBJ; omitted: the built-in two-material cube
-    input: Option<PathBuf>,
-    /// Output PNG [default: ashlar.png, or INPUT's stem with .png]
+    /// Scene files (.toml) or Wavefront OBJs; none: the built-in two-material cube
+    inputs: Vec<PathBuf>,
+    /// Output PNG, for one input [default: ashlar.png, or INPUT's stem with .png]
     #[arg(short, long, value_name = "OUT.png")]
     output: Option<PathBuf>,
+    /// Write each input to DIR/<input stem>.png, sharing one device, its pipelines and samplers
+    #[arg(long, value_name = "DIR", conflicts_with = "output")]
+    out_dir: Option<PathBuf>,
     /// Image size, overriding the scene's
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     size: Option<[u32; 2]>,
@@ -115,26 +118,61 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::from(exit::OK as u8),
         Err(e) => {
-            eprintln!("error: {e}");
-            let mut source = std::error::Error::source(&e);
-            while let Some(s) = source {
-                eprintln!("  caused by: {s}");
-                source = s.source();
-            }
+            report_error(&e);
             ExitCode::from(e.exit_code() as u8)
         }
     }
 }
 
-fn render(args: RenderArgs) -> Result<i32> {
-    let start = Instant::now();
-    let (mut scene, default_out) = match &args.input {
-        None => (Scene::builtin_default(), PathBuf::from("ashlar.png")),
-        Some(p) => {
-            let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "ashlar".into());
-            let options = ObjOptions { allow_outside_assets: args.allow_outside_assets };
-            (Scene::load_with(p, &options)?, PathBuf::from(format!("{stem}.png")))
+/// One scene to render and where its PNG goes.
+struct Job {
+    input: Option<PathBuf>,
+    output: PathBuf,
+}
+
+fn stem_of(p: &std::path::Path) -> String {
+    p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "ashlar".into())
+}
+
+/// Where each input's PNG goes; refuses `-o` with several inputs and duplicate stems.
+fn jobs(args: &RenderArgs) -> Result<Vec<Job>> {
+    if args.inputs.len() > 1 && args.output.is_some() {
+        return Err(Error::Usage("`-o` names one output; with several inputs use --out-dir DIR".into()));
+    }
+    if args.reference.is_some() && args.inputs.len() > 1 {
+        return Err(Error::Usage("--reference compares one render; give one input".into()));
+    }
+    let inputs: Vec<Option<PathBuf>> = match args.inputs.is_empty() {
+        true => vec![None],
+        false => args.inputs.iter().cloned().map(Some).collect(),
+    };
+    let mut seen = std::collections::BTreeMap::new();
+    let mut out = Vec::new();
+    for input in inputs {
+        let name = format!("{}.png", input.as_deref().map(stem_of).unwrap_or_else(|| "ashlar".into()));
+        let output = match (&args.output, &args.out_dir) {
+            (Some(o), _) => o.clone(),
+            (None, Some(dir)) => dir.join(&name),
+            (None, None) => PathBuf::from(&name),
+        };
+        if let Some(first) = seen.insert(output.clone(), input.clone()) {
+            let show = |p: &Option<PathBuf>| p.as_ref().map_or("(built-in)".to_string(), |p| p.display().to_string());
+            return Err(Error::Usage(format!(
+                "{} and {} would both be written to {}: their stems are the same",
+                show(&first),
+                show(&input),
+                output.display()
+            )));
         }
+        out.push(Job { input, output });
+    }
+    Ok(out)
+}
+
+fn load_scene(job: &Job, args: &RenderArgs) -> Result<Scene> {
+    let mut scene = match &job.input {
+        None => Scene::builtin_default(),
+        Some(p) => Scene::load_with(p, &ObjOptions { allow_outside_assets: args.allow_outside_assets })?,
     };
     if let Some(size) = args.size {
         scene.output.size = size;
@@ -142,37 +180,88 @@ fn render(args: RenderArgs) -> Result<i32> {
     if let Some(s) = &args.samples {
         scene.output.samples = s.parse().map_err(|_| Error::Usage(format!("bad sample count {s}")))?;
     }
-    let output = args.output.clone().unwrap_or(default_out);
-    let t = Instant::now();
-    let ctx = Context::new(&ContextOptions {
-        device: args.device.device.clone(),
-        validation: None,
-        shader_compiler: args.shader_compiler,
-    })?;
-    let context_time = t.elapsed();
-    let mut prepared = Prepared::new(&ctx, &scene)?;
-    prepared.draw()?;
-    let frame = prepared.read()?;
-    let t = Instant::now();
-    png::write_png(&output, &frame).map_err(|source| Error::Io { path: output.clone(), source })?;
-    let encode = t.elapsed();
-    if args.timings {
-        let tm = prepared.timings;
-        eprintln!(
-            "context {:.1} ms, pipeline {:.1} ms, upload {:.1} ms, draw {:.1} ms, readback {:.1} ms, png {:.1} ms, total {:.1} ms",
-            ms(context_time), ms(tm.pipeline), ms(tm.upload), ms(tm.draw), ms(tm.readback), ms(encode), ms(start.elapsed())
-        );
+    Ok(scene)
+}
+
+fn render(args: RenderArgs) -> Result<i32> {
+    let start = Instant::now();
+    let jobs = jobs(&args)?;
+    if let Some(dir) = &args.out_dir {
+        std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.clone(), source })?;
     }
-    eprintln!("wrote {} ({}x{})", output.display(), frame.width, frame.height);
-    let problems = ctx.validation.problems();
+    // A single scene fails before the device is made if it does not load; a batch goes on.
+    let mut scenes: Vec<Option<Scene>> = Vec::new();
+    let mut worst = exit::OK;
+    let batch = jobs.len() > 1;
+    for job in &jobs {
+        match load_scene(job, &args) {
+            Ok(s) => scenes.push(Some(s)),
+            Err(e) if batch => {
+                report_error(&e);
+                worst = worst.max(e.exit_code());
+                scenes.push(None);
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    let t = Instant::now();
+    let mut options = ContextOptions::from_env()?;
+    if let Some(d) = &args.device.device {
+        options.device = Some(d.clone());
+    }
+    if let Some(c) = args.shader_compiler {
+        options.shader_compiler = c;
+    }
+    let ctx = Context::new(&options)?;
+    let context_time = t.elapsed();
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    for (job, scene) in jobs.iter().zip(&scenes) {
+        let Some(scene) = scene else { continue };
+        let result = renderer.render(scene).and_then(|(frame, timings)| {
+            let t = Instant::now();
+            png::write_png(&job.output, &frame).map_err(|source| Error::Io { path: job.output.clone(), source })?;
+            Ok((frame, timings, t.elapsed()))
+        });
+        match result {
+            Ok((frame, tm, encode)) => {
+                if args.timings {
+                    eprintln!(
+                        "context {:.1} ms, pipeline {:.1} ms, upload {:.1} ms, draw {:.1} ms, readback {:.1} ms, png {:.1} ms, total {:.1} ms",
+                        ms(context_time), ms(tm.pipeline), ms(tm.upload), ms(tm.draw), ms(tm.readback), ms(encode), ms(start.elapsed())
+                    );
+                }
+                eprintln!("wrote {} ({}x{})", job.output.display(), frame.width, frame.height);
+            }
+            Err(e) if batch => {
+                let what = job.input.as_ref().map_or("(built-in)".into(), |p| p.display().to_string());
+                eprintln!("error: {what}:");
+                report_error(&e);
+                worst = worst.max(e.exit_code());
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    if batch {
+        eprintln!("rendered {} of {} scenes with {} pipelines and {} samplers", scenes.iter().flatten().count(), jobs.len(), renderer.pipeline_count(), renderer.sampler_count());
+    }
+    let problems = ctx.validation().problems();
     if problems > 0 {
         log::warn!("the validation layer reported {problems} problem(s)");
     }
-    drop(prepared);
+    drop(renderer);
     drop(ctx);
     match &args.reference {
-        Some(reference) => check_reference(&output, reference, &args),
-        None => Ok(0),
+        Some(reference) if worst == exit::OK => check_reference(&jobs[0].output, reference, &args),
+        _ => Ok(worst),
+    }
+}
+
+fn report_error(e: &Error) {
+    eprintln!("error: {e}");
+    let mut source = std::error::Error::source(e);
+    while let Some(s) = source {
+        eprintln!("  caused by: {s}");
+        source = s.source();
     }
 }
 
@@ -211,7 +300,8 @@ fn ms(d: std::time::Duration) -> f64 {
 }
 
 fn info(args: DeviceArgs) -> Result<()> {
-    let report = ashlar::gpu::context::report(&ContextOptions { device: args.device, ..Default::default() })?;
+    let device = args.device.or_else(|| std::env::var("ASHLAR_DEVICE").ok());
+    let report = Context::list_devices(device.as_deref())?;
     print!("{report}");
     Ok(())
 }

@@ -3,7 +3,8 @@
 
 mod common;
 
-use ashlar::gpu::image::Access;
+use std::sync::Arc;
+
 use ashlar::gpu::mips_cpu::{self, blit_linear, box_reduce, decode, level_count, level_size, Encoding};
 use ashlar::gpu::readback::Readback;
 use ashlar::gpu::texture::{MipPath, Texture, TextureDesc};
@@ -21,19 +22,19 @@ fn noise(w: u32, h: u32, seed: u32) -> Vec<u8> {
         .collect()
 }
 
-fn upload(ctx: &Context, w: u32, h: u32, format: vk::Format, level0: Vec<u8>, force_cpu: bool) -> Texture {
+fn upload(ctx: &Context, w: u32, h: u32, format: vk::Format, level0: Vec<u8>, force_cpu: bool) -> Arc<Texture> {
     let levels = [level0];
-    let desc = TextureDesc { width: w, height: h, format, levels: &levels, mipmaps: true, force_cpu_mips: force_cpu };
-    Texture::upload(&ctx.device, "test", &desc).unwrap()
+    let desc = TextureDesc { mipmaps: true, force_cpu_mips: force_cpu, ..TextureDesc::d2(w, h, format, &levels) };
+    Texture::upload(ctx.device(), "test", &desc).unwrap()
 }
 
-/// Reads every level back (each from SHADER_READ_ONLY; they stay in TRANSFER_SRC).
+/// Reads every level back (from the tracked SHADER_READ_ONLY; the image stays in TRANSFER_SRC).
 fn read_levels(ctx: &Context, t: &Texture) -> Vec<Vec<u8>> {
-    let d = &ctx.device;
-    let backs: Vec<Readback> = (0..t.image.desc.mip_levels).map(|l| Readback::level(d, &t.image, l, 4).unwrap()).collect();
+    let d = ctx.device();
+    let backs: Vec<Readback> = (0..t.image.desc().mip_levels).map(|l| Readback::level(d, &t.image, l, 4).unwrap()).collect();
     d.one_shot(|cmd| {
         for r in &backs {
-            r.record(d, cmd, &t.image, Access::FRAGMENT_SAMPLED);
+            r.record(d, cmd, &t.image);
         }
         Ok(())
     })
@@ -54,8 +55,8 @@ fn checkerboard_texels_read_back_exactly() {
     let ctx = common::context(None);
     let texels = checkerboard(64, 8, 8);
     let levels = [texels.clone()];
-    let desc = TextureDesc { width: 64, height: 64, format: vk::Format::R8G8B8A8_UNORM, levels: &levels, mipmaps: false, force_cpu_mips: false };
-    let t = Texture::upload(&ctx.device, "checker", &desc).unwrap();
+    let desc = TextureDesc::d2(64, 64, vk::Format::R8G8B8A8_UNORM, &levels);
+    let t = Texture::upload(ctx.device(), "checker", &desc).unwrap();
     assert_eq!(t.path, MipPath::None);
     let back = &read_levels(&ctx, &t)[0];
     // The seed's loop, texel by texel.
@@ -177,20 +178,13 @@ fn float_images_load_as_float_and_blit() {
     let ctx = common::context(None);
     let bytes: Vec<u8> = data.iter().flat_map(|f| f.to_le_bytes()).collect();
     let levels = [bytes.clone()];
-    let desc = TextureDesc {
-        width: img.width,
-        height: img.height,
-        format: vk::Format::R32G32B32A32_SFLOAT,
-        levels: &levels,
-        mipmaps: true,
-        force_cpu_mips: false,
-    };
-    let t = Texture::upload(&ctx.device, "hdr", &desc).unwrap();
+    let desc = TextureDesc { mipmaps: true, ..TextureDesc::d2(img.width, img.height, vk::Format::R32G32B32A32_SFLOAT, &levels) };
+    let t = Texture::upload(ctx.device(), "hdr", &desc).unwrap();
     assert_eq!(t.path, MipPath::Blit);
-    let d = &ctx.device;
+    let d = ctx.device();
     let r = Readback::level(d, &t.image, 0, 16).unwrap();
     d.one_shot(|cmd| {
-        r.record(d, cmd, &t.image, Access::FRAGMENT_SAMPLED);
+        r.record(d, cmd, &t.image);
         Ok(())
     })
     .unwrap();

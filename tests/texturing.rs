@@ -205,7 +205,7 @@ fn receding_plane_goldens_for_every_filter() {
     let dir = tempfile::tempdir().unwrap();
     let ctx = common::context(None);
     let mut frames = Vec::new();
-    for min in ashlar::gpu::sampler::MIN_FILTERS.map(|f| f.name()) {
+    for min in ashlar::model::sampler::MIN_FILTERS.map(|f| f.name()) {
         let (f, _) = render(&ctx, &receding_plane(dir.path(), min, "LINEAR")).unwrap();
         golden::check(&format!("plane-min-{}", min.to_lowercase()), &f);
         frames.push(f);
@@ -293,14 +293,14 @@ fn crc32(data: &[u8]) -> u32 {
 
 #[test]
 fn identical_samplers_are_shared_and_anisotropy_is_clamped() {
-    use ashlar::gpu::sampler::{SamplerCache, SamplerDesc};
+    use ashlar::gpu::sampler::{SamplerCache, SamplerInfo as SamplerDesc};
     let ctx = common::context(None);
-    let cache = SamplerCache::new(&ctx.device);
+    let cache = SamplerCache::new(ctx.device());
     let a = SamplerDesc { anisotropy: 8.0, ..Default::default() };
-    let s1 = cache.get(&a).unwrap();
-    let s2 = cache.get(&a.clone()).unwrap();
+    let s1 = cache.get(&a, "a").unwrap();
+    let s2 = cache.get(&a.clone(), "a").unwrap();
     assert_eq!(s1, s2);
-    let _ = cache.get(&SamplerDesc { anisotropy: 1000.0, ..Default::default() }).unwrap();
+    let _ = cache.get(&SamplerDesc { anisotropy: 1000.0, ..Default::default() }, "b").unwrap();
     assert_eq!(cache.len(), 2);
     drop(cache);
     common::finish(ctx);
@@ -334,7 +334,7 @@ fn mtl_map_kd_becomes_unit_0_with_its_options() {
     assert_eq!(m.units.len(), 1);
     let u = &m.units[0];
     assert_eq!((u.uv_scale, u.uv_offset), ([2.0, 2.0], [0.5, 0.0]));
-    assert_eq!(u.sampler.wrap, [ashlar::gpu::sampler::Wrap::Clamp; 2]);
+    assert_eq!(u.sampler.wrap, [ashlar::model::sampler::Wrap::Clamp; 3]);
     assert!(u.texture.flip_y, "image files flip by default, matching OBJ's v-up texture coordinates");
     let ctx = common::context(None);
     let (f, _) = render(&ctx, &s).unwrap();
@@ -359,8 +359,8 @@ fn raw_texel_arrays_from_the_library_api() {
         fov_y: 45.0,
     });
     let mut unit = TextureUnit::new(Texture::new(TextureSource::Texels { width: 2, height: 1, rgba: vec![255, 0, 0, 255, 0, 0, 255, 255] }));
-    unit.sampler.mag = ashlar::gpu::sampler::MagFilter::Nearest;
-    unit.sampler.min = ashlar::gpu::sampler::MinFilter::Nearest;
+    unit.sampler.mag = ashlar::model::sampler::MagFilter::Nearest;
+    unit.sampler.min = ashlar::model::sampler::MinFilter::Nearest;
     let m = &mut s.objects[0].mesh.materials[0];
     m.units = vec![unit];
     m.unlit = true;

@@ -67,7 +67,7 @@ struct Split {
 
 fn split_once(scene: &Scene, device: &Option<String>) -> Result<Split> {
     let t = Instant::now();
-    let ctx = Context::new(&ContextOptions { device: device.clone(), validation: Some(false), shader_compiler: None })?;
+    let ctx = Context::new(&ContextOptions { device: device.clone(), pipeline_cache: crate::pipeline_cache_dir(), ..Default::default() })?;
     let context = t.elapsed();
     let mut p = Prepared::new(&ctx, scene)?;
     p.draw()?;
@@ -156,7 +156,7 @@ pub fn run(args: &RenderBenchArgs) -> Result<()> {
 
     std::env::set_var("ASHLAR_CACHE_DIR", dir.join("split-warm"));
     std::env::set_var("MESA_SHADER_CACHE_DIR", dir.join("split-warm"));
-    let ctx = Context::new(&ContextOptions { device: args.device.clone(), validation: Some(false), shader_compiler: None })?;
+    let ctx = Context::new(&ContextOptions { device: args.device.clone(), pipeline_cache: crate::pipeline_cache_dir(), ..Default::default() })?;
     let mut p = Prepared::new(&ctx, &scene)?;
     p.draw()?; // warm-up
     let t = Instant::now();

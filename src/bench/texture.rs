@@ -41,13 +41,13 @@ fn time<T>(f: impl FnOnce() -> Result<T>) -> Result<(Duration, T)> {
 
 pub fn run(args: &TextureBenchArgs) -> Result<()> {
     let runs = args.runs.max(1);
-    let ctx = Context::new(&ContextOptions { device: args.device.clone(), validation: Some(false), shader_compiler: None })?;
+    let ctx = Context::new(&ContextOptions { device: args.device.clone(), pipeline_cache: crate::pipeline_cache_dir(), ..Default::default() })?;
     let d = &ctx.device;
     let n = args.size;
     let level0 = vec![texels(n)];
     let bytes = level0[0].len();
     let format = vk::Format::R8G8B8A8_UNORM;
-    let desc = |mipmaps, force_cpu_mips| TextureDesc { width: n, height: n, format, levels: &level0, mipmaps, force_cpu_mips };
+    let desc = |mipmaps, force_cpu_mips| TextureDesc { mipmaps, force_cpu_mips, ..TextureDesc::d2(n, n, format, &level0) };
     println!("ashlar bench texture: {n}x{n} RGBA8 ({:.0} MB), {runs} runs each (medians), on {}", bytes as f64 / 1e6, ctx.adapter().name);
 
     let mut plain = Vec::new();

@@ -1,8 +1,7 @@
 //! Physical devices: what each one is, whether ashlar can use it, and which one to pick.
 //!
-//! Preference is discrete, then integrated, then virtual, then CPU (lavapipe); `--device` or
-//! `ASHLAR_DEVICE` (an index into `ashlar info`'s list, or a case-insensitive name substring)
-//! overrides it.
+//! Preference is discrete, then integrated, then virtual, then CPU (lavapipe); a selector (an
+//! index into `ashlar info`'s list, or a case-insensitive name substring) overrides it.
 
 use std::ffi::CStr;
 
@@ -10,6 +9,7 @@ use ash::vk;
 
 use super::error::{GpuError, VkCheck};
 use super::instance::Instance;
+use super::requirements::{DeviceRequirements, Features};
 
 pub fn version_string(v: u32) -> String {
     format!("{}.{}.{}", vk::api_version_major(v), vk::api_version_minor(v), vk::api_version_patch(v))
@@ -25,6 +25,9 @@ pub struct Adapter {
     pub driver_name: String,
     pub driver_info: String,
     pub properties: vk::PhysicalDeviceProperties,
+    /// What the device supports.
+    pub features: Features,
+    /// Whether anisotropic filtering is enabled on the device ashlar uses.
     pub anisotropy: bool,
     /// The graphics queue family, or why the device cannot be used.
     pub usable: Result<u32, String>,
@@ -63,59 +66,61 @@ fn c_chars(chars: &[std::ffi::c_char]) -> String {
 
 /// Every physical device with its properties and whether ashlar can use it.
 pub fn enumerate(instance: &Instance) -> Result<Vec<Adapter>, GpuError> {
-    let raw = &instance.raw;
-    let devices = unsafe { raw.enumerate_physical_devices() }.check("vkEnumeratePhysicalDevices")?;
+    // SAFETY: the instance is alive for the call.
+    let devices = unsafe { instance.raw.enumerate_physical_devices() }.check("vkEnumeratePhysicalDevices")?;
     if devices.is_empty() {
         return Err(GpuError::NoDriver("the loader found no physical device".into()));
     }
-    let mut out = Vec::new();
-    for (index, pd) in devices.into_iter().enumerate() {
-        let properties = unsafe { raw.get_physical_device_properties(pd) };
-        let name = properties.device_name_as_c_str().map(CStr::to_string_lossy).unwrap_or_default().into_owned();
-        let (mut driver_name, mut driver_info) = (String::new(), String::new());
-        let mut features13 = vk::PhysicalDeviceVulkan13Features::default();
-        let mut features = vk::PhysicalDeviceFeatures2::default();
-        if properties.api_version >= vk::API_VERSION_1_2 {
-            let mut driver = vk::PhysicalDeviceDriverProperties::default();
-            let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
-            unsafe { raw.get_physical_device_properties2(pd, &mut props2) };
-            driver_name = c_chars(&driver.driver_name);
-            driver_info = c_chars(&driver.driver_info);
-        }
-        if properties.api_version >= vk::API_VERSION_1_3 {
-            features = features.push_next(&mut features13);
-            unsafe { raw.get_physical_device_features2(pd, &mut features) };
-        } else {
-            unsafe { raw.get_physical_device_features2(pd, &mut features) };
-        }
-        let anisotropy = features.features.sampler_anisotropy == vk::TRUE;
-        let families = unsafe { raw.get_physical_device_queue_family_properties(pd) };
-        let graphics = families.iter().position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS));
-        let usable = if properties.api_version < vk::API_VERSION_1_3 {
-            Err(format!("Vulkan {} < 1.3", version_string(properties.api_version)))
-        } else if features13.dynamic_rendering == vk::FALSE {
-            Err("no dynamicRendering".into())
-        } else if features13.synchronization2 == vk::FALSE {
-            Err("no synchronization2".into())
-        } else if let Some(q) = graphics {
-            Ok(q as u32)
-        } else {
-            Err("no graphics queue".into())
-        };
-        out.push(Adapter {
-            index,
-            raw: pd,
-            name,
-            device_type: properties.device_type,
-            api_version: properties.api_version,
-            driver_name,
-            driver_info,
-            properties,
-            anisotropy,
-            usable,
-        });
+    // SAFETY: each handle was just enumerated from this instance.
+    Ok(devices.into_iter().enumerate().map(|(index, pd)| unsafe { describe(&instance.raw, pd, index) }).collect())
+}
+
+/// What one physical device is and whether ashlar can use it.
+///
+/// # Safety
+/// `pd` must be a physical device of `raw`, an instance of API version 1.3 or later.
+pub(crate) unsafe fn describe(raw: &ash::Instance, pd: vk::PhysicalDevice, index: usize) -> Adapter {
+    // SAFETY: the caller guarantees `pd` belongs to `raw`, as for every query below.
+    let properties = unsafe { raw.get_physical_device_properties(pd) };
+    let name = properties.device_name_as_c_str().map(CStr::to_string_lossy).unwrap_or_default().into_owned();
+    let (mut driver_name, mut driver_info) = (String::new(), String::new());
+    if properties.api_version >= vk::API_VERSION_1_2 {
+        let mut driver = vk::PhysicalDeviceDriverProperties::default();
+        let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+        // SAFETY: as above; the driver-properties struct is core in 1.2.
+        unsafe { raw.get_physical_device_properties2(pd, &mut props2) };
+        driver_name = c_chars(&driver.driver_name);
+        driver_info = c_chars(&driver.driver_info);
     }
-    Ok(out)
+    // SAFETY: as above.
+    let features = unsafe { Features::supported(raw, pd) };
+    // SAFETY: as above.
+    let families = unsafe { raw.get_physical_device_queue_family_properties(pd) };
+    let graphics = families.iter().position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS));
+    let needs = DeviceRequirements::default();
+    let lacking = needs.required.missing_from(&features);
+    let usable = if properties.api_version < needs.api_version {
+        Err(format!("Vulkan {} < 1.3", version_string(properties.api_version)))
+    } else if !lacking.is_empty() {
+        Err(format!("no {}", lacking.join(", no ")))
+    } else if let Some(q) = graphics {
+        Ok(q as u32)
+    } else {
+        Err("no graphics queue".into())
+    };
+    Adapter {
+        index,
+        raw: pd,
+        name,
+        device_type: properties.device_type,
+        api_version: properties.api_version,
+        driver_name,
+        driver_info,
+        properties,
+        features,
+        anisotropy: features.sampler_anisotropy,
+        usable,
+    }
 }
 
 /// Picks the device: the one `selector` names, else the best-ranked usable one.

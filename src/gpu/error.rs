@@ -16,6 +16,9 @@ pub enum GpuError {
     NoDriver(String),
     #[error("no usable Vulkan device: {0}")]
     NoUsableDevice(String),
+    /// A host's instance or device lacks what [`super::DeviceRequirements`] asks for.
+    #[error("the host's Vulkan device cannot be used: {0}")]
+    MissingRequirement(String),
     #[error("{call} failed: {result}")]
     Vk { call: &'static str, result: vk::Result },
     #[error("GPU memory allocation failed: {0}")]

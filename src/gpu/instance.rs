@@ -1,4 +1,5 @@
-//! The Vulkan loader, opened at run time, and the instance, with the validation layer when asked.
+//! The Vulkan loader, opened at run time, and the instance, with the validation layer when asked;
+//! or a host's instance, wrapped without taking ownership.
 
 use std::ffi::CStr;
 use std::sync::atomic::Ordering;
@@ -11,21 +12,46 @@ use super::validation::{messenger_info, ValidationStats};
 
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
+/// Whether to run under `VK_LAYER_KHRONOS_validation` (with synchronization validation).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Validation {
+    /// No layer.
+    #[default]
+    Off,
+    /// The layer when it is installed; a warning in the log when it is not.
+    IfInstalled,
+    /// The layer, or an error when it is not installed.
+    Required,
+}
+
+/// A Vulkan instance: ashlar's own, or a host's.
 pub struct Instance {
-    pub entry: ash::Entry,
-    pub raw: ash::Instance,
+    /// Keeps libvulkan loaded for as long as the instance is used.
+    _entry: ash::Entry,
+    pub(crate) raw: ash::Instance,
     debug: Option<(ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    /// Whether `VK_EXT_debug_utils` is enabled, so objects can be named.
+    pub(crate) debug_utils: bool,
+    /// The API version the instance was created with.
+    pub(crate) api_version: u32,
     /// Read by the messenger's callback through a raw pointer: kept alive until after the
     /// instance is destroyed, which reports leaks through the same messenger.
-    pub stats: Arc<ValidationStats>,
+    pub(crate) stats: Arc<ValidationStats>,
+    /// False for a host's instance: ashlar never destroys it.
+    owned: bool,
+}
+
+fn has_extension(props: &[vk::ExtensionProperties], name: &CStr) -> bool {
+    props.iter().any(|e| e.extension_name_as_c_str() == Ok(name))
 }
 
 impl Instance {
-    /// `validation`: enable `VK_LAYER_KHRONOS_validation` with synchronization validation when
-    /// it is installed. `require_validation`: fail instead of warning when it is not.
-    pub fn new(validation: bool, require_validation: bool) -> Result<Arc<Self>, GpuError> {
+    /// Opens the loader and creates a Vulkan 1.3 instance, with the validation layer as
+    /// `validation` says and `VK_EXT_debug_utils` (object names) wherever it is available.
+    pub fn new(validation: Validation) -> Result<Arc<Self>, GpuError> {
         // SAFETY: loading libvulkan runs its initialisers; this is the documented way to use ash.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| GpuError::LoaderMissing(e.to_string()))?;
+        // SAFETY: a loader entry point with no preconditions.
         let version = unsafe { entry.try_enumerate_instance_version() }
             .check("vkEnumerateInstanceVersion")?
             .unwrap_or(vk::API_VERSION_1_0);
@@ -40,23 +66,29 @@ impl Instance {
         let mut layers = Vec::new();
         let mut extensions = Vec::new();
         let mut sync_validation = false;
-        if validation {
+        // SAFETY: a loader query with no preconditions.
+        let base_exts = unsafe { entry.enumerate_instance_extension_properties(None) }
+            .check("vkEnumerateInstanceExtensionProperties")?;
+        let mut debug_utils = has_extension(&base_exts, ext::debug_utils::NAME);
+        if validation != Validation::Off {
+            // SAFETY: a loader query with no preconditions.
             let available = unsafe { entry.enumerate_instance_layer_properties() }
                 .check("vkEnumerateInstanceLayerProperties")?;
             let has_layer = available.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
             if has_layer {
                 layers.push(VALIDATION_LAYER.as_ptr());
-                extensions.push(ext::debug_utils::NAME.as_ptr());
+                debug_utils = true;
+                // SAFETY: the layer name is a valid NUL-terminated string.
                 let layer_exts = unsafe { entry.enumerate_instance_extension_properties(Some(VALIDATION_LAYER)) }
                     .check("vkEnumerateInstanceExtensionProperties")?;
-                if layer_exts.iter().any(|e| e.extension_name_as_c_str() == Ok(ext::validation_features::NAME)) {
+                if has_extension(&layer_exts, ext::validation_features::NAME) {
                     extensions.push(ext::validation_features::NAME.as_ptr());
                     sync_validation = true;
                 } else {
                     log::warn!("the validation layer lacks VK_EXT_validation_features: no synchronization validation");
                 }
                 stats.enabled.store(true, Ordering::SeqCst);
-            } else if require_validation {
+            } else if validation == Validation::Required {
                 return Err(GpuError::Config(
                     "validation was required but VK_LAYER_KHRONOS_validation is not installed; on Debian: \
                      `apt-get install vulkan-validationlayers`"
@@ -65,6 +97,9 @@ impl Instance {
             } else {
                 log::warn!("validation requested but VK_LAYER_KHRONOS_validation is not installed");
             }
+        }
+        if debug_utils {
+            extensions.push(ext::debug_utils::NAME.as_ptr());
         }
 
         let app = vk::ApplicationInfo::default()
@@ -85,6 +120,7 @@ impl Instance {
                 info = info.push_next(&mut features);
             }
         }
+        // SAFETY: every pointer in `info` refers to locals that outlive the call.
         let raw = match unsafe { entry.create_instance(&info, None) } {
             Ok(i) => i,
             Err(vk::Result::ERROR_INCOMPATIBLE_DRIVER) => {
@@ -94,9 +130,11 @@ impl Instance {
         };
         let debug = if stats.layer_enabled() {
             let loader = ext::debug_utils::Instance::new(&entry, &raw);
+            // SAFETY: the extension is enabled; `stats` outlives the messenger (see the field).
             match unsafe { loader.create_debug_utils_messenger(&messenger_info(&stats), None) } {
                 Ok(m) => Some((loader, m)),
                 Err(e) => {
+                    // SAFETY: nothing else was created from the instance yet.
                     unsafe { raw.destroy_instance(None) };
                     return Err(GpuError::Vk { call: "vkCreateDebugUtilsMessengerEXT", result: e });
                 }
@@ -104,12 +142,27 @@ impl Instance {
         } else {
             None
         };
-        Ok(Arc::new(Self { entry, raw, debug, stats }))
+        Ok(Arc::new(Self { _entry: entry, raw, debug, debug_utils, api_version: vk::API_VERSION_1_3, stats, owned: true }))
+    }
+
+    /// Wraps a host's instance. ashlar never destroys it and adds no messenger to it.
+    ///
+    /// # Safety
+    /// `raw` must be a valid instance created from `entry` with `api_version`, with
+    /// `VK_EXT_debug_utils` enabled if `debug_utils` is true, and must outlive every ashlar
+    /// object made from the returned value.
+    pub unsafe fn from_raw(entry: ash::Entry, raw: ash::Instance, api_version: u32, debug_utils: bool) -> Arc<Self> {
+        Arc::new(Self { _entry: entry, raw, debug: None, debug_utils, api_version, stats: Arc::default(), owned: false })
     }
 }
 
 impl Drop for Instance {
     fn drop(&mut self) {
+        if !self.owned {
+            return;
+        }
+        // SAFETY: ashlar created the messenger and the instance; every device made from it
+        // holds an `Arc<Instance>`, so none is left when this runs.
         unsafe {
             if let Some((loader, messenger)) = self.debug.take() {
                 loader.destroy_debug_utils_messenger(messenger, None);

@@ -1,5 +1,7 @@
 //! Mip chains made with `vkCmdBlitImage`: level i−1 → i with `VK_FILTER_LINEAR`, for any size
-//! (NPOT, odd, non-square, 1×N), each level `max(1, d >> i)`, with a barrier per level.
+//! (NPOT, odd, non-square, 1×N) and any shape: every layer of an array or cube in one blit per
+//! level, and 3D levels halving depth too. Each level is `max(1, d >> i)`, with a barrier per
+//! level.
 //!
 //! Before blitting, the format is checked for BLIT_SRC, BLIT_DST and linear filtering; where
 //! any is missing the caller uses the CPU chain (`mips_cpu.rs`) instead.
@@ -7,44 +9,42 @@
 use ash::vk;
 
 use super::image::{transition, Access, Image};
-use super::mips_cpu::level_size;
 use super::Device;
 
 /// Whether this device can make `format`'s mips by blitting.
 pub fn can_blit(device: &Device, format: vk::Format) -> bool {
+    // SAFETY: the physical device belongs to the device's instance.
     let p = unsafe { device.instance.raw.get_physical_device_format_properties(device.adapter.raw, format) };
     p.optimal_tiling_features.contains(
         vk::FormatFeatureFlags::BLIT_SRC | vk::FormatFeatureFlags::BLIT_DST | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR,
     )
 }
 
-fn level(image: &Image, l: u32) -> vk::ImageSubresourceRange {
-    vk::ImageSubresourceRange::default().aspect_mask(image.aspect).base_mip_level(l).level_count(1).layer_count(1)
-}
-
-fn corner(w: u32, h: u32) -> [vk::Offset3D; 2] {
-    [vk::Offset3D::default(), vk::Offset3D { x: w as i32, y: h as i32, z: 1 }]
+fn corner(e: vk::Extent3D) -> [vk::Offset3D; 2] {
+    [vk::Offset3D::default(), vk::Offset3D { x: e.width as i32, y: e.height as i32, z: e.depth as i32 }]
 }
 
 /// Records the chain. Expects every level in TRANSFER_DST with level 0 written; leaves every
-/// level in SHADER_READ_ONLY for fragment shaders.
+/// level in SHADER_READ_ONLY for fragment shaders (and the image's tracked state so).
 pub fn record_blit_chain(device: &Device, cmd: vk::CommandBuffer, image: &Image) {
-    let levels = image.desc.mip_levels;
-    let vk::Extent2D { width: w, height: h } = image.desc.extent;
+    let desc = *image.desc();
+    let (levels, layers) = (desc.mip_levels, desc.layers);
     for l in 1..levels {
         // Level l−1 has been written (copy or blit): make it the source.
-        transition(device, cmd, &[(image, level(image, l - 1), Access::TRANSFER_DST, Access::TRANSFER_SRC)]);
+        transition(device, cmd, &[(image, image.level_range(l - 1), Access::TRANSFER_DST, Access::TRANSFER_SRC)]);
         let blit = vk::ImageBlit::default()
-            .src_subresource(vk::ImageSubresourceLayers::default().aspect_mask(image.aspect).mip_level(l - 1).layer_count(1))
-            .src_offsets(corner(level_size(w, l - 1), level_size(h, l - 1)))
-            .dst_subresource(vk::ImageSubresourceLayers::default().aspect_mask(image.aspect).mip_level(l).layer_count(1))
-            .dst_offsets(corner(level_size(w, l), level_size(h, l)));
+            .src_subresource(image.layers(l - 1, 0, layers))
+            .src_offsets(corner(desc.level_extent(l - 1)))
+            .dst_subresource(image.layers(l, 0, layers))
+            .dst_offsets(corner(desc.level_extent(l)));
+        // SAFETY: `cmd` is recording; the two levels are distinct, in the layouts named, and
+        // the format was checked for blits with `can_blit`.
         unsafe {
             device.raw.cmd_blit_image(
                 cmd,
-                image.raw,
+                image.raw(),
                 vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                image.raw,
+                image.raw(),
                 vk::ImageLayout::TRANSFER_DST_OPTIMAL,
                 &[blit],
                 vk::Filter::LINEAR,
@@ -53,9 +53,10 @@ pub fn record_blit_chain(device: &Device, cmd: vk::CommandBuffer, image: &Image)
     }
     let mut to_shader = Vec::new();
     if levels > 1 {
-        let sources = vk::ImageSubresourceRange::default().aspect_mask(image.aspect).level_count(levels - 1).layer_count(1);
+        let sources = image.range().level_count(levels - 1);
         to_shader.push((image, sources, Access::TRANSFER_SRC, Access::FRAGMENT_SAMPLED));
     }
-    to_shader.push((image, level(image, levels - 1), Access::TRANSFER_DST, Access::FRAGMENT_SAMPLED));
+    to_shader.push((image, image.level_range(levels - 1), Access::TRANSFER_DST, Access::FRAGMENT_SAMPLED));
     transition(device, cmd, &to_shader);
+    image.set_state(Access::FRAGMENT_SAMPLED);
 }

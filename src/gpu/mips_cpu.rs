@@ -63,28 +63,40 @@ pub fn level_count(w: u32, h: u32) -> u32 {
 /// One area-weighted box reduction of linear RGBA: each output texel is the exact average of
 /// the source area it covers (a 2×2 average for even sizes).
 pub fn box_reduce(src: &[f32], sw: u32, sh: u32, dw: u32, dh: u32) -> Vec<f32> {
-    let mut out = vec![0.0f32; (dw * dh * 4) as usize];
-    let (fx, fy) = (sw as f64 / dw as f64, sh as f64 / dh as f64);
-    for y in 0..dh {
-        let (y0, y1) = (y as f64 * fy, (y + 1) as f64 * fy);
-        for x in 0..dw {
-            let (x0, x1) = (x as f64 * fx, (x + 1) as f64 * fx);
-            let mut acc = [0.0f64; 4];
-            let mut total = 0.0;
-            for sy in y0.floor() as u32..(y1.ceil() as u32).min(sh) {
-                let wy = (y1.min(sy as f64 + 1.0) - y0.max(sy as f64)).max(0.0);
-                for sx in x0.floor() as u32..(x1.ceil() as u32).min(sw) {
-                    let w = wy * (x1.min(sx as f64 + 1.0) - x0.max(sx as f64)).max(0.0);
-                    let s = ((sy * sw + sx) * 4) as usize;
-                    for c in 0..4 {
-                        acc[c] += w * src[s + c] as f64;
+    box_reduce3(src, [sw, sh, 1], [dw, dh, 1])
+}
+
+/// The source texels along one axis that destination texel `i` covers, with their weights.
+fn footprint(i: u32, s: u32, d: u32) -> impl Iterator<Item = (u32, f64)> {
+    let f = s as f64 / d as f64;
+    let (a, b) = (i as f64 * f, (i + 1) as f64 * f);
+    (a.floor() as u32..(b.ceil() as u32).min(s)).map(move |t| (t, (b.min(t as f64 + 1.0) - a.max(t as f64)).max(0.0)))
+}
+
+/// [`box_reduce`] in three dimensions: the exact volume average, for 3D mip levels.
+pub fn box_reduce3(src: &[f32], s: [u32; 3], d: [u32; 3]) -> Vec<f32> {
+    let mut out = vec![0.0f32; (d[0] * d[1] * d[2] * 4) as usize];
+    for z in 0..d[2] {
+        for y in 0..d[1] {
+            for x in 0..d[0] {
+                let mut acc = [0.0f64; 4];
+                let mut total = 0.0;
+                for (sz, wz) in footprint(z, s[2], d[2]) {
+                    for (sy, wy) in footprint(y, s[1], d[1]) {
+                        for (sx, wx) in footprint(x, s[0], d[0]) {
+                            let w = wx * wy * wz;
+                            let at = (((sz * s[1] + sy) * s[0] + sx) * 4) as usize;
+                            for c in 0..4 {
+                                acc[c] += w * src[at + c] as f64;
+                            }
+                            total += w;
+                        }
                     }
-                    total += w;
                 }
-            }
-            let d = ((y * dw + x) * 4) as usize;
-            for c in 0..4 {
-                out[d + c] = (acc[c] / total) as f32;
+                let at = (((z * d[1] + y) * d[0] + x) * 4) as usize;
+                for c in 0..4 {
+                    out[at + c] = (acc[c] / total) as f32;
+                }
             }
         }
     }
@@ -132,6 +144,20 @@ pub fn chain(level0: &[u8], w: u32, h: u32, enc: Encoding, reduce: fn(&[f32], u3
     levels
 }
 
+/// Every level after 0 of a `w`×`h`×`d` volume by [`box_reduce3`], each from the one above.
+pub fn chain_volume(level0: &[u8], w: u32, h: u32, d: u32, enc: Encoding) -> Vec<Vec<u8>> {
+    let mut levels = Vec::new();
+    let mut cur = decode(level0, enc);
+    let size = |l: u32| [level_size(w, l), level_size(h, l), level_size(d, l)];
+    let count = 32 - w.max(h).max(d).max(1).leading_zeros();
+    for l in 1..count {
+        let bytes = encode(&box_reduce3(&cur, size(l - 1), size(l)), enc);
+        cur = decode(&bytes, enc);
+        levels.push(bytes);
+    }
+    levels
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -154,6 +180,15 @@ mod tests {
         assert!((187..=189).contains(&l1[0]), "{l1:?}");
         let l1 = &chain(&level0, 2, 2, Encoding::Unorm8, box_reduce)[0];
         assert!((127..=128).contains(&l1[0]), "{l1:?}");
+    }
+
+    #[test]
+    fn volume_reduction_averages_slices() {
+        // 2x1x2: two slices of two texels; one level down is their mean.
+        let src: Vec<f32> = [0.0, 0.2, 0.4, 1.0].iter().flat_map(|&v| [v, v, v, 1.0]).collect();
+        let out = box_reduce3(&src, [2, 1, 2], [1, 1, 1]);
+        assert!((out[0] - 0.4).abs() < 1e-6 && (out[3] - 1.0).abs() < 1e-6, "{out:?}");
+        assert_eq!(chain_volume(&[0u8; 4 * 4 * 2 * 8], 4, 2, 8, Encoding::Unorm8).len(), 3);
     }
 
     #[test]

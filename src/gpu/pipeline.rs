@@ -1,7 +1,8 @@
 //! Graphics pipelines for dynamic rendering, and a `VkPipelineCache` persisted on disk.
 //!
 //! Lavapipe compiles every pipeline through LLVM, which dominates a cold render; the cache file
-//! (keyed by the device's `pipelineCacheUUID`) makes the second run skip that.
+//! (keyed by the device's `pipelineCacheUUID`) makes the second run skip that. It is read and
+//! written only in the folder the caller names; with none, the cache lives in memory.
 
 use std::path::PathBuf;
 
@@ -18,19 +19,6 @@ pub struct PipelineCache {
     path: Option<PathBuf>,
     /// Bytes loaded from disk: a warm start, when non-zero.
     pub loaded_bytes: usize,
-}
-
-/// `ASHLAR_CACHE_DIR`, else `$XDG_CACHE_HOME/ashlar`, else `~/.cache/ashlar`; `off` disables.
-pub fn cache_dir() -> Option<PathBuf> {
-    match std::env::var_os("ASHLAR_CACHE_DIR") {
-        Some(v) if v == "off" => None,
-        Some(v) if !v.is_empty() => Some(PathBuf::from(v)),
-        _ => std::env::var_os("XDG_CACHE_HOME")
-            .filter(|v| !v.is_empty())
-            .map(PathBuf::from)
-            .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
-            .map(|d| d.join("ashlar")),
-    }
 }
 
 impl PipelineCache {

@@ -1,5 +1,6 @@
-//! One-shot submits: record a command buffer, submit it, wait on a fence. Staging uploads,
-//! mip generation and readback all go through here.
+//! One-shot submits: record ashlar's reusable command buffer, submit it, wait on its fence.
+//! Staging uploads, mip generation and readback all go through here. The command buffer and
+//! fence are made once per device and reset for each use, not created per call.
 
 use ash::vk;
 
@@ -7,47 +8,36 @@ use super::error::{GpuError, VkCheck};
 use super::Device;
 
 impl Device {
-    /// Records `record` into a fresh primary command buffer, submits it and waits for it.
-    pub fn one_shot<T>(
-        &self,
-        record: impl FnOnce(vk::CommandBuffer) -> Result<T, GpuError>,
-    ) -> Result<T, GpuError> {
-        let pool = self.command_pool.lock().map_err(|_| GpuError::Config("command pool lock poisoned".into()))?;
-        let alloc = vk::CommandBufferAllocateInfo::default()
-            .command_pool(*pool)
-            .level(vk::CommandBufferLevel::PRIMARY)
-            .command_buffer_count(1);
-        let cmd = unsafe { self.raw.allocate_command_buffers(&alloc) }.check("vkAllocateCommandBuffers")?[0];
-        let fence = unsafe { self.raw.create_fence(&vk::FenceCreateInfo::default(), None) };
-        let result = fence.check("vkCreateFence").and_then(|fence| {
-            let r = self.record_submit_wait(cmd, fence, record);
-            unsafe { self.raw.destroy_fence(fence, None) };
-            r
-        });
-        unsafe { self.raw.free_command_buffers(*pool, &[cmd]) };
-        result
-    }
-
-    fn record_submit_wait<T>(
-        &self,
-        cmd: vk::CommandBuffer,
-        fence: vk::Fence,
-        record: impl FnOnce(vk::CommandBuffer) -> Result<T, GpuError>,
-    ) -> Result<T, GpuError> {
+    /// Records `record` into the device's command buffer, submits it on ashlar's queue (holding
+    /// the queue lock) and waits for it. Calls are serialised; `record` must not call back in.
+    pub fn one_shot<T>(&self, record: impl FnOnce(vk::CommandBuffer) -> Result<T, GpuError>) -> Result<T, GpuError> {
+        let slot = self.submit.lock().map_err(|_| GpuError::Config("submit slot lock poisoned".into()))?;
+        let (cmd, fence) = (slot.cmd, slot.fence);
         let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-        unsafe { self.raw.begin_command_buffer(cmd, &begin) }.check("vkBeginCommandBuffer")?;
+        // SAFETY: the slot lock is held and the previous use waited on the fence, so the buffer
+        // is not pending; its pool allows resetting single buffers.
+        unsafe {
+            self.raw.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).check("vkResetCommandBuffer")?;
+            self.raw.begin_command_buffer(cmd, &begin).check("vkBeginCommandBuffer")?;
+        }
         let value = record(cmd);
-        // End the buffer even when recording failed, so it is never freed while recording.
+        // End the buffer even when recording failed, so it is never left recording.
+        // SAFETY: the buffer is in the recording state.
         let ended = unsafe { self.raw.end_command_buffer(cmd) }.check("vkEndCommandBuffer");
         let value = value?;
         ended?;
         let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
         let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
         {
-            let queue = self.queue.lock().map_err(|_| GpuError::Config("queue lock poisoned".into()))?;
-            unsafe { self.raw.queue_submit2(*queue, &submit, fence) }.check("vkQueueSubmit2")?;
+            let _queue = self.queue_lock.lock().map_err(|_| GpuError::Config("queue lock poisoned".into()))?;
+            // SAFETY: the queue lock is held; the buffer is executable and the fence unsignalled.
+            unsafe { self.raw.queue_submit2(self.queue, &submit, fence) }.check("vkQueueSubmit2")?;
         }
-        unsafe { self.raw.wait_for_fences(&[fence], true, u64::MAX) }.check("vkWaitForFences")?;
+        // SAFETY: the fence belongs to this device and was just submitted with.
+        unsafe {
+            self.raw.wait_for_fences(&[fence], true, u64::MAX).check("vkWaitForFences")?;
+            self.raw.reset_fences(&[fence]).check("vkResetFences")?;
+        }
         Ok(value)
     }
 }

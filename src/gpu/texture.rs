@@ -1,14 +1,18 @@
-//! Sampled 2D textures: staging upload of one or every mip level, and the chain made on the
+//! Sampled textures of any shape: level 0 (or every level) given as bytes, the rest made on the
 //! GPU (blits) or the CPU (fallback), whichever the format allows or the caller forces.
+//!
+//! Creating a texture validates the bytes, makes the image and stages the upload; the copies
+//! and blits are recorded with the rest of a scene's uploads (see `staging.rs`).
 
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use super::buffer::Buffer;
 use super::error::GpuError;
-use super::image::{transition, Access, Image, ImageDesc};
+use super::image::{full_mip_count, transition, Access, Image, ImageDesc, ImageKind};
 use super::mips::{can_blit, record_blit_chain};
-use super::mips_cpu::{self, level_count, level_size, Encoding};
+use super::mips_cpu::{self, Encoding};
+use super::staging::Staging;
 use super::Device;
 
 /// How the levels after 0 were made.
@@ -16,6 +20,7 @@ use super::Device;
 pub enum MipPath {
     /// Level 0 only.
     None,
+    /// `vkCmdBlitImage`, level by level.
     Blit,
     /// The CPU box-filter chain, uploaded per level.
     Cpu,
@@ -23,11 +28,20 @@ pub enum MipPath {
     Given,
 }
 
+/// A texture to upload.
 pub struct TextureDesc<'a> {
+    /// The shape: D2, D2Array, Cube or D3.
+    pub kind: ImageKind,
+    /// Width of level 0.
     pub width: u32,
+    /// Height of level 0.
     pub height: u32,
+    /// Layers (D2Array; 6 for Cube) or depth (D3); 1 for D2.
+    pub depth_or_layers: u32,
+    /// One of the formats [`encoding_of`] knows.
     pub format: vk::Format,
-    /// Level 0, then optionally further levels (all of them, if any).
+    /// Level 0, then optionally further levels (all of them, if any). Each level holds every
+    /// layer (or depth slice) in order, rows from the top, texels tightly packed.
     pub levels: &'a [Vec<u8>],
     /// Make a full chain from level 0 when only it is given.
     pub mipmaps: bool,
@@ -35,11 +49,32 @@ pub struct TextureDesc<'a> {
     pub force_cpu_mips: bool,
 }
 
+impl<'a> TextureDesc<'a> {
+    /// A 2D texture from its levels, without a generated chain.
+    pub fn d2(width: u32, height: u32, format: vk::Format, levels: &'a [Vec<u8>]) -> Self {
+        Self { kind: ImageKind::D2, width, height, depth_or_layers: 1, format, levels, mipmaps: false, force_cpu_mips: false }
+    }
+
+    fn image_desc(&self, usage: vk::ImageUsageFlags) -> ImageDesc {
+        let (w, h, n) = (self.width, self.height, self.depth_or_layers);
+        match self.kind {
+            ImageKind::D2 => ImageDesc::d2(self.format, w, h, usage),
+            ImageKind::D2Array => ImageDesc::d2_array(self.format, w, h, n, usage),
+            ImageKind::Cube => ImageDesc { extent: vk::Extent3D { width: w, height: h, depth: 1 }, ..ImageDesc::cube(self.format, w, usage) },
+            ImageKind::D3 => ImageDesc::d3(self.format, w, h, n, usage),
+        }
+    }
+}
+
+/// A texture on the GPU and how its mips were made.
 pub struct Texture {
+    /// The image, in SHADER_READ_ONLY once its upload has run.
     pub image: Image,
+    /// How levels after 0 were made.
     pub path: MipPath,
 }
 
+/// The encoding and bytes per texel of the texture formats ashlar uploads.
 pub fn encoding_of(format: vk::Format) -> Result<(Encoding, usize), GpuError> {
     Ok(match format {
         vk::Format::R8G8B8A8_SRGB => (Encoding::Srgb8, 4),
@@ -49,17 +84,38 @@ pub fn encoding_of(format: vk::Format) -> Result<(Encoding, usize), GpuError> {
     })
 }
 
+/// The CPU chain of a texture of any shape: per layer for arrays and cubes, by volume for 3D.
+fn cpu_chain(desc: &ImageDesc, level0: &[u8], enc: Encoding, texel: usize) -> Vec<Vec<u8>> {
+    let vk::Extent3D { width: w, height: h, depth: d } = desc.extent;
+    if desc.kind == ImageKind::D3 {
+        return mips_cpu::chain_volume(level0, w, h, d, enc);
+    }
+    let layer_bytes = w as usize * h as usize * texel;
+    let per_layer: Vec<Vec<Vec<u8>>> =
+        level0.chunks(layer_bytes).map(|layer| mips_cpu::chain(layer, w, h, enc, mips_cpu::box_reduce)).collect();
+    (0..desc.mip_levels as usize - 1).map(|l| per_layer.iter().flat_map(|layer| layer[l].iter().copied()).collect()).collect()
+}
+
 impl Texture {
-    pub fn upload(device: &Device, name: &str, desc: &TextureDesc) -> Result<Self, GpuError> {
+    /// Makes the texture and stages its upload into `staging`; it is sampled once
+    /// `staging` has been submitted (or recorded and executed).
+    pub(crate) fn create(device: &Device, staging: &mut Staging, name: &str, desc: &TextureDesc) -> Result<std::sync::Arc<Self>, GpuError> {
         let (enc, texel) = encoding_of(desc.format)?;
-        let (w, h) = (desc.width, desc.height);
-        let full = level_count(w, h);
+        let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::TRANSFER_SRC;
+        let base = desc.image_desc(usage);
+        base.validate().map_err(|e| GpuError::Config(format!("{name}: {e}")))?;
+        let full = full_mip_count(base.extent.width, base.extent.height, base.extent.depth);
         let given = desc.levels.len() as u32;
         if given == 0 || (given > 1 && given != full) {
-            return Err(GpuError::Config(format!("{name}: {given} levels given; expected 1 or all {full} for {w}x{h}")));
+            let e = base.extent;
+            return Err(GpuError::Config(format!(
+                "{name}: {given} levels given; expected 1 or all {full} for {}x{}x{}",
+                e.width, e.height, e.depth.max(base.layers)
+            )));
         }
+        let with_levels = base.with_mips(full);
         for (l, bytes) in desc.levels.iter().enumerate() {
-            let want = level_size(w, l as u32) as usize * level_size(h, l as u32) as usize * texel;
+            let want = with_levels.level_texels(l as u32) as usize * texel;
             if bytes.len() != want {
                 return Err(GpuError::Config(format!("{name}: level {l} has {} bytes, expected {want}", bytes.len())));
             }
@@ -70,48 +126,60 @@ impl Texture {
             (1, true) => MipPath::Cpu,
             _ => MipPath::Given,
         };
-        let cpu_levels;
+        let image_desc = if path == MipPath::None { base } else { with_levels };
+        let cpu_levels = match path {
+            MipPath::Cpu => cpu_chain(&image_desc, &desc.levels[0], enc, texel),
+            _ => Vec::new(),
+        };
         let levels: Vec<&[u8]> = match path {
-            MipPath::Cpu => {
-                cpu_levels = mips_cpu::chain(&desc.levels[0], w, h, enc, mips_cpu::box_reduce);
-                std::iter::once(&desc.levels[0][..]).chain(cpu_levels.iter().map(|l| &l[..])).collect()
-            }
+            MipPath::Cpu => std::iter::once(&desc.levels[0][..]).chain(cpu_levels.iter().map(|l| &l[..])).collect(),
             _ => desc.levels.iter().map(|l| &l[..]).collect(),
         };
-        let mip_levels = if path == MipPath::None { 1 } else { full };
-        let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::TRANSFER_SRC;
-        let image = Image::new(
-            device,
-            name,
-            ImageDesc { format: desc.format, extent: vk::Extent2D { width: w, height: h }, usage, samples: vk::SampleCountFlags::TYPE_1, mip_levels },
-        )?;
-        let staging_bytes: Vec<u8> = levels.concat();
-        let staging = Buffer::with_data(device, name, &staging_bytes, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
-        device.one_shot(|cmd| {
-            transition(device, cmd, &[(&image, image.range(), Access::UNDEFINED, Access::TRANSFER_DST)]);
-            let mut offset = 0u64;
-            let regions: Vec<vk::BufferImageCopy> = levels
-                .iter()
-                .enumerate()
-                .map(|(l, bytes)| {
-                    let r = vk::BufferImageCopy::default()
-                        .buffer_offset(offset)
-                        .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(image.aspect).mip_level(l as u32).layer_count(1))
-                        .image_extent(vk::Extent3D { width: level_size(w, l as u32), height: level_size(h, l as u32), depth: 1 });
-                    offset += bytes.len() as u64;
-                    r
-                })
-                .collect();
-            unsafe {
-                device.raw.cmd_copy_buffer_to_image(cmd, staging.raw, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &regions);
-            }
-            if path == MipPath::Blit {
-                record_blit_chain(device, cmd, &image);
-            } else {
-                transition(device, cmd, &[(&image, image.range(), Access::TRANSFER_DST, Access::FRAGMENT_SAMPLED)]);
-            }
-            Ok(())
-        })?;
-        Ok(Self { image, path })
+        let image = Image::new(device, name, image_desc)?;
+        let mut offset = 0u64;
+        let regions: Vec<vk::BufferImageCopy> = levels
+            .iter()
+            .enumerate()
+            .map(|(l, bytes)| {
+                let r = vk::BufferImageCopy::default()
+                    .buffer_offset(offset)
+                    .image_subresource(image.layers(l as u32, 0, image_desc.layers))
+                    .image_extent(image_desc.level_extent(l as u32));
+                offset += bytes.len() as u64;
+                r
+            })
+            .collect();
+        let bytes: Vec<u8> = levels.concat();
+        let src = Buffer::with_data(device, &format!("{name} staging"), &bytes, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
+        let texture = std::sync::Arc::new(Self { image, path });
+        // The upload leaves the image sampled; later barriers start from there.
+        texture.image.set_state(Access::FRAGMENT_SAMPLED);
+        staging.push_texture(src, texture.clone(), regions);
+        Ok(texture)
+    }
+
+    /// Makes the texture and uploads it in a submit of its own.
+    pub fn upload(device: &Device, name: &str, desc: &TextureDesc) -> Result<std::sync::Arc<Self>, GpuError> {
+        let mut staging = Staging::new(device);
+        let t = Self::create(device, &mut staging, name, desc)?;
+        staging.finish()?;
+        Ok(t)
+    }
+
+    /// Records the upload: every level copied from `src`, then the blit chain or a transition.
+    pub(crate) fn record_upload(&self, device: &Device, cmd: vk::CommandBuffer, src: &Buffer, regions: &[vk::BufferImageCopy]) {
+        let image = &self.image;
+        transition(device, cmd, &[(image, image.range(), Access::UNDEFINED, Access::TRANSFER_DST)]);
+        // SAFETY: `cmd` is recording; the regions lie inside both the buffer and the image,
+        // which is in TRANSFER_DST.
+        unsafe {
+            device.raw.cmd_copy_buffer_to_image(cmd, src.raw(), image.raw(), vk::ImageLayout::TRANSFER_DST_OPTIMAL, regions);
+        }
+        if self.path == MipPath::Blit {
+            record_blit_chain(device, cmd, image);
+        } else {
+            transition(device, cmd, &[(image, image.range(), Access::TRANSFER_DST, Access::FRAGMENT_SAMPLED)]);
+        }
+        image.set_state(Access::FRAGMENT_SAMPLED);
     }
 }

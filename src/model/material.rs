@@ -2,7 +2,7 @@
 
 use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
 use crate::asset::mtl::{MapKind, MtlMaterial};
-use crate::gpu::sampler::Wrap;
+use super::sampler::Wrap;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Material {
@@ -65,7 +65,7 @@ impl Material {
             unit.uv_offset = [o[0], o[1]];
         }
         if map.options.clamp == Some(true) {
-            unit.sampler.wrap = [Wrap::Clamp; 2];
+            unit.sampler.wrap = [Wrap::Clamp; 3];
         }
         if map.options.colorspace.as_deref().is_some_and(|c| c.eq_ignore_ascii_case("linear")) {
             unit.texture.color_space = ColorSpace::Linear;

@@ -5,9 +5,11 @@ pub mod material;
 pub mod mesh;
 pub mod normals;
 pub mod primitives;
+pub mod sampler;
 pub mod scene;
 pub mod scene_file;
 pub mod texture;
+pub mod transform;
 pub mod triangulate;
 
 pub use camera::Camera;

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 
 use super::camera::Camera;
 use super::mesh::{Bounds, Mesh};
@@ -43,10 +43,32 @@ pub struct Light {
     pub color: Vec3,
 }
 
+/// One placed mesh.
 #[derive(Clone, Debug)]
 pub struct Object {
+    /// The scene file's `mesh` value, or the OBJ's stem.
     pub name: String,
+    /// The mesh, in its own coordinates.
     pub mesh: Mesh,
+    /// Its model matrix (T·R·S, see [`super::transform::Transform`]).
+    pub transform: Mat4,
+}
+
+impl Object {
+    /// A mesh at the origin, unrotated and unscaled.
+    pub fn new(name: String, mesh: Mesh) -> Self {
+        Self { name, mesh, transform: Mat4::IDENTITY }
+    }
+
+    /// The bounds of the placed mesh: of its transformed vertices, so as tight as they are.
+    pub fn bounds(&self) -> Option<Bounds> {
+        if self.transform == Mat4::IDENTITY {
+            return self.mesh.bounds();
+        }
+        let mut it = self.mesh.positions.iter().map(|&p| self.transform.transform_point3(Vec3::from(p)));
+        let first = it.next()?;
+        Some(it.fold(Bounds { min: first, max: first }, |b, p| Bounds { min: b.min.min(p), max: b.max.max(p) }))
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -74,7 +96,7 @@ impl Scene {
             ambient: DEFAULT_AMBIENT,
             camera: None,
             lights: Vec::new(),
-            objects: vec![Object { name, mesh }],
+            objects: vec![Object::new(name, mesh)],
         }
     }
 
@@ -104,7 +126,7 @@ impl Scene {
     }
 
     pub fn bounds(&self) -> Option<Bounds> {
-        self.objects.iter().filter_map(|o| o.mesh.bounds()).reduce(Bounds::union)
+        self.objects.iter().filter_map(Object::bounds).reduce(Bounds::union)
     }
 
     pub fn aspect(&self) -> f32 {

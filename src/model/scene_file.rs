@@ -17,6 +17,10 @@
 //! [[object]]
 //! mesh = "cube.obj"               # relative to the scene file, or quad, plane, cube, sphere
 //! unlit = false                   # true: Kd and the textures only
+//! translate = [0.0, 0.0, 0.0]     # the model matrix is T·R·S
+//! rotate = [0.0, 45.0, 0.0]       # degrees about world X, then Y, then Z (R = Rz·Ry·Rx),
+//!                                 # or { axis = [0.0, 1.0, 0.0], degrees = 45.0 }
+//! scale = 1.0                     # or [sx, sy, sz]; never zero
 //! [[object.texture]]              # unit 0; more [[object.texture]] are units 1, 2, ...
 //! source = "brick.gif"            # or { checkerboard = { size = 64, rows = 8, cols = 8 } }
 //!                                 # or { color = [r, g, b, a] }
@@ -24,7 +28,7 @@
 //! mag_filter = "NEAREST"          # NEAREST, LINEAR (or lower case)
 //! min_filter = "LINEAR_MIPMAP_LINEAR" # NEAREST, LINEAR, {NEAREST,LINEAR}_MIPMAP_{NEAREST,LINEAR}
 //! anisotropy = 8                  # 1..16, clamped to the device
-//! wrap = ["repeat", "clamp"]      # or one of repeat, clamp, mirror for both axes
+//! wrap = ["repeat", "clamp"]      # u, v[, w]; or one of repeat, clamp, mirror for all axes
 //! uv_scale = [4.0, 4.0]           # uv' = uv * scale + offset
 //! uv_offset = [0.0, 0.0]
 //! combine = "modulate"            # modulate, decal, add
@@ -40,6 +44,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::primitives;
+use super::transform::{Rotation, Transform};
 use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
 use super::scene::{load_mesh, CameraSpec, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y};
 use crate::asset::obj::ObjOptions;
@@ -96,6 +101,30 @@ struct ObjectTable {
     /// Texture units 0..N; they replace the units of every material of the mesh.
     #[serde(default)]
     texture: Vec<Spanned<TextureTable>>,
+    translate: Option<Spanned<[f32; 3]>>,
+    rotate: Option<Spanned<RotateSpec>>,
+    scale: Option<Spanned<ScaleSpec>>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RotateSpec {
+    Euler([f32; 3]),
+    Axis(AxisTable),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AxisTable {
+    axis: [f32; 3],
+    degrees: f32,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum ScaleSpec {
+    Uniform(f32),
+    PerAxis([f32; 3]),
 }
 
 #[derive(Deserialize)]
@@ -125,7 +154,8 @@ struct CheckerTable {
 #[serde(untagged)]
 enum WrapSpec {
     Both(String),
-    PerAxis([String; 2]),
+    /// u, v and optionally w.
+    PerAxis(Vec<String>),
 }
 
 #[derive(Deserialize)]
@@ -228,9 +258,14 @@ impl Ctx<'_> {
         }
         match &t.wrap {
             None => {}
-            Some(WrapSpec::Both(w)) => unit.sampler.wrap = [w.parse().map_err(err)?; 2],
-            Some(WrapSpec::PerAxis([u, v])) => {
-                unit.sampler.wrap = [u.parse().map_err(err)?, v.parse().map_err(err)?]
+            Some(WrapSpec::Both(w)) => unit.sampler.wrap = [w.parse().map_err(err)?; 3],
+            Some(WrapSpec::PerAxis(axes)) => {
+                let parsed = axes.iter().map(|a| a.parse()).collect::<Result<Vec<_>, _>>().map_err(err)?;
+                unit.sampler.wrap = match parsed[..] {
+                    [u, v] => [u, v, u],
+                    [u, v, w] => [u, v, w],
+                    _ => return bad(format!("`wrap` takes 2 or 3 modes (u, v[, w]), got {}", parsed.len())),
+                };
             }
         }
         if let Some(a) = t.anisotropy {
@@ -265,6 +300,36 @@ impl Ctx<'_> {
             unit.sampler.max_lod = Some(v);
         }
         Ok(unit)
+    }
+}
+
+impl Ctx<'_> {
+    /// `translate`, `rotate` and `scale` as the model matrix; the error names the key's line.
+    fn transform(&self, o: &ObjectTable) -> Result<glam::Mat4, AssetError> {
+        let mut t = Transform::default();
+        let mut span = o.mesh.span();
+        if let Some(v) = &o.translate {
+            t.translate = *v.get_ref();
+            span = v.span();
+        }
+        if let Some(r) = &o.rotate {
+            t.rotate = match r.get_ref() {
+                RotateSpec::Euler(d) => Rotation::Euler(*d),
+                RotateSpec::Axis(a) => Rotation::AxisAngle { axis: a.axis, degrees: a.degrees },
+            };
+            span = r.span();
+        }
+        if let Some(s) = &o.scale {
+            t.scale = match s.get_ref() {
+                ScaleSpec::Uniform(u) => [*u; 3],
+                ScaleSpec::PerAxis(v) => *v,
+            };
+            span = s.span();
+        }
+        match t.validate() {
+            Ok(()) => Ok(t.matrix()),
+            Err(why) => self.err(span, why),
+        }
     }
 }
 
@@ -364,7 +429,8 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
             }
             m.unlit |= o.unlit;
         }
-        objects.push(Object { name, mesh });
+        let transform = cx.transform(o)?;
+        objects.push(Object { name, mesh, transform });
     }
     Ok(Scene { output, ambient, camera, lights, objects })
 }

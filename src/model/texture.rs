@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use crate::asset::image::{self, TexelImage, Texels};
 use crate::asset::AssetError;
-use crate::gpu::sampler::SamplerDesc;
+use super::sampler::SamplerDesc;
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum TextureSource {

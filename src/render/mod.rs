@@ -1,5 +1,6 @@
 //! Layer 4: turns a model into GPU work and draws it to an offscreen target.
 
+pub mod conv;
 pub mod pipelines;
 pub mod png;
 pub mod renderer;
@@ -8,4 +9,5 @@ pub mod textures;
 pub mod uniforms;
 pub mod upload;
 
-pub use renderer::{render, Frame, Prepared, RenderOptions, Timings};
+pub use renderer::{render, Frame, Prepared, PreparedScene, RenderOptions, Renderer, Timings};
+pub use target::{HostDepth, HostTarget, Target};

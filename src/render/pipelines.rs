@@ -1,11 +1,12 @@
 //! The mesh pipelines a scene needs: one permutation per texture-unit count that some
-//! material uses, and no others.
+//! material uses, for the target's colour format and sample count, and no others.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use ash::vk;
 
-use super::target::{COLOR_FORMAT, DEPTH_FORMAT};
+use super::target::DEPTH_FORMAT;
 use super::uniforms::{FrameUniforms, MaterialUniforms, ObjectPush, MAX_UNITS};
 use super::upload::{FRAME_SET, MATERIAL_SET};
 use crate::gpu::descriptors::PipelineLayout;
@@ -13,10 +14,22 @@ use crate::gpu::pipeline::{GraphicsDesc, Pipeline, VertexStream};
 use crate::gpu::shader::{self, ShaderModule};
 use crate::gpu::{Context, GpuError};
 
+/// What a mesh pipeline is made for: its permutation and its target.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct PipelineKey {
+    /// Texture units the fragment shader reads.
+    pub units: u32,
+    /// The colour attachment's format, as its raw value.
+    pub format: i32,
+    /// The sample count, as its raw value.
+    pub samples: u32,
+}
+
+/// One permutation's pipeline, layout and shader modules.
 pub struct MeshPipeline {
-    pub layout: PipelineLayout,
-    pub pipeline: Pipeline,
-    pub uses_uv: bool,
+    pub(crate) layout: PipelineLayout,
+    pub(crate) pipeline: Pipeline,
+    pub(crate) uses_uv: bool,
     _modules: [ShaderModule; 2],
 }
 
@@ -25,8 +38,9 @@ const NORMAL: VertexStream = VertexStream { location: 1, format: vk::Format::R32
 const UV: VertexStream = VertexStream { location: 2, format: vk::Format::R32G32_SFLOAT, stride: 8 };
 
 impl MeshPipeline {
-    pub fn new(ctx: &Context, units: u32, samples: vk::SampleCountFlags) -> Result<Self, GpuError> {
-        let device = &ctx.device;
+    /// Compiles the permutation for `units` texture units, drawing into `format` at `samples`.
+    pub fn new(ctx: &Context, units: u32, format: vk::Format, samples: vk::SampleCountFlags) -> Result<Self, GpuError> {
+        let device = ctx.device();
         if units as usize > MAX_UNITS {
             return Err(GpuError::Unsupported(format!("{units} texture units; at most {MAX_UNITS} are supported")));
         }
@@ -38,8 +52,8 @@ impl MeshPipeline {
             )));
         }
         let uses_uv = units > 0;
-        let vs = ShaderModule::new(device, shader::find("mesh.vert", if uses_uv { "uv" } else { "plain" })?, ctx.shader_compiler)?;
-        let fs = ShaderModule::new(device, shader::find("mesh.frag", &format!("units{units}"))?, ctx.shader_compiler)?;
+        let vs = ShaderModule::new(device, shader::find("mesh.vert", if uses_uv { "uv" } else { "plain" })?, ctx.shader_compiler())?;
+        let fs = ShaderModule::new(device, shader::find("mesh.frag", &format!("units{units}"))?, ctx.shader_compiler())?;
         let layout = PipelineLayout::from_shaders(device, &[&vs, &fs])?;
         layout.expect_uniform(FRAME_SET, 0, std::mem::size_of::<FrameUniforms>())?;
         layout.expect_uniform(MATERIAL_SET, 0, std::mem::size_of::<MaterialUniforms>())?;
@@ -53,28 +67,62 @@ impl MeshPipeline {
                 fragment: &fs,
                 layout: &layout,
                 streams,
-                color_format: COLOR_FORMAT,
+                color_format: format,
                 depth_format: DEPTH_FORMAT,
                 samples,
                 // OBJ files disagree about winding; draw both sides and let depth sort it out.
                 cull_mode: vk::CullModeFlags::NONE,
             },
         )?;
+        let name = format!("ashlar pipeline units={units} samples={} format={format:?}", samples.as_raw());
+        device.set_name(pipeline.raw, &name);
+        device.set_name(layout.raw, &format!("{name} layout"));
+        device.set_name(vs.raw, &format!("ashlar shader mesh.vert {}", if uses_uv { "uv" } else { "plain" }));
+        device.set_name(fs.raw, &format!("ashlar shader mesh.frag units{units}"));
         Ok(Self { layout, pipeline, uses_uv, _modules: [vs, fs] })
     }
 }
 
-/// Pipelines by unit count, made only for the counts in `used`.
-pub fn for_units(
-    ctx: &Context,
-    used: impl IntoIterator<Item = u32>,
-    samples: vk::SampleCountFlags,
-) -> Result<BTreeMap<u32, MeshPipeline>, GpuError> {
-    let mut map = BTreeMap::new();
-    for units in used {
-        if let std::collections::btree_map::Entry::Vacant(e) = map.entry(units) {
-            e.insert(MeshPipeline::new(ctx, units, samples)?);
+/// Pipelines already made, shared by every scene a renderer prepares.
+#[derive(Default)]
+pub struct PipelineSet {
+    made: std::sync::Mutex<BTreeMap<PipelineKey, Arc<MeshPipeline>>>,
+}
+
+impl PipelineSet {
+    /// The pipelines for each unit count in `used`, drawing into `format` at `samples`: made
+    /// where missing, shared where already made. Returns them by unit count.
+    pub fn for_units(
+        &self,
+        ctx: &Context,
+        used: impl IntoIterator<Item = u32>,
+        format: vk::Format,
+        samples: vk::SampleCountFlags,
+    ) -> Result<BTreeMap<u32, Arc<MeshPipeline>>, GpuError> {
+        let mut out = BTreeMap::new();
+        let mut made = self.made.lock().map_err(|_| GpuError::Config("pipeline set lock poisoned".into()))?;
+        for units in used {
+            let key = PipelineKey { units, format: format.as_raw(), samples: samples.as_raw() };
+            let p = match made.get(&key) {
+                Some(p) => p.clone(),
+                None => {
+                    let p = Arc::new(MeshPipeline::new(ctx, units, format, samples)?);
+                    made.insert(key, p.clone());
+                    p
+                }
+            };
+            out.insert(units, p);
         }
+        Ok(out)
     }
-    Ok(map)
+
+    /// How many pipelines have been made.
+    pub fn len(&self) -> usize {
+        self.made.lock().map(|m| m.len()).unwrap_or(0)
+    }
+
+    /// Whether none has.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
 }

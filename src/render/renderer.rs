@@ -1,18 +1,23 @@
 //! Turns a [`Scene`] into GPU work: decides the pipelines, uploads the scene, records the pass,
 //! and reads the image back.
+//!
+//! A [`Renderer`] holds what scenes share (pipelines, samplers); [`Renderer::prepare`] makes
+//! one scene ready for one kind of [`Target`]; [`Renderer::record`] records its pass into any
+//! command buffer, submitting nothing. [`Prepared`] and [`render`] wrap all three for a
+//! one-off render into ashlar's own target.
 
-use std::collections::BTreeMap;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use ash::vk;
-use glam::Mat4;
 
-use super::pipelines::{self, MeshPipeline};
-use super::target::RenderTarget;
-use super::uniforms::{FrameUniforms, ObjectPush, MAX_LIGHTS};
+use super::pipelines::{MeshPipeline, PipelineSet};
+use super::target::{Target, COLOR_FORMAT};
+use super::uniforms::{FrameUniforms, MAX_LIGHTS};
 use super::upload::{used_unit_counts, GpuScene, FRAME_SET, MATERIAL_SET};
-use crate::gpu::image::Access;
 use crate::gpu::readback::Readback;
+use crate::gpu::sampler::SamplerCache;
+use crate::gpu::staging::{PendingUpload, Staging};
 use crate::gpu::{Context, GpuError};
 use crate::model::Scene;
 use crate::Result;
@@ -20,17 +25,24 @@ use crate::Result;
 /// An RGBA8 image, sRGB-encoded, rows from the top.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
+    /// Four bytes a pixel.
     pub rgba: Vec<u8>,
 }
 
 /// Where the time of one render went.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Timings {
+    /// Making (or finding) the pipelines.
     pub pipeline: Duration,
+    /// Staging and submitting the scene's uploads.
     pub upload: Duration,
+    /// Recording, submitting and waiting for the draw.
     pub draw: Duration,
+    /// Copying the image to host memory.
     pub readback: Duration,
 }
 
@@ -41,24 +53,55 @@ pub struct RenderOptions {
     pub force_cpu_mips: bool,
 }
 
-/// A scene made ready to draw: pipelines, target and uploaded data.
-pub struct Prepared<'a> {
-    ctx: &'a Context,
+/// What every scene drawn on one context shares: pipelines and samplers.
+pub struct Renderer<'c> {
+    ctx: &'c Context,
+    pipelines: PipelineSet,
+    samplers: Arc<SamplerCache>,
+    options: RenderOptions,
+}
+
+/// A scene uploaded and ready to record for targets of one format and sample count.
+pub struct PreparedScene {
     // Drop order: data referencing the pipelines' layouts goes first.
-    scene: GpuScene,
-    pipelines: BTreeMap<u32, MeshPipeline>,
-    target: RenderTarget,
+    gpu: GpuScene,
+    pipelines: std::collections::BTreeMap<u32, Arc<MeshPipeline>>,
     background: [f32; 3],
+    format: vk::Format,
+    samples: vk::SampleCountFlags,
+    /// Pipeline and upload times of the preparation.
     pub timings: Timings,
 }
 
-impl<'a> Prepared<'a> {
-    pub fn new(ctx: &'a Context, scene: &Scene) -> Result<Self> {
-        Self::with_options(ctx, scene, &RenderOptions::default())
+impl PreparedScene {
+    /// How many pipelines (permutations) this scene draws with.
+    pub fn pipeline_count(&self) -> usize {
+        self.pipelines.len()
     }
 
-    pub fn with_options(ctx: &'a Context, scene: &Scene, options: &RenderOptions) -> Result<Self> {
-        let device = &ctx.device;
+    /// How many textures it uploaded.
+    pub fn texture_count(&self) -> usize {
+        self.gpu.textures.len()
+    }
+}
+
+impl<'c> Renderer<'c> {
+    /// A renderer on `ctx`.
+    pub fn new(ctx: &'c Context, options: RenderOptions) -> Self {
+        Self { ctx, pipelines: PipelineSet::default(), samplers: Arc::new(SamplerCache::new(ctx.device())), options }
+    }
+
+    /// How many pipelines all scenes so far needed.
+    pub fn pipeline_count(&self) -> usize {
+        self.pipelines.len()
+    }
+
+    /// How many distinct samplers all scenes so far needed.
+    pub fn sampler_count(&self) -> usize {
+        self.samplers.len()
+    }
+
+    fn stage(&self, scene: &Scene, target: &Target, staging: &mut Staging) -> Result<PreparedScene> {
         if scene.lights.len() > MAX_LIGHTS {
             return Err(GpuError::Unsupported(format!(
                 "the scene has {} lights; at most {MAX_LIGHTS} are supported",
@@ -66,98 +109,205 @@ impl<'a> Prepared<'a> {
             ))
             .into());
         }
-        let [w, h] = scene.output.size;
-        let target = RenderTarget::new(device, w, h, scene.output.samples)?;
-
         let t = Instant::now();
         // Compile only the permutations the scene's materials use.
-        let pipelines = pipelines::for_units(ctx, used_unit_counts(scene), target.samples)?;
-        let pipeline_time = t.elapsed();
-
+        let pipelines = self.pipelines.for_units(self.ctx, used_unit_counts(scene), target.format(), target.samples())?;
+        let pipeline = t.elapsed();
         let t = Instant::now();
-        let mut gpu_scene = GpuScene::upload(device, &pipelines, scene, options.force_cpu_mips)?;
+        let device = self.ctx.device();
+        let mut gpu = GpuScene::upload(device, &pipelines, &self.samplers, scene, self.options.force_cpu_mips, staging)?;
         let camera = scene.camera();
-        let lights = scene.lights_for(&camera);
-        gpu_scene.set_frame(&FrameUniforms::new(&camera, scene.aspect(), scene.ambient, &lights))?;
-        let upload = t.elapsed();
-
-        Ok(Self {
-            ctx,
-            scene: gpu_scene,
+        let extent = target.extent();
+        let aspect = extent.width as f32 / extent.height as f32;
+        gpu.set_frame(&FrameUniforms::new(&camera, aspect, scene.ambient, &scene.lights_for(&camera)))?;
+        Ok(PreparedScene {
+            gpu,
             pipelines,
-            target,
             background: scene.output.background,
-            timings: Timings { pipeline: pipeline_time, upload, ..Default::default() },
+            format: target.format(),
+            samples: target.samples(),
+            timings: Timings { pipeline, upload: t.elapsed(), ..Default::default() },
         })
     }
 
-    /// How many pipelines (permutations) this scene compiled.
-    pub fn pipeline_count(&self) -> usize {
-        self.pipelines.len()
-    }
-
-    /// Draws the scene into the target and waits for it.
-    pub fn draw(&mut self) -> Result<()> {
+    /// Uploads `scene` for targets like `target` (format, samples; the camera's aspect is
+    /// `target`'s), in one submit on ashlar's queue under its queue lock, and waits for it.
+    pub fn prepare(&self, scene: &Scene, target: &Target) -> Result<PreparedScene> {
+        let mut staging = Staging::new(self.ctx.device());
+        let mut prepared = self.stage(scene, target, &mut staging)?;
         let t = Instant::now();
-        let device = &self.ctx.device;
-        device.one_shot(|cmd| {
-            self.record(cmd);
-            Ok(())
-        })?;
-        self.timings.draw = t.elapsed();
-        Ok(())
+        staging.finish()?;
+        prepared.timings.upload += t.elapsed();
+        Ok(prepared)
     }
 
-    fn record(&self, cmd: vk::CommandBuffer) {
-        let device = &self.ctx.device;
-        let raw = &device.raw;
-        self.target.begin(device, cmd, self.background);
-        let push = ObjectPush::new(Mat4::IDENTITY);
+    /// As [`Renderer::prepare`], but records the uploads into the host's `cmd` instead of
+    /// submitting them. Keep the [`PendingUpload`] until that command buffer has executed.
+    ///
+    /// # Safety
+    /// `cmd` must be a primary command buffer of this context's device, in the recording
+    /// state, for a queue of [`crate::Device::queue_family`], and must execute before any
+    /// command buffer that records this scene.
+    pub unsafe fn prepare_recorded(&self, scene: &Scene, target: &Target, cmd: vk::CommandBuffer) -> Result<(PreparedScene, PendingUpload)> {
+        let mut staging = Staging::new(self.ctx.device());
+        let prepared = self.stage(scene, target, &mut staging)?;
+        // SAFETY: forwarded from the caller.
+        let pending = unsafe { staging.record_into(cmd) };
+        Ok((prepared, pending))
+    }
+
+    /// Records `scene`'s pass into `target` into `cmd`, submitting and waiting for nothing.
+    /// Fails if the scene was prepared for another format or sample count.
+    ///
+    /// What it records, in order (the contract a host's barriers rely on):
+    /// 1. one barrier moving the colour image from the target's entry access to
+    ///    `COLOR_ATTACHMENT_OPTIMAL` (`COLOR_ATTACHMENT_OUTPUT`, colour read and write) and the
+    ///    depth image to `DEPTH_ATTACHMENT_OPTIMAL` (early and late fragment tests);
+    /// 2. the pass: vertex and index buffers read at `VERTEX_INPUT`, uniforms at the vertex
+    ///    and fragment shaders, textures sampled in `SHADER_READ_ONLY_OPTIMAL` at
+    ///    `FRAGMENT_SHADER`; all written by `prepare`, whose own barriers cover them;
+    /// 3. for a host's target, one barrier from `COLOR_ATTACHMENT_OPTIMAL` (colour write at
+    ///    `COLOR_ATTACHMENT_OUTPUT`) to the target's exit access, and likewise for a host's
+    ///    depth image.
+    ///
+    /// # Safety
+    /// `cmd` must be a primary command buffer of this context's device in the recording state,
+    /// outside any render pass, for a queue of [`crate::Device::queue_family`]; `scene` and
+    /// `target` must outlive its execution.
+    pub unsafe fn record(&self, cmd: vk::CommandBuffer, scene: &PreparedScene, target: &Target) -> Result<()> {
+        if (scene.format, scene.samples) != (target.format(), target.samples()) {
+            return Err(GpuError::Unsupported(format!(
+                "the scene was prepared for {:?} x{} but the target is {:?} x{}",
+                scene.format,
+                scene.samples.as_raw(),
+                target.format(),
+                target.samples().as_raw()
+            ))
+            .into());
+        }
+        let device = self.ctx.device();
+        let raw = device.raw();
+        target.begin(device, cmd, scene.background);
         let mut bound: Option<u32> = None;
-        unsafe {
-            for o in &self.scene.objects {
-                raw.cmd_bind_index_buffer(cmd, o.indices.raw, 0, vk::IndexType::UINT32);
-                for d in &o.draws {
-                    let p = &self.pipelines[&d.units];
+        for o in &scene.gpu.objects {
+            // SAFETY: `cmd` is recording inside the pass begun above; every handle bound
+            // belongs to `scene`, which the caller keeps alive until execution.
+            unsafe { raw.cmd_bind_index_buffer(cmd, o.indices.raw(), 0, vk::IndexType::UINT32) };
+            for d in &o.draws {
+                let p = &scene.pipelines[&d.units];
+                // SAFETY: as above; the pipeline matches the target (checked on entry).
+                unsafe {
                     if bound != Some(d.units) {
                         raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p.pipeline.raw);
-                        raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, FRAME_SET, &[self.scene.frame_set], &[]);
+                        raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, FRAME_SET, &[scene.gpu.frame_set], &[]);
                         bound = Some(d.units);
                     }
                     // Each draw binds the streams its permutation reads: UVs only when textured.
                     let n = if p.uses_uv { 3 } else { 2 };
-                    let buffers: Vec<vk::Buffer> = o.streams.iter().take(n).map(|b| b.raw).collect();
+                    let buffers: Vec<vk::Buffer> = o.streams.iter().take(n).map(|b| b.raw()).collect();
                     raw.cmd_bind_vertex_buffers(cmd, 0, &buffers, &vec![0; buffers.len()]);
                     if let Some(range) = p.layout.push_constant {
-                        raw.cmd_push_constants(cmd, p.layout.raw, range.stage_flags, 0, bytemuck::bytes_of(&push));
+                        raw.cmd_push_constants(cmd, p.layout.raw, range.stage_flags, 0, bytemuck::bytes_of(&o.push));
                     }
                     raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, MATERIAL_SET, &[d.set], &[]);
                     raw.cmd_draw_indexed(cmd, d.range.count, 1, d.range.first, 0, 0);
                 }
             }
         }
-        self.target.end(device, cmd);
+        target.end(device, cmd);
+        Ok(())
+    }
+
+    /// Records `scene` into `target` on ashlar's queue and waits for it.
+    pub fn draw(&self, scene: &PreparedScene, target: &Target) -> Result<Duration> {
+        let t = Instant::now();
+        let mut result = Ok(());
+        self.ctx.device().one_shot(|cmd| {
+            // SAFETY: `one_shot` hands a recording primary buffer of ashlar's queue family and
+            // waits for it, while `scene` and `target` are borrowed.
+            result = unsafe { self.record(cmd, scene, target) };
+            Ok(())
+        })?;
+        result?;
+        Ok(t.elapsed())
+    }
+
+    /// Copies the target's single-sample image to host memory (ashlar's own sRGB targets).
+    pub fn read(&self, target: &Target) -> Result<Frame> {
+        let device = self.ctx.device();
+        let output = target.output();
+        if output.desc().format != COLOR_FORMAT {
+            return Err(GpuError::Unsupported(format!("reading back {:?}: only {COLOR_FORMAT:?} targets are read back", output.desc().format)).into());
+        }
+        let readback = Readback::new(device, output)?;
+        device.one_shot(|cmd| {
+            readback.record(device, cmd, output);
+            Ok(())
+        })?;
+        Ok(Frame { width: readback.width, height: readback.height, rgba: readback.bytes()? })
+    }
+
+    /// Prepares, draws and reads back `scene` in a target of its own output size, then frees
+    /// the scene's objects (pipelines and samplers stay for the next scene).
+    pub fn render(&self, scene: &Scene) -> Result<(Frame, Timings)> {
+        let [w, h] = scene.output.size;
+        let target = Target::new(self.ctx.device(), w, h, scene.output.samples)?;
+        let prepared = self.prepare(scene, &target)?;
+        let mut timings = prepared.timings;
+        timings.draw = self.draw(&prepared, &target)?;
+        let t = Instant::now();
+        let frame = self.read(&target)?;
+        timings.readback = t.elapsed();
+        Ok((frame, timings))
+    }
+}
+
+/// A scene made ready to draw into a target of its own: renderer, target and uploaded data.
+pub struct Prepared<'a> {
+    scene: PreparedScene,
+    target: Target,
+    renderer: Renderer<'a>,
+    /// Where the time went.
+    pub timings: Timings,
+}
+
+impl<'a> Prepared<'a> {
+    /// Prepares `scene` with the default options.
+    pub fn new(ctx: &'a Context, scene: &Scene) -> Result<Self> {
+        Self::with_options(ctx, scene, &RenderOptions::default())
+    }
+
+    /// Prepares `scene` for a target of its output size and samples.
+    pub fn with_options(ctx: &'a Context, scene: &Scene, options: &RenderOptions) -> Result<Self> {
+        let [w, h] = scene.output.size;
+        let target = Target::new(ctx.device(), w, h, scene.output.samples)?;
+        let renderer = Renderer::new(ctx, *options);
+        let scene = renderer.prepare(scene, &target)?;
+        let timings = scene.timings;
+        Ok(Self { scene, target, renderer, timings })
+    }
+
+    /// How many pipelines (permutations) this scene compiled.
+    pub fn pipeline_count(&self) -> usize {
+        self.scene.pipeline_count()
+    }
+
+    /// Draws the scene into the target and waits for it.
+    pub fn draw(&mut self) -> Result<()> {
+        self.timings.draw = self.renderer.draw(&self.scene, &self.target)?;
+        Ok(())
     }
 
     /// Copies the last drawn image to host memory.
     pub fn read(&mut self) -> Result<Frame> {
         let t = Instant::now();
-        let device = &self.ctx.device;
-        let readback = Readback::new(device, &self.target.output)?;
-        device.one_shot(|cmd| {
-            readback.record(device, cmd, &self.target.output, Access::COLOR_ATTACHMENT);
-            Ok(())
-        })?;
-        let rgba = readback.bytes()?;
+        let frame = self.renderer.read(&self.target)?;
         self.timings.readback = t.elapsed();
-        Ok(Frame { width: readback.width, height: readback.height, rgba })
+        Ok(frame)
     }
 }
 
 /// Prepares, draws and reads back `scene` once.
 pub fn render(ctx: &Context, scene: &Scene) -> Result<(Frame, Timings)> {
-    let mut p = Prepared::new(ctx, scene)?;
-    p.draw()?;
-    let frame = p.read()?;
-    Ok((frame, p.timings))
+    Renderer::new(ctx, RenderOptions::default()).render(scene)
 }

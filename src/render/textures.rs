@@ -1,15 +1,36 @@
-//! A scene's textures on the GPU: each distinct texture uploaded once, with its mips.
+//! A scene's textures on the GPU: each distinct texture uploaded once, with its mips, staged
+//! with the rest of the scene's uploads.
+
+use std::sync::Arc;
 
 use ash::vk;
 
 use crate::asset::image::Texels;
+use crate::gpu::staging::Staging;
 use crate::gpu::texture::{Texture as GpuTexture, TextureDesc};
 use crate::gpu::Device;
-use crate::model::texture::{load_source, ColorSpace, Texture};
+use crate::model::texture::{load_source, ColorSpace, Texture, TextureSource};
 use crate::Error;
 
-/// Uploads `texture`; `mipmaps` when its sampler uses them.
-pub fn upload(device: &Device, texture: &Texture, mipmaps: bool, force_cpu_mips: bool) -> Result<GpuTexture, Error> {
+/// A name for debuggers and validation messages: the file's name, or the procedural source.
+pub fn label(texture: &Texture) -> String {
+    match &texture.source {
+        TextureSource::File(p) => p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string()),
+        TextureSource::Checkerboard { size, rows, cols } => format!("checkerboard {size} {rows}x{cols}"),
+        TextureSource::Solid(c) => format!("color {c:?}"),
+        TextureSource::Texels { width, height, .. } => format!("texels {width}x{height}"),
+    }
+}
+
+/// Stages `texture`'s upload, as `name`; `mipmaps` when its sampler uses them.
+pub fn stage(
+    device: &Device,
+    staging: &mut Staging,
+    name: &str,
+    texture: &Texture,
+    mipmaps: bool,
+    force_cpu_mips: bool,
+) -> Result<Arc<GpuTexture>, Error> {
     let max = device.limits().max_image_dimension2_d;
     let base = load_source(&texture.source, texture.flip_y, max)?;
     let (format, to_bytes): (vk::Format, fn(Texels) -> Vec<u8>) = match (&base.texels, texture.color_space) {
@@ -24,7 +45,7 @@ pub fn upload(device: &Device, texture: &Texture, mipmaps: bool, force_cpu_mips:
         let want = ((w >> (i + 1)).max(1), (h >> (i + 1)).max(1));
         if (l.width, l.height) != want {
             let what = match src {
-                crate::model::texture::TextureSource::File(p) => p.display().to_string(),
+                TextureSource::File(p) => p.display().to_string(),
                 other => format!("{other:?}"),
             };
             return Err(Error::Usage(format!(
@@ -39,8 +60,8 @@ pub fn upload(device: &Device, texture: &Texture, mipmaps: bool, force_cpu_mips:
         }
         levels.push(to_bytes(l.texels));
     }
-    let desc = TextureDesc { width: w, height: h, format, levels: &levels, mipmaps, force_cpu_mips };
-    Ok(GpuTexture::upload(device, "texture", &desc)?)
+    let desc = TextureDesc { mipmaps, force_cpu_mips, ..TextureDesc::d2(w, h, format, &levels) };
+    Ok(GpuTexture::create(device, staging, name, &desc)?)
 }
 
 fn rgba8_bytes(t: Texels) -> Vec<u8> {

@@ -1,16 +1,18 @@
 //! Scene data on the GPU: vertex streams, index buffers, textures, samplers and one
 //! descriptor set per material. Only what the draws use is uploaded: UVs only for objects with
 //! a textured material, only materials some draw range refers to, mips only for samplers that
-//! read them.
+//! read them. Every buffer and texture (with its mip chain) goes into one staging batch.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
+use super::conv;
 use super::pipelines::MeshPipeline;
 use super::textures;
-use super::uniforms::{FrameUniforms, MaterialUniforms};
+use super::uniforms::{FrameUniforms, MaterialUniforms, ObjectPush};
 use crate::gpu::buffer::Buffer;
 use crate::gpu::descriptors::{write_uniform, DescriptorPool};
 use crate::gpu::sampler::SamplerCache;
@@ -21,31 +23,37 @@ use crate::model::texture::Texture;
 use crate::model::{DrawRange, Scene};
 use crate::{Error, Result};
 
+/// The descriptor set of per-frame data (camera, lights).
 pub const FRAME_SET: u32 = 0;
+/// The descriptor set of one material (uniforms and texture units).
 pub const MATERIAL_SET: u32 = 1;
 
+/// One draw range with its permutation and material set.
 pub struct Draw {
-    pub range: DrawRange,
-    pub units: u32,
-    pub set: vk::DescriptorSet,
+    pub(crate) range: DrawRange,
+    pub(crate) units: u32,
+    pub(crate) set: vk::DescriptorSet,
 }
 
+/// One object's buffers and draws.
 pub struct GpuObject {
     /// Vertex streams in location order: position, normal, and UV when some draw needs it.
-    pub streams: Vec<Buffer>,
-    pub indices: Buffer,
-    pub draws: Vec<Draw>,
+    pub(crate) streams: Vec<Buffer>,
+    pub(crate) indices: Buffer,
+    pub(crate) draws: Vec<Draw>,
+    pub(crate) push: ObjectPush,
 }
 
+/// Everything a scene uploaded.
 pub struct GpuScene {
-    pub objects: Vec<GpuObject>,
-    pub frame_set: vk::DescriptorSet,
+    pub(crate) objects: Vec<GpuObject>,
+    pub(crate) frame_set: vk::DescriptorSet,
     frame: Buffer,
     _materials: Option<Buffer>,
-    _textures: Vec<(Texture, bool, GpuTexture)>,
+    pub(crate) textures: Vec<(Texture, bool, Arc<GpuTexture>)>,
     // Last: the sets above are freed with the pools, and samplers outlive the sets.
     _pools: Vec<DescriptorPool>,
-    pub samplers: SamplerCache,
+    _samplers: Arc<SamplerCache>,
 }
 
 fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
@@ -65,11 +73,15 @@ pub fn used_unit_counts(scene: &Scene) -> Vec<u32> {
 }
 
 impl GpuScene {
+    /// Makes the scene's buffers, textures and descriptor sets, staging every upload into
+    /// `staging` (which the caller submits or records).
     pub fn upload(
         device: &Device,
-        pipelines: &BTreeMap<u32, MeshPipeline>,
+        pipelines: &BTreeMap<u32, Arc<MeshPipeline>>,
+        samplers: &Arc<SamplerCache>,
         scene: &Scene,
         force_cpu_mips: bool,
+        staging: &mut Staging,
     ) -> Result<Self> {
         // Every (object, material) pair that a draw range uses gets one uniform slot and set.
         let mut slots: BTreeMap<(usize, usize), usize> = BTreeMap::new();
@@ -91,7 +103,7 @@ impl GpuScene {
         let any = pipelines.values().next().ok_or_else(|| Error::Usage("the scene draws nothing".into()))?;
 
         let frame_size = std::mem::size_of::<FrameUniforms>() as u64;
-        let frame = Buffer::new(device, "frame uniforms", frame_size, vk::BufferUsageFlags::UNIFORM_BUFFER, MemoryLocation::CpuToGpu)?;
+        let frame = Buffer::new(device, "ashlar frame uniforms", frame_size, vk::BufferUsageFlags::UNIFORM_BUFFER, MemoryLocation::CpuToGpu)?;
         // Set 0 is defined identically in every permutation, so one set serves them all.
         let frame_set = pools[0].allocate(&any.layout, FRAME_SET)?;
         write_uniform(device, frame_set, 0, &frame, 0, frame_size);
@@ -106,21 +118,19 @@ impl GpuScene {
             let at = slot * stride as usize;
             material_bytes[at..at + size as usize].copy_from_slice(bytemuck::bytes_of(&u));
         }
-        // Every device-local buffer goes through one batched copy and one wait.
-        let mut staging = Staging::new(device);
         let materials = match slots.is_empty() {
             true => None,
-            false => Some(staging.buffer("materials", &material_bytes, vk::BufferUsageFlags::UNIFORM_BUFFER)?),
+            false => Some(staging.buffer("ashlar materials", &material_bytes, vk::BufferUsageFlags::UNIFORM_BUFFER)?),
         };
 
-        let samplers = SamplerCache::new(device);
-        let mut textures: Vec<(Texture, bool, GpuTexture)> = Vec::new();
+        let mut textures: Vec<(Texture, bool, Arc<GpuTexture>)> = Vec::new();
         let mut sets = BTreeMap::new();
         for (&(oi, mi), &slot) in &slots {
             let material = &scene.objects[oi].mesh.materials[mi];
             let units = material.units.len() as u32;
             let pipeline = &pipelines[&units];
             let set = pools[pool_of[&units]].allocate(&pipeline.layout, MATERIAL_SET)?;
+            device.set_name(set, &format!("ashlar material {} of {}", material.name, scene.objects[oi].name));
             write_uniform(device, set, 0, materials.as_ref().expect("slots exist"), slot as u64 * stride, size);
             for (i, unit) in material.units.iter().enumerate() {
                 let mips = unit.sampler.min.uses_mips();
@@ -128,12 +138,15 @@ impl GpuScene {
                 let t = match found {
                     Some(t) => t,
                     None => {
-                        textures.push((unit.texture.clone(), mips, textures::upload(device, &unit.texture, mips, force_cpu_mips)?));
+                        let name = format!("ashlar texture {} unit {i}", textures::label(&unit.texture));
+                        let gpu = textures::stage(device, staging, &name, &unit.texture, mips, force_cpu_mips)?;
+                        textures.push((unit.texture.clone(), mips, gpu));
                         textures.len() - 1
                     }
                 };
-                let sampler = samplers.get(&unit.sampler)?;
-                write_unit(device, set, i as u32, textures[t].2.image.view, sampler);
+                let name = format!("ashlar sampler {:?}/{} unit {i}", unit.sampler.mag, unit.sampler.min.name());
+                let sampler = samplers.get(&conv::sampler(&unit.sampler), &name)?;
+                write_unit(device, set, i as u32, textures[t].2.image.view(), sampler);
             }
             sets.insert((oi, mi), (set, units));
         }
@@ -143,8 +156,8 @@ impl GpuScene {
             let m = &o.mesh;
             let vertex = vk::BufferUsageFlags::VERTEX_BUFFER;
             let mut streams = vec![
-                staging.buffer("positions", bytes_of(&m.positions), vertex)?,
-                staging.buffer("normals", bytes_of(&m.normals), vertex)?,
+                staging.buffer(&format!("ashlar positions {}", o.name), bytes_of(&m.positions), vertex)?,
+                staging.buffer(&format!("ashlar normals {}", o.name), bytes_of(&m.normals), vertex)?,
             ];
             let textured = m.ranges.iter().any(|r| !m.materials[r.material].units.is_empty());
             if textured {
@@ -157,9 +170,9 @@ impl GpuScene {
                         &zeros
                     }
                 };
-                streams.push(staging.buffer("texcoords", bytes_of(uv), vertex)?);
+                streams.push(staging.buffer(&format!("ashlar texcoords {}", o.name), bytes_of(uv), vertex)?);
             }
-            let indices = staging.buffer("indices", bytes_of(&m.indices), vk::BufferUsageFlags::INDEX_BUFFER)?;
+            let indices = staging.buffer(&format!("ashlar indices {}", o.name), bytes_of(&m.indices), vk::BufferUsageFlags::INDEX_BUFFER)?;
             let draws = m
                 .ranges
                 .iter()
@@ -168,12 +181,12 @@ impl GpuScene {
                     Draw { range: *r, units, set }
                 })
                 .collect();
-            objects.push(GpuObject { streams, indices, draws });
+            objects.push(GpuObject { streams, indices, draws, push: ObjectPush::new(o.transform) });
         }
-        staging.finish()?;
-        Ok(Self { objects, frame_set, frame, _materials: materials, _textures: textures, _pools: pools, samplers })
+        Ok(Self { objects, frame_set, frame, _materials: materials, textures, _pools: pools, _samplers: samplers.clone() })
     }
 
+    /// Writes the frame uniforms (host-visible: seen by every later submit).
     pub fn set_frame(&mut self, u: &FrameUniforms) -> Result<()> {
         Ok(self.frame.write(0, bytemuck::bytes_of(u))?)
     }
@@ -187,5 +200,7 @@ fn write_unit(device: &Device, set: vk::DescriptorSet, i: u32, view: vk::ImageVi
         vk::WriteDescriptorSet::default().dst_set(set).dst_binding(1 + 2 * i).descriptor_type(vk::DescriptorType::SAMPLED_IMAGE).image_info(&image),
         vk::WriteDescriptorSet::default().dst_set(set).dst_binding(2 + 2 * i).descriptor_type(vk::DescriptorType::SAMPLER).image_info(&samp),
     ];
+    // SAFETY: the set is not in use by any pending command buffer (just allocated), and the
+    // view and sampler are alive for as long as the set (the scene holds both).
     unsafe { device.raw.update_descriptor_sets(&writes, &[]) };
 }

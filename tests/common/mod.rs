@@ -6,7 +6,7 @@ pub mod golden;
 use std::path::PathBuf;
 use std::sync::{Arc, Once};
 
-use ashlar::gpu::{Context, ContextOptions, ShaderCompiler, ValidationStats};
+use ashlar::gpu::{Context, ContextOptions, ShaderCompiler, Validation, ValidationStats};
 
 static SETUP: Once = Once::new();
 
@@ -16,6 +16,7 @@ pub fn setup() {
         // Lavapipe splits rasterisation across threads; pinning the count keeps results
         // independent of the machine's cores. Set before any thread reads the environment.
         std::env::set_var("LP_NUM_THREADS", "2");
+        // For the ashlar binary the tests run; the library reads no environment.
         std::env::set_var("ASHLAR_VALIDATION", "1");
         std::env::set_var("ASHLAR_CACHE_DIR", target_dir().join("test-pipeline-cache"));
         let _ = env_logger::builder().is_test(true).try_init();
@@ -51,14 +52,25 @@ pub fn ashlar(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
     o
 }
 
+/// The options every test context uses: validation (required where the test script says
+/// so), the shared pipeline cache, and `compiler` (None: glslang).
+pub fn options(compiler: Option<ShaderCompiler>) -> ContextOptions {
+    let required = std::env::var_os("ASHLAR_REQUIRE_VALIDATION").is_some();
+    ContextOptions {
+        device: None,
+        validation: if required { Validation::Required } else { Validation::IfInstalled },
+        shader_compiler: compiler.unwrap_or_default(),
+        pipeline_cache: Some(target_dir().join("test-pipeline-cache")),
+    }
+}
+
 /// A validated context; `compiler` None means the default (glslang).
 pub fn context(compiler: Option<ShaderCompiler>) -> Context {
     setup();
-    let ctx = Context::new(&ContextOptions { device: None, validation: Some(true), shader_compiler: compiler })
-        .expect("a Vulkan 1.3 device (install mesa-vulkan-drivers for lavapipe)");
+    let ctx = Context::new(&options(compiler)).expect("a Vulkan 1.3 device (install mesa-vulkan-drivers for lavapipe)");
     if std::env::var_os("ASHLAR_REQUIRE_VALIDATION").is_some() {
-        assert!(ctx.validation.layer_enabled(), "validation required but the layer is not enabled");
-    } else if !ctx.validation.layer_enabled() {
+        assert!(ctx.validation().layer_enabled(), "validation required but the layer is not enabled");
+    } else if !ctx.validation().layer_enabled() {
         eprintln!("WARNING: VK_LAYER_KHRONOS_validation is not installed; validation counts are vacuous");
     }
     ctx
@@ -67,7 +79,7 @@ pub fn context(compiler: Option<ShaderCompiler>) -> Context {
 /// Whether the layer is on, for tests about the layer itself. Without it they cannot check
 /// anything, so they say so loudly; CI sets ASHLAR_REQUIRE_VALIDATION, where that cannot happen.
 pub fn layer_enabled(ctx: &Context, test: &str) -> bool {
-    let on = ctx.validation.layer_enabled();
+    let on = ctx.validation().layer_enabled();
     if !on {
         assert!(std::env::var_os("ASHLAR_REQUIRE_VALIDATION").is_none());
         eprintln!("WARNING: validation layer missing; {test} checks nothing");
@@ -78,7 +90,7 @@ pub fn layer_enabled(ctx: &Context, test: &str) -> bool {
 /// Drops the context (so destruction-time reports count too) and asserts no validation
 /// error or warning was reported over its whole life.
 pub fn finish(ctx: Context) {
-    let stats: Arc<ValidationStats> = ctx.validation.clone();
+    let stats: Arc<ValidationStats> = ctx.validation().clone();
     drop(ctx);
     assert_clean(&stats);
 }
