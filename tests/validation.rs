@@ -74,3 +74,47 @@ fn synchronization_validation_is_on() {
         ctx.validation().messages()
     );
 }
+
+#[test]
+fn objects_carry_their_debug_names_into_validation_messages() {
+    use ashlar::gpu::buffer::Buffer;
+    use ashlar::gpu::MemoryLocation;
+    let ctx = common::context(None);
+    if !common::layer_enabled(&ctx, "objects_carry_their_debug_names_into_validation_messages") {
+        return;
+    }
+    let b = Buffer::new(ctx.device(), "ashlar named test buffer", 16, vk::BufferUsageFlags::VERTEX_BUFFER, MemoryLocation::GpuOnly).unwrap();
+    let raw = b.raw();
+    let region = [vk::BufferCopy::default().size(16)];
+    let src = Buffer::new(ctx.device(), "ashlar named source", 16, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::GpuOnly).unwrap();
+    // The destination lacks TRANSFER_DST usage: a VUID error about the named buffer.
+    ctx.device()
+        .one_shot(|cmd| {
+            // SAFETY: both buffers are live; the missing usage flag is the point of the test.
+            unsafe { ctx.device().raw().cmd_copy_buffer(cmd, src.raw(), raw, &region) };
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        ctx.validation().messages().iter().any(|m| m.contains("ashlar named test buffer")),
+        "{:?}",
+        ctx.validation().messages()
+    );
+}
+
+#[test]
+fn drawing_and_reading_twice_track_layouts() {
+    // The second draw starts from the TRANSFER_SRC the first read left; the second read from
+    // COLOR_ATTACHMENT. Wrong barriers would show as validation errors or a different image.
+    let ctx = common::context(None);
+    let mut p = ashlar::render::Prepared::new(&ctx, &ashlar::model::Scene::builtin_default()).unwrap();
+    p.draw().unwrap();
+    let a = p.read().unwrap();
+    let again = p.read().unwrap();
+    p.draw().unwrap();
+    let b = p.read().unwrap();
+    assert_eq!(a, again);
+    assert_eq!(a, b);
+    drop(p);
+    common::finish(ctx);
+}

@@ -3,8 +3,10 @@
 //! - `render`: render wall time (cold/warm caches), its split, and draw rate.
 //! - `diff`: `ashlar diff` per metric against ImageMagick's `compare`.
 //! - `texture`: mip chains (blit vs CPU) and upload throughput against memcpy.
+//! - `batch`: N scenes in one process against N processes.
 //! - `obj`: OBJ load-to-mesh time and peak memory against plain tobj, and obj2json throughput.
 
+pub mod batch;
 pub mod diff;
 pub mod obj;
 pub mod render;
@@ -31,6 +33,8 @@ pub enum BenchCommand {
     Diff(diff::DiffBenchArgs),
     /// Mip chains for a 4096² texture, blit against CPU, and upload throughput
     Texture(texture::TextureBenchArgs),
+    /// 20 scenes in one `render --out-dir` process, against 20 processes
+    Batch(batch::BatchBenchArgs),
     /// One measured load in a fresh process (used by `bench obj`)
     #[command(hide = true)]
     ObjOne(obj::ObjOneArgs),
@@ -44,6 +48,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         Some(BenchCommand::ObjOne(a)) => obj::run_one(a),
         Some(BenchCommand::Texture(a)) => texture::run(a),
         Some(BenchCommand::Diff(a)) => diff::run(a),
+        Some(BenchCommand::Batch(a)) => batch::run(a),
     }
 }
 

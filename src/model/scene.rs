@@ -135,12 +135,17 @@ impl Scene {
 
     /// The explicit camera, or one framing the scene's bounds from a 3/4 view.
     pub fn camera(&self) -> Camera {
+        self.camera_for(self.aspect())
+    }
+
+    /// As [`Scene::camera`], framing for an image of `aspect` (width / height).
+    pub fn camera_for(&self, aspect: f32) -> Camera {
         let bounds = self.bounds();
         match self.camera {
             Some(c) => Camera::looking_at(c.eye, c.target, c.up, c.fov_y, bounds),
             None => {
                 let b = bounds.unwrap_or(Bounds { min: Vec3::splat(-1.0), max: Vec3::splat(1.0) });
-                Camera::framing(b, DEFAULT_FOV_Y, self.aspect())
+                Camera::framing(b, DEFAULT_FOV_Y, aspect)
             }
         }
     }

@@ -107,7 +107,7 @@ struct ObjectTable {
 }
 
 #[derive(Deserialize)]
-#[serde(untagged)]
+#[serde(untagged, expecting = "`rotate` must be [x, y, z] degrees or { axis = [x, y, z], degrees = d }")]
 enum RotateSpec {
     Euler([f32; 3]),
     Axis(AxisTable),
@@ -121,7 +121,7 @@ struct AxisTable {
 }
 
 #[derive(Deserialize)]
-#[serde(untagged)]
+#[serde(untagged, expecting = "`scale` must be a number or [sx, sy, sz]")]
 enum ScaleSpec {
     Uniform(f32),
     PerAxis([f32; 3]),

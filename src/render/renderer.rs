@@ -116,9 +116,9 @@ impl<'c> Renderer<'c> {
         let t = Instant::now();
         let device = self.ctx.device();
         let mut gpu = GpuScene::upload(device, &pipelines, &self.samplers, scene, self.options.force_cpu_mips, staging)?;
-        let camera = scene.camera();
         let extent = target.extent();
         let aspect = extent.width as f32 / extent.height as f32;
+        let camera = scene.camera_for(aspect);
         gpu.set_frame(&FrameUniforms::new(&camera, aspect, scene.ambient, &scene.lights_for(&camera)))?;
         Ok(PreparedScene {
             gpu,

@@ -1,0 +1,78 @@
+//! The library boundary as a host engine meets it: `examples/embed.rs` run end to end, and a
+//! host device or target that ashlar cannot use refused with a typed error.
+
+mod common;
+
+#[path = "../examples/embed.rs"]
+mod embed;
+
+use ashlar::gpu::vk;
+use ashlar::{Context, ContextOptions, Features, GpuError, Target};
+
+#[test]
+fn the_embed_example_renders_the_golden_in_the_hosts_image() {
+    common::setup();
+    embed::run().unwrap();
+}
+
+#[test]
+fn a_host_device_without_synchronization2_is_refused_by_name() {
+    common::setup();
+    let host = embed::HostInstance::new().unwrap();
+    let (pd, family, supported) = host.pick().unwrap();
+    let enabled = Features { synchronization2: false, ..ashlar::DeviceRequirements::default().to_enable(&supported) };
+    let d = host.create_device(pd, family, &enabled).unwrap();
+    // SAFETY: the handles are live and `enabled` is what the device was created with.
+    let err = unsafe { Context::from_raw(host.host_vulkan(pd, &d, family, enabled), &ContextOptions::default()) }.err().expect("refused");
+    assert!(matches!(err, GpuError::MissingRequirement(_)), "{err:?}");
+    let text = err.to_string();
+    assert!(text.contains("synchronization2") && !text.contains("dynamicRendering"), "{text}");
+    // ashlar destroyed nothing of the host's: the device is still usable, then the host's to end.
+    // SAFETY: nothing else uses the device.
+    unsafe {
+        d.device_wait_idle().unwrap();
+        d.destroy_device(None);
+    }
+}
+
+#[test]
+fn a_host_queue_that_does_not_exist_is_refused() {
+    common::setup();
+    let host = embed::HostInstance::new().unwrap();
+    let (pd, family, supported) = host.pick().unwrap();
+    let enabled = ashlar::DeviceRequirements::default().to_enable(&supported);
+    let d = host.create_device(pd, family, &enabled).unwrap();
+    let mut raw = host.host_vulkan(pd, &d, family, enabled);
+    raw.queue_index = 7;
+    // SAFETY: every handle is live; the bad queue index is what is being tested.
+    let err = unsafe { Context::from_raw(raw, &ContextOptions::default()) }.err().expect("refused");
+    assert!(err.to_string().contains("queue 7"), "{err}");
+    // SAFETY: nothing else uses the device.
+    unsafe { d.destroy_device(None) };
+}
+
+#[test]
+fn unsupported_target_formats_and_sample_counts_are_refused() {
+    let ctx = common::context(None);
+    let limits = ctx.device().limits();
+    let base = ashlar::HostTarget {
+        image: vk::Image::null(),
+        view: vk::ImageView::null(),
+        format: vk::Format::R5G6B5_UNORM_PACK16,
+        extent: vk::Extent2D { width: 8, height: 8 },
+        samples: vk::SampleCountFlags::TYPE_1,
+        entry: ashlar::Access::UNDEFINED,
+        exit: ashlar::Access::COLOR_ATTACHMENT,
+        depth: None,
+    };
+    // SAFETY: each description is refused before any handle in it is used.
+    let e = unsafe { Target::from_host(ctx.device(), &base) }.err().expect("format refused").to_string();
+    assert!(e.contains("R5G6B5") && e.contains("R16G16B16A16_SFLOAT"), "{e}");
+    let supported = limits.framebuffer_color_sample_counts & limits.framebuffer_depth_sample_counts;
+    let missing = [64u32, 32, 16, 8, 2].into_iter().map(vk::SampleCountFlags::from_raw).find(|s| !supported.contains(*s)).unwrap();
+    let desc = ashlar::HostTarget { format: vk::Format::B8G8R8A8_UNORM, samples: missing, ..base };
+    // SAFETY: as above.
+    let e = unsafe { Target::from_host(ctx.device(), &desc) }.err().expect("samples refused").to_string();
+    assert!(e.contains("MSAA is not supported"), "{e}");
+    common::finish(ctx);
+}
