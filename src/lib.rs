@@ -1,24 +1,43 @@
+#![warn(missing_docs)]
 //! ashlar: a Vulkan-native, low-level renderer for explicit texture mapping.
 //!
-//! Layers, each using only those above it in this list:
+//! The stable surface is re-exported here: make a [`Context`] (ashlar's own instance and
+//! device, or a host's through [`Context::from_raw`]), load a [`Scene`], and draw it with a
+//! [`Renderer`] into a [`Target`] (ashlar's own image, or a host's through
+//! [`Target::from_host`]). The synchronization contract of [`Renderer::record`] is on that
+//! method and in the README's `## Library` section.
+//!
+//! Layers, each using only those above it in this list, with their building blocks:
 //! - [`gpu`]: Vulkan plumbing (context, memory, images, pipelines, submits, readback).
 //! - [`asset`]: files into CPU data (OBJ, MTL, images).
 //! - [`model`]: the CPU model of a scene (meshes, materials, textures, camera, lights).
 //! - [`render`]: turns a model into GPU work and draws it offscreen.
-//! - CLI and tools (`main.rs`, [`bench`], [`diff`], [`obj2json`]).
+//! - tools: [`diff`] (image comparison), and the CLI's subcommands in [`cli`].
 
-pub mod gpu;
 pub mod asset;
-pub mod model;
-pub mod render;
-pub mod bench;
+mod bench;
 pub mod diff;
 mod env;
-pub mod error;
-pub mod obj2json;
+mod error;
+pub mod gpu;
+pub mod model;
+mod obj2json;
+pub mod render;
 
+pub use ash::vk;
 pub use env::pipeline_cache_dir;
-pub use error::{Error, Result};
-pub use gpu::{Access, Context, ContextOptions, Device, DeviceRequirements, Features, GpuError, HostVulkan, ShaderCompiler, Validation};
+pub use error::{exit, Error, Result};
+pub use gpu::{
+    Access, Adapter, Context, ContextOptions, Device, DeviceRequirements, Features, GpuError, HostVulkan, ShaderCompiler, Validation,
+    ValidationStats,
+};
 pub use model::Scene;
+pub use obj2json::convert as obj2json;
 pub use render::{render, Frame, HostDepth, HostTarget, Prepared, PreparedScene, RenderOptions, Renderer, Target, Timings};
+
+/// The `ashlar` binary's subcommands, for the CLI (`main.rs`) and tools built like it.
+pub mod cli {
+    pub use crate::bench::{run as bench, BenchArgs};
+    pub use crate::diff::cli::{run as diff, DiffArgs};
+    pub use crate::obj2json::{run as obj2json, Obj2JsonArgs};
+}

@@ -7,10 +7,11 @@ use std::time::Instant;
 use clap::{Parser, Subcommand};
 
 use ashlar::asset::obj::ObjOptions;
-use ashlar::error::exit;
-use ashlar::gpu::{Context, ContextOptions, ShaderCompiler};
-use ashlar::model::Scene;
-use ashlar::render::{png, RenderOptions, Renderer};
+use ashlar::exit;
+use ashlar::{Context, ContextOptions, ShaderCompiler};
+use ashlar::Scene;
+use ashlar::render::write_png;
+use ashlar::{RenderOptions, Renderer};
 use ashlar::{Error, Result};
 
 #[derive(Parser)]
@@ -34,11 +35,11 @@ enum Command {
     /// List the Vulkan devices with the limits and format support ashlar uses
     Info(DeviceArgs),
     /// Compare two images (or two folders of images): exit 0 pass, 1 fail, 2 unusable input
-    Diff(ashlar::diff::cli::DiffArgs),
+    Diff(ashlar::cli::DiffArgs),
     /// Convert an OBJ to the seed's JSON (unwelded positions, normals, texCoords, triangles)
-    Obj2json(ashlar::obj2json::Obj2JsonArgs),
+    Obj2json(ashlar::cli::Obj2JsonArgs),
     /// Measure render time (cold and warm pipeline cache), its split, and draw rate
-    Bench(ashlar::bench::BenchArgs),
+    Bench(ashlar::cli::BenchArgs),
 }
 
 #[derive(clap::Args)]
@@ -84,10 +85,10 @@ struct RenderArgs {
 
 fn parse_size(s: &str) -> std::result::Result<[u32; 2], String> {
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("`{s}`: expected WxH, e.g. 512x512"))?;
-    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|&n| (1..=ashlar::model::scene_file::MAX_SIZE).contains(&n));
+    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|&n| (1..=ashlar::model::MAX_SIZE).contains(&n));
     match (parse(w), parse(h)) {
         (Some(w), Some(h)) => Ok([w, h]),
-        _ => Err(format!("`{s}`: expected WxH with each side in 1..={}", ashlar::model::scene_file::MAX_SIZE)),
+        _ => Err(format!("`{s}`: expected WxH with each side in 1..={}", ashlar::model::MAX_SIZE)),
     }
 }
 
@@ -107,9 +108,9 @@ fn main() -> ExitCode {
             }
         }),
         Command::Info(args) => info(args),
-        Command::Bench(args) => ashlar::bench::run(&args),
-        Command::Obj2json(args) => ashlar::obj2json::run(&args),
-        Command::Diff(args) => ashlar::diff::cli::run(&args).map(|code| {
+        Command::Bench(args) => ashlar::cli::bench(&args),
+        Command::Obj2json(args) => ashlar::cli::obj2json(&args),
+        Command::Diff(args) => ashlar::cli::diff(&args).map(|code| {
             if code != 0 {
                 std::process::exit(code);
             }
@@ -219,7 +220,7 @@ fn render(args: RenderArgs) -> Result<i32> {
         let Some(scene) = scene else { continue };
         let result = renderer.render(scene).and_then(|(frame, timings)| {
             let t = Instant::now();
-            png::write_png(&job.output, &frame).map_err(|source| Error::Io { path: job.output.clone(), source })?;
+            write_png(&job.output, &frame).map_err(|source| Error::Io { path: job.output.clone(), source })?;
             Ok((frame, timings, t.elapsed()))
         });
         match result {
@@ -270,7 +271,7 @@ fn report_error(e: &Error) {
 fn check_reference(output: &std::path::Path, reference: &std::path::Path, args: &RenderArgs) -> Result<i32> {
     let copy = |why: &str| -> Result<()> {
         let bytes = std::fs::read(output).map_err(|source| Error::Io { path: output.to_path_buf(), source })?;
-        ashlar::asset::atomic::write_atomic(reference, &bytes).map_err(|source| Error::Io { path: reference.to_path_buf(), source })?;
+        ashlar::asset::write_atomic(reference, &bytes).map_err(|source| Error::Io { path: reference.to_path_buf(), source })?;
         eprintln!("{why} reference {}", reference.display());
         Ok(())
     };
@@ -290,7 +291,7 @@ fn check_reference(output: &std::path::Path, reference: &std::path::Path, args: 
     }
     let stem = output.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "ashlar".into());
     let diff = output.with_file_name(format!("{stem}-diff.png"));
-    ashlar::diff::output::write_png(&diff, &report.diff_image).map_err(|source| Error::Io { path: diff.clone(), source })?;
+    ashlar::diff::write_png(&diff, &report.diff_image).map_err(|source| Error::Io { path: diff.clone(), source })?;
     eprintln!("wrote {}", diff.display());
     Ok(1)
 }

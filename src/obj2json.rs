@@ -198,7 +198,7 @@ pub fn run(args: &Obj2JsonArgs) -> Result<()> {
     let model = obj::load(&args.input, &ObjOptions { allow_outside_assets: args.allow_outside_assets })?;
     let text = convert(&model, args.js, args.materials);
     match &args.output {
-        Some(p) => crate::asset::atomic::write_atomic(p, text.as_bytes()).map_err(|source| Error::Io { path: p.clone(), source }),
+        Some(p) => crate::asset::write_atomic(p, text.as_bytes()).map_err(|source| Error::Io { path: p.clone(), source }),
         None => {
             use std::io::Write;
             let mut stdout = std::io::stdout().lock();

@@ -6,8 +6,8 @@ mod common;
 use std::sync::Arc;
 
 use ashlar::gpu::mips_cpu::{self, box_reduce3, decode, Encoding};
-use ashlar::gpu::readback::Readback;
-use ashlar::gpu::texture::{MipPath, Texture, TextureDesc};
+use ashlar::gpu::Readback;
+use ashlar::gpu::{MipPath, Texture, TextureDesc};
 use ashlar::gpu::{vk, Context, ImageKind};
 
 /// Deterministic texels (an LCG), opaque.
@@ -45,7 +45,8 @@ fn read_all(ctx: &Context, t: &Texture) -> Vec<Vec<Vec<u8>>> {
         .collect();
     d.one_shot(|cmd| {
         for r in backs.iter().flatten() {
-            r.record(d, cmd, &t.image);
+            // SAFETY: a recording buffer of this device, waited for while `t` and `r` live.
+            unsafe { r.record(d, cmd, &t.image) };
         }
         Ok(())
     })

@@ -6,10 +6,10 @@ mod common;
 use std::sync::Arc;
 
 use ashlar::gpu::mips_cpu::{self, blit_linear, box_reduce, decode, level_count, level_size, Encoding};
-use ashlar::gpu::readback::Readback;
-use ashlar::gpu::texture::{MipPath, Texture, TextureDesc};
+use ashlar::gpu::Readback;
+use ashlar::gpu::{MipPath, Texture, TextureDesc};
 use ashlar::gpu::{vk, Context};
-use ashlar::model::texture::checkerboard;
+use ashlar::model::checkerboard;
 
 /// Deterministic, non-trivial texels (an LCG), opaque.
 fn noise(w: u32, h: u32, seed: u32) -> Vec<u8> {
@@ -34,7 +34,8 @@ fn read_levels(ctx: &Context, t: &Texture) -> Vec<Vec<u8>> {
     let backs: Vec<Readback> = (0..t.image.desc().mip_levels).map(|l| Readback::level(d, &t.image, l, 4).unwrap()).collect();
     d.one_shot(|cmd| {
         for r in &backs {
-            r.record(d, cmd, &t.image);
+            // SAFETY: a recording buffer of this device, waited for while `t` and `r` live.
+            unsafe { r.record(d, cmd, &t.image) };
         }
         Ok(())
     })
@@ -184,7 +185,8 @@ fn float_images_load_as_float_and_blit() {
     let d = ctx.device();
     let r = Readback::level(d, &t.image, 0, 16).unwrap();
     d.one_shot(|cmd| {
-        r.record(d, cmd, &t.image);
+        // SAFETY: a recording buffer of this device, waited for while `t` and `r` live.
+        unsafe { r.record(d, cmd, &t.image) };
         Ok(())
     })
     .unwrap();

@@ -20,7 +20,7 @@ fn load(path: &Path) -> Result<ObjModel, String> {
 
 fn json_of(path: &Path) -> Value {
     let model = load(path).unwrap();
-    serde_json::from_str(&ashlar::obj2json::convert(&model, false, false)).unwrap()
+    serde_json::from_str(&ashlar::obj2json(&model, false, false)).unwrap()
 }
 
 #[test]
@@ -38,7 +38,7 @@ fn seed_examples_exact() {
 #[test]
 fn js_form_is_the_seeds() {
     let model = load(&common::asset("seed/square/square.obj")).unwrap();
-    let js = ashlar::obj2json::convert(&model, true, false);
+    let js = ashlar::obj2json(&model, true, false);
     let want = "var obj = {\n    positions : [\n        [ -1, -1, 0 ],\n        [ 1, -1, 0 ],\n        [ 1, 1, 0 ],\n        [ -1, 1, 0 ],\n    ],\n    triangles : [\n        [ 0, 1, 2 ],\n        [ 0, 2, 3 ],\n    ],\n}\n";
     assert_eq!(js, want);
 }
@@ -49,7 +49,7 @@ fn numbers_are_shortest_f32() {
     let p = dir.path().join("n.obj");
     std::fs::write(&p, "v 1.000000 0.100000 -2.5e-3\nv 1.000001 3 0\nv 0 1 0\nf 1 2 3\n").unwrap();
     let model = load(&p).unwrap();
-    let text = ashlar::obj2json::convert(&model, false, false);
+    let text = ashlar::obj2json(&model, false, false);
     assert!(text.contains("[1,0.1,-0.0025]") && text.contains("[1.000001,3,0]"), "{text}");
 }
 
@@ -84,7 +84,7 @@ fn every_edge_case_loads_or_fails_as_intended() {
                     assert_eq!(t.len(), mesh.positions.len(), "{name}");
                 }
                 assert!(mesh.indices.iter().all(|&i| (i as usize) < mesh.positions.len()), "{name}");
-                ashlar::obj2json::convert(&m, true, true);
+                ashlar::obj2json(&m, true, true);
             }
             (None, Err(e)) => panic!("{name} should load: {e}"),
             (Some((line, what)), Ok(_)) => panic!("{name} should fail at line {line} ({what})"),
@@ -256,7 +256,7 @@ fn continuations_comments_negative_indices_and_bytes() {
 #[test]
 fn materials_and_groups_in_json() {
     let model = load(&common::asset("cube/cube.obj")).unwrap();
-    let v: Value = serde_json::from_str(&ashlar::obj2json::convert(&model, false, true)).unwrap();
+    let v: Value = serde_json::from_str(&ashlar::obj2json(&model, false, true)).unwrap();
     let mats = v["materials"].as_array().unwrap();
     assert_eq!(mats[1]["name"], "Material.001");
     assert_eq!(mats[1]["Kd"], serde_json::json!([1, 0.45, 0]));

@@ -205,7 +205,7 @@ fn receding_plane_goldens_for_every_filter() {
     let dir = tempfile::tempdir().unwrap();
     let ctx = common::context(None);
     let mut frames = Vec::new();
-    for min in ashlar::model::sampler::MIN_FILTERS.map(|f| f.name()) {
+    for min in ashlar::model::MIN_FILTERS.map(|f| f.name()) {
         let (f, _) = render(&ctx, &receding_plane(dir.path(), min, "LINEAR")).unwrap();
         golden::check(&format!("plane-min-{}", min.to_lowercase()), &f);
         frames.push(f);
@@ -293,7 +293,7 @@ fn crc32(data: &[u8]) -> u32 {
 
 #[test]
 fn identical_samplers_are_shared_and_anisotropy_is_clamped() {
-    use ashlar::gpu::sampler::{SamplerCache, SamplerInfo as SamplerDesc};
+    use ashlar::gpu::{SamplerCache, SamplerInfo as SamplerDesc};
     let ctx = common::context(None);
     let cache = SamplerCache::new(ctx.device());
     let a = SamplerDesc { anisotropy: 8.0, ..Default::default() };
@@ -314,7 +314,7 @@ fn only_the_permutations_a_scene_uses_are_compiled() {
     let dir = tempfile::tempdir().unwrap();
     let body = "[[object]]\nmesh = \"cube\"\n[[object]]\nmesh = \"quad\"\n[[object.texture]]\nsource = { color = [1.0, 0.0, 0.0, 1.0] }\n";
     let s = scene(dir.path(), body, [16, 16]);
-    assert_eq!(ashlar::render::upload::used_unit_counts(&s), [0, 1]);
+    assert_eq!(ashlar::render::used_unit_counts(&s), [0, 1]);
     assert_eq!(ashlar::render::Prepared::new(&ctx, &s).unwrap().pipeline_count(), 2);
     common::finish(ctx);
 }
@@ -334,7 +334,7 @@ fn mtl_map_kd_becomes_unit_0_with_its_options() {
     assert_eq!(m.units.len(), 1);
     let u = &m.units[0];
     assert_eq!((u.uv_scale, u.uv_offset), ([2.0, 2.0], [0.5, 0.0]));
-    assert_eq!(u.sampler.wrap, [ashlar::model::sampler::Wrap::Clamp; 3]);
+    assert_eq!(u.sampler.wrap, [ashlar::model::Wrap::Clamp; 3]);
     assert!(u.texture.flip_y, "image files flip by default, matching OBJ's v-up texture coordinates");
     let ctx = common::context(None);
     let (f, _) = render(&ctx, &s).unwrap();
@@ -347,20 +347,20 @@ fn mtl_map_kd_becomes_unit_0_with_its_options() {
 
 #[test]
 fn raw_texel_arrays_from_the_library_api() {
-    use ashlar::model::texture::{Texture, TextureSource, TextureUnit};
+    use ashlar::model::{Texture, TextureSource, TextureUnit};
     // The seed's Uint8Array route: 2x1 texels, red then blue, rows from v = 0.
     let mut s = Scene::of_mesh("quad".into(), ashlar::model::primitives::quad());
     s.output.size = [32, 32];
     s.output.samples = 1;
-    s.camera = Some(ashlar::model::scene::CameraSpec {
+    s.camera = Some(ashlar::model::CameraSpec {
         eye: glam::Vec3::new(0.0, 0.0, FILL),
         target: glam::Vec3::ZERO,
         up: glam::Vec3::Y,
         fov_y: 45.0,
     });
     let mut unit = TextureUnit::new(Texture::new(TextureSource::Texels { width: 2, height: 1, rgba: vec![255, 0, 0, 255, 0, 0, 255, 255] }));
-    unit.sampler.mag = ashlar::model::sampler::MagFilter::Nearest;
-    unit.sampler.min = ashlar::model::sampler::MinFilter::Nearest;
+    unit.sampler.mag = ashlar::model::MagFilter::Nearest;
+    unit.sampler.min = ashlar::model::MinFilter::Nearest;
     let m = &mut s.objects[0].mesh.materials[0];
     m.units = vec![unit];
     m.unlit = true;

@@ -71,7 +71,7 @@ fn placed_objects_render_where_they_were_put_and_the_auto_camera_frames_them() {
 fn non_uniform_scale_keeps_normals_perpendicular() {
     // Rotate 45 degrees about z, then stretch x by 4: the model matrix itself would tilt the
     // normal off the surface; the inverse transpose keeps it perpendicular.
-    let normal = ashlar::render::uniforms::ObjectPush::new(
+    let normal = ashlar::render::ObjectPush::new(
         Mat4::from_scale(Vec3::new(4.0, 1.0, 1.0)) * Mat4::from_rotation_z(45f32.to_radians()),
     )
     .normal_matrix;

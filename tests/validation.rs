@@ -48,7 +48,7 @@ fn a_render_leaves_nothing_behind() {
 
 #[test]
 fn synchronization_validation_is_on() {
-    use ashlar::gpu::buffer::Buffer;
+    use ashlar::gpu::Buffer;
     use ashlar::gpu::MemoryLocation;
     let ctx = common::context(None);
     if !common::layer_enabled(&ctx, "synchronization_validation_is_on") {
@@ -77,7 +77,7 @@ fn synchronization_validation_is_on() {
 
 #[test]
 fn objects_carry_their_debug_names_into_validation_messages() {
-    use ashlar::gpu::buffer::Buffer;
+    use ashlar::gpu::Buffer;
     use ashlar::gpu::MemoryLocation;
     let ctx = common::context(None);
     if !common::layer_enabled(&ctx, "objects_carry_their_debug_names_into_validation_messages") {

@@ -15,7 +15,7 @@ fuzz_target!(|data: &[u8]| {
     };
     let read = |_: &Path| Ok(mtl.clone());
     if let Ok(model) = obj::parse(Path::new("fuzz/input.obj"), obj_bytes, &ObjOptions::default(), &read) {
-        let _ = ashlar::obj2json::convert(&model, false, true);
-        let _ = ashlar::obj2json::convert(&model, true, false);
+        let _ = ashlar::obj2json(&model, false, true);
+        let _ = ashlar::obj2json(&model, true, false);
     }
 });

@@ -1,10 +1,13 @@
-//! Layer 2: files into CPU data.
+//! Layer 2: files into CPU data: Wavefront OBJ ([`obj`]), MTL ([`mtl`]) and image files
+//! ([`image`]), each read with errors that name the file and line.
 
-pub mod atomic;
-pub mod error;
+mod atomic;
+mod error;
 pub mod image;
 pub mod mtl;
 pub mod obj;
-pub mod paths;
+mod paths;
 
+pub use atomic::write_atomic;
 pub use error::AssetError;
+pub(crate) use paths::AssetRoot;

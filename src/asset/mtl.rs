@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use super::error::AssetError;
-use super::paths::AssetRoot;
+use super::AssetRoot;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MapKind {

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use crate::gpu::{Context, ContextOptions};
 use crate::model::Scene;
-use crate::render::{png, Prepared};
+use crate::render::{encode_png, Prepared};
 use super::{median, ms, ratio, scratch};
 use crate::{Error, Result};
 
@@ -73,7 +73,7 @@ fn split_once(scene: &Scene, device: &Option<String>) -> Result<Split> {
     p.draw()?;
     let frame = p.read()?;
     let t = Instant::now();
-    let bytes = png::encode(&frame).map_err(|source| Error::Io { path: "<png>".into(), source })?;
+    let bytes = encode_png(&frame).map_err(|source| Error::Io { path: "<png>".into(), source })?;
     std::hint::black_box(bytes);
     let tm = p.timings;
     Ok(Split { context, pipeline: tm.pipeline, upload: tm.upload, draw: tm.draw, readback: tm.readback, encode: t.elapsed() })

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use super::{median, ms, ratio};
 use crate::gpu::mips_cpu::{self, Encoding};
-use crate::gpu::texture::{MipPath, Texture, TextureDesc};
+use crate::gpu::{MipPath, Texture, TextureDesc};
 use crate::gpu::{vk, Context, ContextOptions};
 use crate::{Error, Result};
 

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use super::batch;
 use super::output::{json, triptych, write_png};
 use super::{compare, load, defaults, DiffOptions, Metric};
-use crate::asset::atomic::write_atomic;
+use crate::asset::write_atomic;
 use crate::{Error, Result};
 
 #[derive(clap::Args, Debug, Clone)]

@@ -2,18 +2,21 @@
 //! verdicts, heat maps and reports. `ashlar diff` and `ashlar render --reference` are thin
 //! layers over this module, and ashlar's own golden tests use it, so an engine's tests can too.
 
-pub mod batch;
-pub mod cli;
+mod batch;
+pub(crate) mod cli;
 mod load;
-pub mod metrics;
-pub mod output;
+mod metrics;
+mod output;
 
 use std::path::{Path, PathBuf};
 
 use image::RgbImage;
 use serde::Serialize;
 
-pub use load::load;
+pub use batch::{html_report, json_report, run as compare_dirs, Entry};
+pub use load::{composite, load};
+pub use metrics::{abs, flip, fuzzy, ssim, AbsFigures, FlipFigures, FuzzyFigures, SsimFigures};
+pub use output::{heat, json as report_json, png_bytes, triptych, write_png};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum, Default)]
 #[serde(rename_all = "lowercase")]

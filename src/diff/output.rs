@@ -6,7 +6,7 @@ use std::path::Path;
 use image::{Rgb, RgbImage};
 
 use super::Report;
-use crate::asset::atomic::write_atomic;
+use crate::asset::write_atomic;
 
 /// Black → red → yellow → white as `v` goes 0 → 1 (values are stretched ×4 first, so the small
 /// differences that matter in CI are visible).

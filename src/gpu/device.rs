@@ -214,7 +214,7 @@ impl Device {
     }
 
     /// Labels `handle` for validation messages and debuggers, when `VK_EXT_debug_utils` is on.
-    pub fn set_name<H: vk::Handle>(&self, handle: H, name: &str) {
+    pub(crate) fn set_name<H: vk::Handle>(&self, handle: H, name: &str) {
         let Some(d) = &self.debug_utils else { return };
         let Ok(name) = std::ffi::CString::new(name.replace('\0', " ")) else { return };
         let info = vk::DebugUtilsObjectNameInfoEXT::default().object_handle(handle).object_name(&name);

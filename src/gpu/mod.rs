@@ -1,33 +1,45 @@
-//! Layer 1: Vulkan plumbing that knows nothing of scenes.
+//! Layer 1: Vulkan plumbing that knows nothing of scenes: context and device choice, memory,
+//! buffers, images of any shape with tracked layouts, mip chains, samplers, descriptors,
+//! pipelines, one-shot submits, staging and readback.
 
-pub mod adapter;
-pub mod buffer;
-pub mod context;
-pub mod descriptors;
-pub mod device;
-pub mod error;
-pub mod image;
-pub mod info;
-pub mod instance;
-pub mod mips;
+mod adapter;
+mod buffer;
+mod context;
+pub(crate) mod descriptors;
+mod device;
+mod error;
+mod image;
+pub(crate) mod info;
+mod instance;
+mod mips;
 pub mod mips_cpu;
-pub mod pipeline;
-pub mod readback;
-pub mod requirements;
-pub mod sampler;
-pub mod shader;
-pub mod staging;
-pub mod submit;
-pub mod texture;
-pub mod validation;
+pub(crate) mod pipeline;
+mod readback;
+mod requirements;
+mod sampler;
+pub(crate) mod shader;
+mod staging;
+mod submit;
+mod texture;
+mod validation;
 
 pub use ash::vk;
 pub use gpu_allocator::MemoryLocation;
+
+pub use adapter::Adapter;
+pub use buffer::Buffer;
 pub use context::{Context, ContextOptions, HostVulkan};
-pub use image::{Access, Image, ImageDesc, ImageKind};
-pub use instance::Validation;
-pub use requirements::{DeviceRequirements, Features};
 pub use device::Device;
 pub use error::GpuError;
+pub use image::{full_mip_count, Access, Image, ImageDesc, ImageKind};
+pub(crate) use image::transition as image_barrier;
+pub use instance::Validation;
+pub use mips::can_blit;
+pub use readback::Readback;
+pub use requirements::{DeviceRequirements, Features};
+pub use sampler::{SamplerCache, SamplerInfo};
 pub use shader::ShaderCompiler;
+pub use staging::{PendingUpload, Staging};
+pub use texture::{MipPath, Texture, TextureDesc};
 pub use validation::ValidationStats;
+

@@ -27,6 +27,18 @@ pub struct Readback {
 }
 
 impl Readback {
+    /// Records the copy in a submit of its own, waits, and returns the bytes.
+    pub fn read(device: &Device, image: &Image, level: u32, layer: u32, texel: usize) -> Result<Vec<u8>, GpuError> {
+        let r = Self::layer(device, image, level, layer, texel)?;
+        device.one_shot(|cmd| {
+            // SAFETY: `one_shot` hands a recording buffer of this device and waits for it
+            // while `image` and `r` are borrowed.
+            unsafe { r.record(device, cmd, image) };
+            Ok(())
+        })?;
+        r.bytes()
+    }
+
     /// A buffer for level 0, layer 0 of a 4-byte-per-texel colour image.
     pub fn new(device: &Device, image: &Image) -> Result<Self, GpuError> {
         Self::level(device, image, 0, 4)
@@ -56,7 +68,12 @@ impl Readback {
     /// Moves the whole image from its tracked state to TRANSFER_SRC, copies the level and
     /// layer into the buffer and makes the copy visible to the host. The image stays in
     /// TRANSFER_SRC (and is tracked so).
-    pub fn record(&self, device: &Device, cmd: vk::CommandBuffer, image: &Image) {
+    ///
+    /// # Safety
+    /// `cmd` must be a command buffer of `device` in the recording state, outside a render
+    /// pass; `image` must be the one this readback was made for, and both it and `self` must
+    /// outlive the command buffer's execution.
+    pub unsafe fn record(&self, device: &Device, cmd: vk::CommandBuffer, image: &Image) {
         image.transition_to(cmd, Access::TRANSFER_SRC);
         let region = vk::BufferImageCopy::default()
             .image_subresource(image.layers(self.level, self.layer, 1))

@@ -1,18 +1,24 @@
-//! Layer 3: the CPU model of a scene.
+//! Layer 3: the CPU model of a scene: meshes, materials, texture units and samplers, placed
+//! objects, camera and lights.
 
-pub mod camera;
-pub mod material;
-pub mod mesh;
-pub mod normals;
+mod camera;
+mod material;
+mod mesh;
+mod normals;
 pub mod primitives;
-pub mod sampler;
-pub mod scene;
-pub mod scene_file;
-pub mod texture;
-pub mod transform;
-pub mod triangulate;
+mod sampler;
+mod scene;
+pub(crate) mod scene_file;
+mod texture;
+mod transform;
+mod triangulate;
 
 pub use camera::Camera;
 pub use material::Material;
 pub use mesh::{Bounds, DrawRange, GroupRange, Mesh};
-pub use scene::{Light, Scene};
+pub use sampler::{MagFilter, MinFilter, SamplerDesc, Wrap, MIN_FILTERS};
+pub use scene::{load_mesh, CameraSpec, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y};
+pub use scene_file::MAX_SIZE;
+pub use texture::{checkerboard, load_source, ColorSpace, Combine, Texture, TextureSource, TextureUnit};
+pub use transform::{Rotation, Transform};
+pub use triangulate::{triangulate, Triangulation};

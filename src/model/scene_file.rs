@@ -48,7 +48,7 @@ use super::transform::{Rotation, Transform};
 use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
 use super::scene::{load_mesh, CameraSpec, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y};
 use crate::asset::obj::ObjOptions;
-use crate::asset::paths::AssetRoot;
+use crate::asset::AssetRoot;
 use crate::asset::AssetError;
 
 /// The largest image side accepted from a scene file; the device limit is checked at render.

@@ -3,8 +3,8 @@
 
 use ash::vk;
 
-use crate::gpu::sampler::SamplerInfo;
-use crate::model::sampler::{MagFilter, MinFilter, SamplerDesc, Wrap};
+use crate::gpu::SamplerInfo;
+use crate::model::{MagFilter, MinFilter, SamplerDesc, Wrap};
 
 /// `(minFilter, mipmapMode, level 0 only)`. In GL's names the first word is the filter within
 /// a level and the second the filter between levels.

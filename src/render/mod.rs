@@ -1,13 +1,18 @@
 //! Layer 4: turns a model into GPU work and draws it to an offscreen target.
 
-pub mod conv;
-pub mod pipelines;
-pub mod png;
-pub mod renderer;
-pub mod target;
-pub mod textures;
-pub mod uniforms;
-pub mod upload;
+mod conv;
+mod pipelines;
+mod png;
+mod renderer;
+mod shaders;
+mod target;
+mod textures;
+mod uniforms;
+mod upload;
 
+pub use conv::TARGET_FORMATS;
+pub use png::{encode as encode_png, write_png};
 pub use renderer::{render, Frame, Prepared, PreparedScene, RenderOptions, Renderer, Timings};
-pub use target::{HostDepth, HostTarget, Target};
+pub use target::{HostDepth, HostTarget, Target, COLOR_FORMAT, DEPTH_FORMAT};
+pub use uniforms::ObjectPush;
+pub use upload::used_unit_counts;

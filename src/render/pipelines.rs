@@ -11,7 +11,8 @@ use super::uniforms::{FrameUniforms, MaterialUniforms, ObjectPush, MAX_UNITS};
 use super::upload::{FRAME_SET, MATERIAL_SET};
 use crate::gpu::descriptors::PipelineLayout;
 use crate::gpu::pipeline::{GraphicsDesc, Pipeline, VertexStream};
-use crate::gpu::shader::{self, ShaderModule};
+use crate::gpu::shader::ShaderModule;
+use super::shaders;
 use crate::gpu::{Context, GpuError};
 
 /// What a mesh pipeline is made for: its permutation and its target.
@@ -52,8 +53,8 @@ impl MeshPipeline {
             )));
         }
         let uses_uv = units > 0;
-        let vs = ShaderModule::new(device, shader::find("mesh.vert", if uses_uv { "uv" } else { "plain" })?, ctx.shader_compiler())?;
-        let fs = ShaderModule::new(device, shader::find("mesh.frag", &format!("units{units}"))?, ctx.shader_compiler())?;
+        let vs = ShaderModule::new(device, shaders::find("mesh.vert", if uses_uv { "uv" } else { "plain" })?, ctx.shader_compiler())?;
+        let fs = ShaderModule::new(device, shaders::find("mesh.frag", &format!("units{units}"))?, ctx.shader_compiler())?;
         let layout = PipelineLayout::from_shaders(device, &[&vs, &fs])?;
         layout.expect_uniform(FRAME_SET, 0, std::mem::size_of::<FrameUniforms>())?;
         layout.expect_uniform(MATERIAL_SET, 0, std::mem::size_of::<MaterialUniforms>())?;
@@ -119,10 +120,5 @@ impl PipelineSet {
     /// How many pipelines have been made.
     pub fn len(&self) -> usize {
         self.made.lock().map(|m| m.len()).unwrap_or(0)
-    }
-
-    /// Whether none has.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
     }
 }

@@ -7,7 +7,7 @@ use image::codecs::png::PngEncoder;
 use image::{ExtendedColorType, ImageEncoder};
 
 use super::renderer::Frame;
-use crate::asset::atomic::write_atomic;
+use crate::asset::write_atomic;
 
 pub fn encode(frame: &Frame) -> io::Result<Vec<u8>> {
     let mut out = Vec::new();

@@ -15,9 +15,9 @@ use super::pipelines::{MeshPipeline, PipelineSet};
 use super::target::{Target, COLOR_FORMAT};
 use super::uniforms::{FrameUniforms, MAX_LIGHTS};
 use super::upload::{used_unit_counts, GpuScene, FRAME_SET, MATERIAL_SET};
-use crate::gpu::readback::Readback;
-use crate::gpu::sampler::SamplerCache;
-use crate::gpu::staging::{PendingUpload, Staging};
+use crate::gpu::Readback;
+use crate::gpu::SamplerCache;
+use crate::gpu::{PendingUpload, Staging};
 use crate::gpu::{Context, GpuError};
 use crate::model::Scene;
 use crate::Result;
@@ -239,12 +239,9 @@ impl<'c> Renderer<'c> {
         if output.desc().format != COLOR_FORMAT {
             return Err(GpuError::Unsupported(format!("reading back {:?}: only {COLOR_FORMAT:?} targets are read back", output.desc().format)).into());
         }
-        let readback = Readback::new(device, output)?;
-        device.one_shot(|cmd| {
-            readback.record(device, cmd, output);
-            Ok(())
-        })?;
-        Ok(Frame { width: readback.width, height: readback.height, rgba: readback.bytes()? })
+        let rgba = Readback::read(device, output, 0, 0, 4)?;
+        let vk::Extent2D { width, height } = target.extent();
+        Ok(Frame { width, height, rgba })
     }
 
     /// Prepares, draws and reads back `scene` in a target of its own output size, then frees

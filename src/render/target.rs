@@ -8,7 +8,8 @@
 use ash::vk;
 
 use super::conv::TARGET_FORMATS;
-use crate::gpu::image::{transition, Access, Image, ImageDesc};
+use crate::gpu::image_barrier as transition;
+use crate::gpu::{Access, Image, ImageDesc};
 use crate::gpu::{Device, GpuError};
 
 /// The colour format of ashlar's own targets, and of every image it reads back.

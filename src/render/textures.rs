@@ -6,10 +6,10 @@ use std::sync::Arc;
 use ash::vk;
 
 use crate::asset::image::Texels;
-use crate::gpu::staging::Staging;
-use crate::gpu::texture::{Texture as GpuTexture, TextureDesc};
+use crate::gpu::Staging;
+use crate::gpu::{Texture as GpuTexture, TextureDesc};
 use crate::gpu::Device;
-use crate::model::texture::{load_source, ColorSpace, Texture, TextureSource};
+use crate::model::{load_source, ColorSpace, Texture, TextureSource};
 use crate::Error;
 
 /// A name for debuggers and validation messages: the file's name, or the procedural source.

@@ -4,7 +4,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 
-use crate::model::texture::Combine;
+use crate::model::Combine;
 use crate::model::{Camera, Light, Material};
 
 /// `MAX_LIGHTS` in `shaders/frame.glsl`.

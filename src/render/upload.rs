@@ -13,13 +13,13 @@ use super::conv;
 use super::pipelines::MeshPipeline;
 use super::textures;
 use super::uniforms::{FrameUniforms, MaterialUniforms, ObjectPush};
-use crate::gpu::buffer::Buffer;
+use crate::gpu::Buffer;
 use crate::gpu::descriptors::{write_uniform, DescriptorPool};
-use crate::gpu::sampler::SamplerCache;
-use crate::gpu::staging::Staging;
-use crate::gpu::texture::Texture as GpuTexture;
+use crate::gpu::SamplerCache;
+use crate::gpu::Staging;
+use crate::gpu::Texture as GpuTexture;
 use crate::gpu::Device;
-use crate::model::texture::Texture;
+use crate::model::Texture;
 use crate::model::{DrawRange, Scene};
 use crate::{Error, Result};
 

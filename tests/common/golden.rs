@@ -4,8 +4,8 @@
 
 use std::path::PathBuf;
 
-use ashlar::diff::output::{triptych, write_png};
-use ashlar::render::{png, Frame};
+use ashlar::diff::{triptych, write_png};
+use ashlar::render::{write_png as write_frame, Frame};
 use image::RgbImage;
 
 pub fn rgb(frame: &Frame) -> RgbImage {
@@ -31,7 +31,7 @@ fn golden_path(name: &str) -> PathBuf {
 pub fn check(name: &str, actual: &Frame) {
     let path = golden_path(name);
     if std::env::var_os("ASHLAR_BLESS").is_some_and(|v| v != "0") {
-        png::write_png(&path, actual).unwrap();
+        write_frame(&path, actual).unwrap();
         eprintln!("blessed {}", path.display());
         return;
     }
@@ -46,7 +46,7 @@ pub fn check(name: &str, actual: &Frame) {
     if !(flip.passed && abs.passed) {
         let dir = super::target_dir().join("golden-diffs");
         std::fs::create_dir_all(&dir).unwrap();
-        png::write_png(&dir.join(format!("{name}-actual.png")), actual).unwrap();
+        write_frame(&dir.join(format!("{name}-actual.png")), actual).unwrap();
         write_png(&dir.join(format!("{name}-flip.png")), &flip.diff_image).unwrap();
         write_png(&dir.join(format!("{name}-triptych.png")), &triptych(&expected, &flip.diff_image, &actual_rgb)).unwrap();
         panic!("{name}: {}; {}; actual, FLIP map and triptych in {}", flip.line(), abs.line(), dir.display());

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use super::error::AssetError;
 use super::mtl::{self, MtlMaterial};
-use super::paths::AssetRoot;
+use super::AssetRoot;
 use lines::{words, LogicalLines};
 use pass::{ChunkReader, Pass, NONE};
 
