@@ -5,14 +5,24 @@ use std::path::PathBuf;
 use crate::asset::AssetError;
 use crate::gpu::GpuError;
 
+/// Everything the library can fail with; [`Error::exit_code`] maps each to the CLI's exit code.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
+    /// A model, material or texture file could not be loaded.
     #[error(transparent)]
     Asset(#[from] AssetError),
+    /// The GPU layer failed: no usable Vulkan, an unsupported request, or a failed call or allocation.
     #[error(transparent)]
     Gpu(#[from] GpuError),
+    /// Reading or writing a file failed.
     #[error("{}: {source}", path.display())]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        /// The file (or `<stdout>`) being read or written.
+        path: PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
+    /// Images that could not be compared.
     #[error(transparent)]
     Diff(#[from] crate::diff::DiffError),
     /// A bad argument or option value.
@@ -20,18 +30,23 @@ pub enum Error {
     Usage(String),
 }
 
+/// A result with [`Error`] as the default error type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 /// The CLI's exit codes.
 pub mod exit {
+    /// Success, or a comparison that passed.
     pub const OK: i32 = 0;
     /// A comparison failed (reserved for `diff` and `--reference`), or an internal error.
     pub const FAILURE: i32 = 1;
+    /// Unusable input: a bad file, argument or image, or a request the device cannot meet.
     pub const BAD_INPUT: i32 = 2;
+    /// No usable Vulkan: no loader, no driver or no suitable device.
     pub const NO_DEVICE: i32 = 3;
 }
 
 impl Error {
+    /// The CLI's exit code for this error (see [`exit`]).
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Asset(_) | Error::Usage(_) | Error::Io { .. } | Error::Diff(_) => exit::BAD_INPUT,

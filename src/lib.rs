@@ -11,7 +11,7 @@
 //! - [`gpu`]: Vulkan plumbing (context, memory, images, pipelines, submits, readback).
 //! - [`asset`]: files into CPU data (OBJ, MTL, images).
 //! - [`model`]: the CPU model of a scene (meshes, materials, textures, camera, lights).
-//! - [`render`]: turns a model into GPU work and draws it offscreen.
+//! - [`mod@render`]: turns a model into GPU work and draws it offscreen.
 //! - tools: [`diff`] (image comparison), and the CLI's subcommands in [`cli`].
 
 pub mod asset;

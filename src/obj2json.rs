@@ -10,6 +10,7 @@ use crate::asset::obj::{self, ObjModel, ObjOptions};
 use crate::model::Mesh;
 use crate::{Error, Result};
 
+/// The arguments of `ashlar obj2json`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Obj2JsonArgs {
     /// The Wavefront OBJ to convert
@@ -194,6 +195,7 @@ pub fn convert(model: &ObjModel, js: bool, materials: bool) -> String {
     out
 }
 
+/// Loads the OBJ and writes its JSON (or JS) to the output file or stdout.
 pub fn run(args: &Obj2JsonArgs) -> Result<()> {
     let model = obj::load(&args.input, &ObjOptions { allow_outside_assets: args.allow_outside_assets })?;
     let text = convert(&model, args.js, args.materials);

@@ -15,7 +15,9 @@ fn messenger_counts_a_deliberate_error() {
     // A zero-sized buffer breaks VUID-VkBufferCreateInfo-size-00912.
     let info = vk::BufferCreateInfo::default().size(0).usage(vk::BufferUsageFlags::VERTEX_BUFFER);
     let raw = ctx.device().raw();
+    // SAFETY: a deliberately invalid create info, to provoke the layer.
     if let Ok(buffer) = unsafe { raw.create_buffer(&info, None) } {
+        // SAFETY: the buffer was just created and never used.
         unsafe { raw.destroy_buffer(buffer, None) };
     }
     assert!(ctx.validation().errors() >= 1, "the layer's error was not counted");
@@ -30,6 +32,7 @@ fn leaked_object_is_reported_at_device_destruction() {
     }
     // Leak a sampler on purpose: destroying the device must report it.
     let info = vk::SamplerCreateInfo::default();
+    // SAFETY: a valid device; the sampler is leaked on purpose.
     let _leaked = unsafe { ctx.device().raw().create_sampler(&info, None) }.unwrap();
     let stats = ctx.validation().clone();
     assert_eq!(stats.problems(), 0);
@@ -61,6 +64,7 @@ fn synchronization_validation_is_on() {
     // Two writes to one buffer with no barrier between: a write-after-write hazard.
     d.one_shot(|cmd| {
         let region = [vk::BufferCopy::default().size(256)];
+        // SAFETY: both buffers are live; the missing barrier between the copies is the point of the test.
         unsafe {
             d.raw().cmd_copy_buffer(cmd, src.raw(), dst.raw(), &region);
             d.raw().cmd_copy_buffer(cmd, src.raw(), dst.raw(), &region);

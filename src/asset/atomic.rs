@@ -4,6 +4,8 @@
 use std::io;
 use std::path::Path;
 
+/// Writes `bytes` to `path` via a temp file in the same folder and a rename; the temp file
+/// is removed if either step fails.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().ok_or_else(|| io::Error::other("output path has no file name"))?;

@@ -10,6 +10,7 @@ use image::{DynamicImage, ImageDecoder, ImageReader, Limits};
 
 use super::AssetError;
 
+/// The texel data of a [`TexelImage`], always four channels.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Texels {
     /// Four bytes per texel, rows from the top.
@@ -18,10 +19,14 @@ pub enum Texels {
     Rgba32F(Vec<f32>),
 }
 
+/// A decoded image: its size and RGBA texels.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TexelImage {
+    /// Width in texels.
     pub width: u32,
+    /// Height in texels.
     pub height: u32,
+    /// `width × height` RGBA texels, row by row.
     pub texels: Texels,
 }
 

@@ -8,17 +8,28 @@ use std::path::{Path, PathBuf};
 use super::error::AssetError;
 use super::AssetRoot;
 
+/// Which texture-map statement a [`TextureMap`] came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MapKind {
+    /// `map_Ka`: ambient colour.
     Ka,
+    /// `map_Kd`: diffuse colour.
     Kd,
+    /// `map_Ks`: specular colour.
     Ks,
+    /// `map_Ke`: emissive colour.
     Ke,
+    /// `map_Ns`: specular exponent.
     Ns,
+    /// `map_d`: dissolve (opacity).
     D,
+    /// `map_bump` or `bump`: bump (height) map.
     Bump,
+    /// `norm`: normal map.
     Norm,
+    /// `disp`: displacement map.
     Disp,
+    /// `refl`: reflection (environment) map; see [`TextureOptions::kind`].
     Refl,
 }
 
@@ -39,6 +50,7 @@ impl MapKind {
         })
     }
 
+    /// The statement's key as conventionally spelled, e.g. `map_Kd` (`map_bump` for both bump forms).
     pub fn key(self) -> &'static str {
         match self {
             Self::Ka => "map_Ka",
@@ -58,7 +70,9 @@ impl MapKind {
 /// The MTL texture options (`-bm -s -o -t -clamp ...`), `None` where not given.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TextureOptions {
+    /// `-bm`: bump multiplier.
     pub bm: Option<f32>,
+    /// `-boost`: mip-map sharpness boost.
     pub boost: Option<f32>,
     /// `-s`: scale of the texture coordinates (u, v, w); missing components default to 1.
     pub s: Option<[f32; 3]>,
@@ -66,46 +80,68 @@ pub struct TextureOptions {
     pub o: Option<[f32; 3]>,
     /// `-t`: turbulence (u, v, w); missing components default to 0.
     pub t: Option<[f32; 3]>,
+    /// `-clamp on|off`: clamp texture coordinates to 0..1 instead of repeating.
     pub clamp: Option<bool>,
+    /// `-blendu on|off`: horizontal texture blending.
     pub blendu: Option<bool>,
+    /// `-blendv on|off`: vertical texture blending.
     pub blendv: Option<bool>,
+    /// `-cc on|off`: colour correction.
     pub cc: Option<bool>,
     /// `-mm base gain`.
     pub mm: Option<[f32; 2]>,
+    /// `-imfchan`: the channel a scalar or bump map reads (`r`, `g`, `b`, `m`, `l`, `z`), as written.
     pub imfchan: Option<String>,
+    /// `-texres`: texture resolution to create.
     pub texres: Option<u32>,
+    /// `-colorspace`: colour-space name, as written.
     pub colorspace: Option<String>,
     /// `-type` of a `refl` map: `sphere` or `cube_top`, `cube_left`, ...
     pub kind: Option<String>,
 }
 
+/// One texture-map statement of a material: file, resolved path and options.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TextureMap {
+    /// Which statement it came from.
     pub kind: MapKind,
     /// The name as written (with `\` turned into `/`).
     pub file: String,
     /// Resolved path, relative to the MTL file's folder.
     pub path: PathBuf,
+    /// The options given with the file name.
     pub options: TextureOptions,
+    /// 1-based line of the statement in the MTL file, for messages.
     pub line: usize,
 }
 
+/// One `newmtl` block; `None` where the file does not give a value.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct MtlMaterial {
+    /// The `newmtl` name, which `usemtl` refers to.
     pub name: String,
+    /// `Ka`: ambient colour, RGB (a one-value colour is grey).
     pub ka: Option<[f32; 3]>,
+    /// `Kd`: diffuse colour, RGB.
     pub kd: Option<[f32; 3]>,
+    /// `Ks`: specular colour, RGB.
     pub ks: Option<[f32; 3]>,
+    /// `Ke`: emissive colour, RGB.
     pub ke: Option<[f32; 3]>,
+    /// `Ns`: specular exponent.
     pub ns: Option<f32>,
+    /// `Ni`: index of refraction.
     pub ni: Option<f32>,
     /// Dissolve; from `Tr` as 1 − Tr when only that is given.
     pub d: Option<f32>,
+    /// `illum`: illumination model number.
     pub illum: Option<u32>,
+    /// Texture maps, at most one per [`MapKind`] (a later statement replaces an earlier one).
     pub maps: Vec<TextureMap>,
 }
 
 impl MtlMaterial {
+    /// The material's map of `kind`, if it has one.
     pub fn map(&self, kind: MapKind) -> Option<&TextureMap> {
         self.maps.iter().find(|m| m.kind == kind)
     }

@@ -17,8 +17,10 @@ use std::time::Duration;
 
 use crate::{Error, Result};
 
+/// The arguments of `ashlar bench`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct BenchArgs {
+    /// Which benchmark; `None` runs `render` with its defaults.
     #[command(subcommand)]
     pub what: Option<BenchCommand>,
 }
@@ -40,6 +42,7 @@ pub enum BenchCommand {
     ObjOne(obj::ObjOneArgs),
 }
 
+/// Runs the chosen benchmark and prints its figures.
 pub fn run(args: &BenchArgs) -> Result<()> {
     match &args.what {
         None => render::run(&render::RenderBenchArgs::default()),

@@ -8,9 +8,13 @@ use base64::Engine as _;
 use super::output::{json, png_bytes, triptych};
 use super::{compare, load, DiffError, DiffOptions, Report};
 
+/// One image's outcome in a folder comparison.
 pub struct Entry {
+    /// The file name, the same in both folders.
     pub name: String,
+    /// The comparison's report, or why the pair could not be compared.
     pub result: Result<Report, DiffError>,
+    /// expected | diff | actual as PNG bytes; `None` when there is no report or encoding failed.
     pub triptych_png: Option<Vec<u8>>,
 }
 
@@ -67,6 +71,7 @@ pub fn run(expected: &Path, actual: &Path, options: &DiffOptions) -> Result<Vec<
     Ok(out)
 }
 
+/// The JSON report of a folder comparison: each image's figures or error, and the worst exit code.
 pub fn json_report(entries: &[Entry], expected: &Path, actual: &Path) -> serde_json::Value {
     let rows: Vec<serde_json::Value> = entries
         .iter()

@@ -8,6 +8,7 @@ use super::{compare, load, defaults, DiffOptions, Metric};
 use crate::asset::write_atomic;
 use crate::{Error, Result};
 
+/// The arguments of `ashlar diff`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct DiffArgs {
     /// EXPECTED ACTUAL images (PNG 8/16-bit grey/RGB/RGBA, JPEG); with --dir, two folders
@@ -19,6 +20,7 @@ pub struct DiffArgs {
     /// With --dir: write a report, HTML or JSON by extension
     #[arg(long, value_name = "report.html|report.json")]
     pub report: Option<PathBuf>,
+    /// Metric, thresholds and the other comparison options.
     #[command(flatten)]
     pub options: CompareArgs,
     /// Write one JSON object with every figure, the thresholds, sizes and the verdict
@@ -63,6 +65,7 @@ pub struct CompareArgs {
 }
 
 impl CompareArgs {
+    /// These arguments as [`DiffOptions`].
     pub fn options(&self) -> DiffOptions {
         DiffOptions {
             metric: self.metric,

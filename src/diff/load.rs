@@ -7,6 +7,7 @@ use image::{DynamicImage, RgbImage};
 
 use super::DiffError;
 
+/// Reads and decodes an image file as 8-bit RGB, compositing alpha over `background`.
 pub fn load(path: &Path, background: [u8; 3]) -> Result<RgbImage, DiffError> {
     let bad = |m: String| DiffError::Unusable { path: path.to_path_buf(), message: m };
     let reader = image::ImageReader::open(path)

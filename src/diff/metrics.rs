@@ -6,12 +6,16 @@ use serde::Serialize;
 
 use super::output::heat;
 
+/// FLIP results; per-pixel errors are 0..1.
 #[derive(Clone, Debug, Serialize)]
 pub struct FlipFigures {
+    /// Mean FLIP error over the image.
     pub mean: f64,
     /// FLIP's weighted percentiles (its own pooling).
     pub p50: f64,
+    /// Weighted 95th percentile.
     pub p95: f64,
+    /// Weighted 99th percentile.
     pub p99: f64,
     /// Further weighted percentiles asked for with `--percentile`: (percentile, value).
     pub extra: Vec<(f64, f64)>,
@@ -37,12 +41,16 @@ pub fn flip(expected: &RgbImage, actual: &RgbImage, ppd: f32, extra: &[f64]) -> 
     (f, map)
 }
 
+/// SSIM results.
 #[derive(Clone, Debug, Serialize)]
 pub struct SsimFigures {
+    /// Mean SSIM score; 1 for identical images.
     pub ssim: f64,
+    /// 1 − `ssim`, the figure held against the threshold.
     pub one_minus_ssim: f64,
 }
 
+/// Mean SSIM of the RGB images, and a heat map of 1 − similarity (worst channel).
 pub fn ssim(expected: &RgbImage, actual: &RgbImage) -> (SsimFigures, RgbImage) {
     let sim = image_compare::rgb_similarity_structure(&image_compare::Algorithm::MSSIMSimple, expected, actual)
         .expect("sizes were checked");
@@ -59,13 +67,16 @@ pub fn ssim(expected: &RgbImage, actual: &RgbImage) -> (SsimFigures, RgbImage) {
     (SsimFigures { ssim: score, one_minus_ssim: 1.0 - score }, out)
 }
 
+/// Per-pixel absolute-difference results; differences are 0..1 (1 is 255 levels).
 #[derive(Clone, Debug, Serialize)]
 pub struct AbsFigures {
     /// Largest per-channel difference, 0..1.
     pub max: f64,
+    /// Root-mean-square difference over every channel of every pixel, 0..1.
     pub rmse: f64,
     /// In dB; infinite (serialised as null) for identical images.
     pub psnr: Option<f64>,
+    /// The per-channel tolerance used, 0..1.
     pub pixel_tolerance: f64,
     /// Pixels with some channel more than `pixel_tolerance` off.
     pub failing_fraction: f64,
@@ -75,6 +86,7 @@ fn max_channel_diff(a: &Rgb<u8>, b: &Rgb<u8>) -> u8 {
     (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap_or(0)
 }
 
+/// Per-channel absolute difference, and a heat map of each pixel's largest channel difference.
 pub fn abs(expected: &RgbImage, actual: &RgbImage, tolerance: f64) -> (AbsFigures, RgbImage) {
     let (w, h) = expected.dimensions();
     let mut out = RgbImage::new(w, h);
@@ -99,11 +111,14 @@ pub fn abs(expected: &RgbImage, actual: &RgbImage, tolerance: f64) -> (AbsFigure
     (f, out)
 }
 
+/// Results of [`fuzzy`].
 #[derive(Clone, Debug, Serialize)]
 pub struct FuzzyFigures {
     /// Largest remaining per-channel difference after forgiving one-pixel shifts, 0..1.
     pub max: f64,
+    /// The per-channel tolerance used, 0..1.
     pub pixel_tolerance: f64,
+    /// Fraction of pixels whose remaining difference exceeds `pixel_tolerance`.
     pub failing_fraction: f64,
 }
 

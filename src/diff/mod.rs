@@ -18,6 +18,7 @@ pub use load::{composite, load};
 pub use metrics::{abs, flip, fuzzy, ssim, AbsFigures, FlipFigures, FuzzyFigures, SsimFigures};
 pub use output::{heat, json as report_json, png_bytes, triptych, write_png};
 
+/// Which metric decides a comparison's verdict.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Metric {
@@ -33,6 +34,7 @@ pub enum Metric {
 }
 
 impl Metric {
+    /// The name of the metric's main figure, as [`Report::line`] prints it.
     pub fn name(self) -> &'static str {
         match self {
             Metric::Flip => "flip mean",
@@ -54,18 +56,24 @@ pub mod defaults {
     /// Per-channel tolerance and the fraction of pixels allowed over it: Filament's renderdiff
     /// rules (maxAbsDiff 5/255, failing fraction 0.001).
     pub const PIXEL_TOLERANCE: f64 = 5.0 / 255.0;
+    /// Fraction of pixels (0..1) allowed over [`PIXEL_TOLERANCE`].
     pub const MAX_FAILING_FRACTION: f64 = 0.001;
 }
 
+/// How [`compare`] judges two images; the default is FLIP mean at [`defaults::FLIP_MEAN`].
 #[derive(Clone, Debug)]
 pub struct DiffOptions {
+    /// The metric whose figures decide the verdict.
     pub metric: Metric,
     /// The main figure's threshold; `None` takes the metric's default.
     pub threshold: Option<f64>,
     /// FLIP weighted percentiles that must stay under a value: (percentile 0..100, threshold).
     pub percentiles: Vec<(f64, f64)>,
+    /// Abs and fuzzy: per-channel difference, 0..1, above which a pixel fails.
     pub pixel_tolerance: f64,
+    /// Abs: fraction of pixels allowed over `pixel_tolerance`; fuzzy's threshold when none is given.
     pub max_failing_fraction: f64,
+    /// FLIP: pixels per degree of visual angle.
     pub ppd: f32,
     /// Alpha is composited over this before comparing.
     pub background: [u8; 3],
@@ -91,8 +99,15 @@ impl Default for DiffOptions {
 /// Why a comparison could not be made: exit code 2, distinct from a failed comparison.
 #[derive(Debug, thiserror::Error)]
 pub enum DiffError {
+    /// An input could not be read or decoded, or has no counterpart on the other side.
     #[error("{}: {message}", path.display())]
-    Unusable { path: PathBuf, message: String },
+    Unusable {
+        /// The file or folder at fault.
+        path: PathBuf,
+        /// What was wrong.
+        message: String,
+    },
+    /// The images differ in size and `resize` is off: expected width, height, then actual width, height.
     #[error("image sizes differ: expected {0}x{1}, actual {2}x{3} (use --resize to compare anyway)")]
     SizeMismatch(u32, u32, u32, u32),
 }
@@ -100,34 +115,51 @@ pub enum DiffError {
 /// One thing that must hold for a pass.
 #[derive(Clone, Debug, Serialize)]
 pub struct Check {
+    /// What is checked: `mean`, `p<percentile>`, `1-ssim`, `failing_fraction` or `max`.
     pub name: String,
+    /// The measured figure.
     pub value: f64,
+    /// The largest value that passes.
     pub limit: f64,
+    /// Whether `value <= limit`.
     pub passed: bool,
 }
 
+/// Every figure a comparison computed; only the chosen metric's field is `Some`.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Figures {
+    /// Set for [`Metric::Flip`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub flip: Option<metrics::FlipFigures>,
+    /// Set for [`Metric::Ssim`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ssim: Option<metrics::SsimFigures>,
+    /// Set for [`Metric::Abs`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub abs: Option<metrics::AbsFigures>,
+    /// Set for [`Metric::Fuzzy`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fuzzy: Option<metrics::FuzzyFigures>,
 }
 
+/// The outcome of one comparison: main figure, verdict, checks, figures and error map.
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
+    /// The metric that was used.
     pub metric: Metric,
     /// The metric's main figure (FLIP mean, 1 − SSIM, or the failing fraction for abs and fuzzy).
     pub value: f64,
+    /// The limit on `value`: the given threshold or the metric's default.
     pub threshold: f64,
+    /// True when every check passed.
     pub passed: bool,
+    /// Width of the compared images, in pixels (EXPECTED's).
     pub width: u32,
+    /// Height of the compared images, in pixels (EXPECTED's).
     pub height: u32,
+    /// Every limit tested; all must pass.
     pub checks: Vec<Check>,
+    /// The figures the metric computed.
     pub figures: Figures,
     /// The error map: FLIP's magma colouring, or a heat map for the other metrics.
     #[serde(skip)]

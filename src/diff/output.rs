@@ -34,12 +34,14 @@ pub fn triptych(expected: &RgbImage, diff: &RgbImage, actual: &RgbImage) -> RgbI
     out
 }
 
+/// Encodes `img` as PNG in memory.
 pub fn png_bytes(img: &RgbImage) -> std::io::Result<Vec<u8>> {
     let mut out = Vec::new();
     img.write_to(&mut Cursor::new(&mut out), image::ImageFormat::Png).map_err(std::io::Error::other)?;
     Ok(out)
 }
 
+/// Writes `img` as a PNG file at `path`, atomically.
 pub fn write_png(path: &Path, img: &RgbImage) -> std::io::Result<()> {
     write_atomic(path, &png_bytes(img)?)
 }

@@ -16,14 +16,23 @@ pub fn version_string(v: u32) -> String {
 }
 
 #[derive(Clone, Debug)]
+/// A physical device: what it is and whether ashlar can use it.
 pub struct Adapter {
+    /// Its index in the loader's list (what `--device N` names).
     pub index: usize,
+    /// The `VkPhysicalDevice`.
     pub raw: vk::PhysicalDevice,
+    /// `deviceName`.
     pub name: String,
+    /// Discrete, integrated, virtual or CPU.
     pub device_type: vk::PhysicalDeviceType,
+    /// The device's Vulkan version.
     pub api_version: u32,
+    /// `VkPhysicalDeviceDriverProperties::driverName`.
     pub driver_name: String,
+    /// `VkPhysicalDeviceDriverProperties::driverInfo`.
     pub driver_info: String,
+    /// Every core property, limits included.
     pub properties: vk::PhysicalDeviceProperties,
     /// What the device supports.
     pub features: Features,
@@ -34,6 +43,7 @@ pub struct Adapter {
 }
 
 impl Adapter {
+    /// The device type as one word: discrete, integrated, virtual, cpu or other.
     pub fn type_name(&self) -> &'static str {
         match self.device_type {
             vk::PhysicalDeviceType::DISCRETE_GPU => "discrete",
@@ -54,6 +64,7 @@ impl Adapter {
         }
     }
 
+    /// The device's limits.
     pub fn limits(&self) -> &vk::PhysicalDeviceLimits {
         &self.properties.limits
     }

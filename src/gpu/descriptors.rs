@@ -76,12 +76,14 @@ impl PipelineLayout {
                 })
                 .collect();
             let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&raw);
+            // SAFETY: a valid device; the bindings come from the shaders' reflection.
             let l = unsafe { device.raw.create_descriptor_set_layout(&info, None) }
                 .check("vkCreateDescriptorSetLayout")?;
             layout.set_layouts.push(l);
         }
         let ranges: Vec<_> = layout.push_constant.iter().copied().collect();
         let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&layout.set_layouts).push_constant_ranges(&ranges);
+        // SAFETY: the set layouts were just created on this device.
         layout.raw = unsafe { device.raw.create_pipeline_layout(&info, None) }.check("vkCreatePipelineLayout")?;
         Ok(layout)
     }
@@ -113,6 +115,7 @@ impl PipelineLayout {
 
 impl Drop for PipelineLayout {
     fn drop(&mut self) {
+        // SAFETY: ashlar created these layouts and nothing in flight uses them when this runs.
         unsafe {
             if self.raw != vk::PipelineLayout::null() {
                 self.device.raw.destroy_pipeline_layout(self.raw, None);
@@ -144,6 +147,7 @@ impl DescriptorPool {
             .collect();
         let max_sets = sets.iter().map(|s| s.1).sum::<u32>().max(1);
         let info = vk::DescriptorPoolCreateInfo::default().max_sets(max_sets).pool_sizes(&sizes);
+        // SAFETY: a valid device and create info.
         let raw = unsafe { device.raw.create_descriptor_pool(&info, None) }.check("vkCreateDescriptorPool")?;
         Ok(Self { device: device.clone(), raw })
     }
@@ -155,12 +159,14 @@ impl DescriptorPool {
             .get(set as usize)
             .ok_or_else(|| GpuError::Interface(format!("the pipeline layout has no set {set}")))?];
         let info = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.raw).set_layouts(&layouts);
+        // SAFETY: the pool and layout belong to this device; the pool was sized for the sets asked of it.
         Ok(unsafe { self.device.raw.allocate_descriptor_sets(&info) }.check("vkAllocateDescriptorSets")?[0])
     }
 }
 
 impl Drop for DescriptorPool {
     fn drop(&mut self) {
+        // SAFETY: ashlar created the pool; every submit using its sets was waited for.
         unsafe { self.device.raw.destroy_descriptor_pool(self.raw, None) };
     }
 }
@@ -173,5 +179,6 @@ pub fn write_uniform(device: &Device, set: vk::DescriptorSet, binding: u32, buff
         .dst_binding(binding)
         .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
         .buffer_info(&info);
+    // SAFETY: the set was just allocated and is not in use by any pending command buffer.
     unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
 }

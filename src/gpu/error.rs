@@ -3,25 +3,36 @@
 use ash::vk;
 
 #[derive(Debug, thiserror::Error)]
+/// What went wrong in the Vulkan layer.
 pub enum GpuError {
     #[error(
         "the Vulkan loader could not be opened ({0}); on Debian install it with \
          `apt-get install libvulkan1 mesa-vulkan-drivers`"
     )]
+    /// `libvulkan` could not be loaded.
     LoaderMissing(String),
     #[error(
         "no Vulkan driver is installed ({0}); on Debian install one with \
          `apt-get install mesa-vulkan-drivers` (lavapipe, a CPU driver)"
     )]
+    /// The loader found no driver (ICD).
     NoDriver(String),
     #[error("no usable Vulkan device: {0}")]
+    /// No device has what ashlar needs, or the selector matched none.
     NoUsableDevice(String),
     /// A host's instance or device lacks what [`super::DeviceRequirements`] asks for.
     #[error("the host's Vulkan device cannot be used: {0}")]
     MissingRequirement(String),
     #[error("{call} failed: {result}")]
-    Vk { call: &'static str, result: vk::Result },
+    /// A Vulkan call returned an error: which call, and its `VkResult`.
+    Vk {
+        /// The function's name.
+        call: &'static str,
+        /// What it returned.
+        result: vk::Result,
+    },
     #[error("GPU memory allocation failed: {0}")]
+    /// gpu-allocator could not allocate.
     Alloc(#[from] gpu_allocator::AllocationError),
     /// The SPIR-V interface (as naga reflected it) and the Rust side disagree.
     #[error("shader interface mismatch: {0}")]

@@ -66,6 +66,7 @@ pub fn describe(instance: &Instance, adapters: &[Adapter], chosen: Option<usize>
         .unwrap();
         writeln!(s, "    formats (optimal tiling):").unwrap();
         for (format, name) in REPORTED_FORMATS {
+            // SAFETY: the physical device was enumerated from this instance.
             let p = unsafe { instance.raw.get_physical_device_format_properties(a.raw, *format) };
             let f = p.optimal_tiling_features;
             let yes = |flag| if f.contains(flag) { "yes" } else { "no " };

@@ -26,7 +26,7 @@ fn corner(e: vk::Extent3D) -> [vk::Offset3D; 2] {
 
 /// Records the chain. Expects every level in TRANSFER_DST with level 0 written; leaves every
 /// level in SHADER_READ_ONLY for fragment shaders (and the image's tracked state so).
-pub fn record_blit_chain(device: &Device, cmd: vk::CommandBuffer, image: &Image) {
+pub(crate) fn record_blit_chain(device: &Device, cmd: vk::CommandBuffer, image: &Image) {
     let desc = *image.desc();
     let (levels, layers) = (desc.mip_levels, desc.layers);
     for l in 1..levels {

@@ -7,12 +7,15 @@
 /// How texel bytes encode colour.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Encoding {
+    /// 8-bit linear values.
     Unorm8,
     /// sRGB transfer on RGB, linear alpha: filtering must happen on decoded values.
     Srgb8,
+    /// 32-bit floats, linear.
     Float32,
 }
 
+/// The sRGB transfer function's inverse: encoded 0..1 to linear light.
 pub fn srgb_to_linear(c: f32) -> f32 {
     if c <= 0.04045 {
         c / 12.92
@@ -21,6 +24,7 @@ pub fn srgb_to_linear(c: f32) -> f32 {
     }
 }
 
+/// The sRGB transfer function: linear light 0..1 to encoded.
 pub fn linear_to_srgb(c: f32) -> f32 {
     if c <= 0.003_130_8 {
         c * 12.92
@@ -52,10 +56,12 @@ pub fn encode(values: &[f32], enc: Encoding) -> Vec<u8> {
     }
 }
 
+/// A side of mip `level`: `max(1, d >> level)`.
 pub fn level_size(d: u32, level: u32) -> u32 {
     (d >> level).max(1)
 }
 
+/// Levels in a full 2D chain down to 1×1.
 pub fn level_count(w: u32, h: u32) -> u32 {
     32 - w.max(h).max(1).leading_zeros()
 }

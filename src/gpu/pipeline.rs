@@ -28,11 +28,13 @@ impl PipelineCache {
         // The driver checks the header (vendor, device, UUID) and ignores data that does not fit.
         let data = path.as_ref().and_then(|p| std::fs::read(p).ok()).unwrap_or_default();
         let info = vk::PipelineCacheCreateInfo::default().initial_data(&data);
+        // SAFETY: a valid device; the driver checks the initial data's header and rejects what does not fit.
         let raw = match unsafe { device.raw.create_pipeline_cache(&info, None) } {
             Ok(c) => c,
             Err(_) if !data.is_empty() => {
                 log::warn!("ignoring an unusable pipeline cache file");
                 let empty = vk::PipelineCacheCreateInfo::default();
+                // SAFETY: a valid device and an empty create info.
                 unsafe { device.raw.create_pipeline_cache(&empty, None) }.check("vkCreatePipelineCache")?
             }
             Err(e) => return Err(GpuError::Vk { call: "vkCreatePipelineCache", result: e }),
@@ -43,6 +45,7 @@ impl PipelineCache {
     /// Writes the cache atomically (temp file, then rename), so concurrent runs never see half.
     pub fn save(&self) {
         let Some(path) = &self.path else { return };
+        // SAFETY: the cache belongs to this device and no pipeline is being created from it now.
         let data = match unsafe { self.device.raw.get_pipeline_cache_data(self.raw) } {
             Ok(d) => d,
             Err(e) => return log::warn!("reading pipeline cache: {e}"),
@@ -63,6 +66,7 @@ impl PipelineCache {
 impl Drop for PipelineCache {
     fn drop(&mut self) {
         self.save();
+        // SAFETY: ashlar created the cache; pipelines made from it do not need it any more.
         unsafe { self.device.raw.destroy_pipeline_cache(self.raw, None) };
     }
 }
@@ -150,6 +154,7 @@ impl Pipeline {
             .dynamic_state(&dynamic)
             .layout(desc.layout.raw)
             .push_next(&mut rendering);
+        // SAFETY: every pointer in `info` refers to locals and modules alive for the call.
         let raw = unsafe { device.raw.create_graphics_pipelines(cache.raw, &[info], None) }
             .map_err(|(_, e)| GpuError::Vk { call: "vkCreateGraphicsPipelines", result: e })?[0];
         Ok(Self { device: device.clone(), raw })
@@ -182,6 +187,7 @@ fn check_vertex_inputs(desc: &GraphicsDesc) -> Result<(), GpuError> {
 
 impl Drop for Pipeline {
     fn drop(&mut self) {
+        // SAFETY: ashlar created the pipeline; every submit using it was waited for.
         unsafe { self.device.raw.destroy_pipeline(self.raw, None) };
     }
 }

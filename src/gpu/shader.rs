@@ -162,7 +162,9 @@ pub struct EmbeddedShader {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum ShaderCompiler {
     #[default]
+    /// glslang's SPIR-V (the default).
     Glslang,
+    /// naga's SPIR-V.
     Naga,
 }
 
@@ -209,6 +211,7 @@ impl ShaderModule {
     pub fn new(device: &Device, shader: &EmbeddedShader, compiler: ShaderCompiler) -> Result<Self, GpuError> {
         let words = shader.words(compiler)?;
         let info = vk::ShaderModuleCreateInfo::default().code(words);
+        // SAFETY: the words are SPIR-V from build.rs's compilers (validated at build time).
         let raw = unsafe { device.raw.create_shader_module(&info, None) }.check("vkCreateShaderModule")?;
         Ok(Self { device: device.clone(), raw, stage: shader.stage, reflection: shader.reflection })
     }
@@ -216,6 +219,7 @@ impl ShaderModule {
 
 impl Drop for ShaderModule {
     fn drop(&mut self) {
+        // SAFETY: ashlar created the module; pipelines made from it do not need it.
         unsafe { self.device.raw.destroy_shader_module(self.raw, None) };
     }
 }

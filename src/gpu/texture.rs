@@ -38,7 +38,7 @@ pub struct TextureDesc<'a> {
     pub height: u32,
     /// Layers (D2Array; 6 for Cube) or depth (D3); 1 for D2.
     pub depth_or_layers: u32,
-    /// One of the formats [`encoding_of`] knows.
+    /// R8G8B8A8 sRGB or UNORM, or R32G32B32A32_SFLOAT.
     pub format: vk::Format,
     /// Level 0, then optionally further levels (all of them, if any). Each level holds every
     /// layer (or depth slice) in order, rows from the top, texels tightly packed.

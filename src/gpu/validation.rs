@@ -19,9 +19,11 @@ pub struct ValidationStats {
 }
 
 impl ValidationStats {
+    /// Errors reported so far.
     pub fn errors(&self) -> u32 {
         self.errors.load(Ordering::SeqCst)
     }
+    /// Validation and performance warnings reported so far.
     pub fn warnings(&self) -> u32 {
         self.warnings.load(Ordering::SeqCst)
     }
@@ -29,6 +31,7 @@ impl ValidationStats {
     pub fn problems(&self) -> u32 {
         self.errors() + self.warnings()
     }
+    /// Whether the layer is on; without it every count is zero and means nothing.
     pub fn layer_enabled(&self) -> bool {
         self.enabled.load(Ordering::SeqCst)
     }

@@ -5,13 +5,19 @@ use glam::{Mat4, Vec3};
 use super::mesh::Bounds;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// A perspective camera as the renderer uses it, with its depth range.
 pub struct Camera {
+    /// Where the camera is.
     pub eye: Vec3,
+    /// The point it looks at.
     pub target: Vec3,
+    /// Which way is up in the image.
     pub up: Vec3,
     /// Vertical field of view, degrees.
     pub fov_y: f32,
+    /// The near plane's distance.
     pub near: f32,
+    /// The far plane's distance.
     pub far: f32,
 }
 

@@ -5,12 +5,19 @@ use crate::asset::mtl::{MapKind, MtlMaterial};
 use super::sampler::Wrap;
 
 #[derive(Clone, Debug, PartialEq)]
+/// A Blinn-Phong material with its texture units.
 pub struct Material {
+    /// The MTL `newmtl` name.
     pub name: String,
+    /// `Ka`, linear RGB.
     pub ambient: [f32; 3],
+    /// `Kd`, linear RGB.
     pub diffuse: [f32; 3],
+    /// `Ks`, linear RGB.
     pub specular: [f32; 3],
+    /// `Ns`, the specular exponent.
     pub shininess: f32,
+    /// `d`, opacity (1 = opaque).
     pub dissolve: f32,
     /// Texture units 0..N, combined in order with the lit colour.
     pub units: Vec<TextureUnit>,

@@ -12,23 +12,31 @@ use crate::asset::obj::ObjModel;
 pub struct DrawRange {
     /// First index into [`Mesh::indices`] (a multiple of 3).
     pub first: u32,
+    /// Indices in the range, three per triangle.
     pub count: u32,
+    /// Index into [`Mesh::materials`].
     pub material: usize,
 }
 
 /// One object, group and material range of the source, in triangles.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GroupRange {
+    /// The `o` name, or empty.
     pub object: String,
+    /// The `g` name, or empty.
     pub group: String,
     /// Index into [`Mesh::materials`].
     pub material: usize,
+    /// First index (a multiple of 3).
     pub first: u32,
+    /// Triangles in the range.
     pub count: u32,
 }
 
 #[derive(Clone, Debug, Default)]
+/// A triangle mesh with per-vertex streams and per-material draw ranges.
 pub struct Mesh {
+    /// Vertex positions, unwelded (one per face corner), in the mesh's own coordinates.
     pub positions: Vec<[f32; 3]>,
     /// One per vertex, always: read from the file or generated.
     pub normals: Vec<[f32; 3]>,
@@ -36,27 +44,35 @@ pub struct Mesh {
     pub normals_from_file: bool,
     /// Present when the file's faces referenced `vt`.
     pub texcoords: Option<Vec<[f32; 2]>>,
+    /// Three indices per triangle, counter-clockwise as the file gave them.
     pub indices: Vec<u32>,
     /// Draw ranges: consecutive groups with one material merged.
     pub ranges: Vec<DrawRange>,
     /// Every object/group/material range, unmerged, for tools that report them.
     pub groups: Vec<GroupRange>,
+    /// The materials the ranges refer to (a grey fallback is added where needed).
     pub materials: Vec<Material>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// An axis-aligned bounding box.
 pub struct Bounds {
+    /// The smallest corner.
     pub min: Vec3,
+    /// The largest corner.
     pub max: Vec3,
 }
 
 impl Bounds {
+    /// The box's centre.
     pub fn center(&self) -> Vec3 {
         (self.min + self.max) * 0.5
     }
+    /// Half the diagonal: the radius of the sphere through the corners.
     pub fn radius(&self) -> f32 {
         (self.max - self.min).length() * 0.5
     }
+    /// The smallest box holding both.
     pub fn union(self, o: Bounds) -> Bounds {
         Bounds { min: self.min.min(o.min), max: self.max.max(o.max) }
     }
@@ -140,6 +156,7 @@ impl Mesh {
         Some(it.fold(Bounds { min: first, max: first }, |b, p| Bounds { min: b.min.min(p), max: b.max.max(p) }))
     }
 
+    /// Triangles in the mesh.
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }

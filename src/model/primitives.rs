@@ -6,8 +6,10 @@ use std::f32::consts::PI;
 use super::material::Material;
 use super::mesh::{DrawRange, GroupRange, Mesh};
 
+/// The built-in meshes a scene file can name as `mesh`.
 pub const NAMES: [&str; 4] = ["quad", "plane", "cube", "sphere"];
 
+/// The built-in mesh called `name`, if there is one.
 pub fn by_name(name: &str) -> Option<Mesh> {
     Some(match name {
         "quad" => quad(),

@@ -5,24 +5,34 @@
 use std::str::FromStr;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+/// `TEXTURE_MAG_FILTER` values.
 pub enum MagFilter {
+    /// The nearest texel (point sampling).
     Nearest,
     #[default]
+    /// The weighted average of the four nearest texels.
     Linear,
 }
 
 /// `TEXTURE_MIN_FILTER` values. The non-mipmapped two sample level 0 only.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum MinFilter {
+    /// `NEAREST`: the nearest texel of level 0.
     Nearest,
+    /// `LINEAR`: bilinear within level 0.
     Linear,
+    /// `NEAREST_MIPMAP_NEAREST`: the nearest texel of the nearest level.
     NearestMipmapNearest,
+    /// `LINEAR_MIPMAP_NEAREST`: bilinear within the nearest level.
     LinearMipmapNearest,
+    /// `NEAREST_MIPMAP_LINEAR`: the nearest texel of the two nearest levels, blended.
     NearestMipmapLinear,
+    /// `LINEAR_MIPMAP_LINEAR`: trilinear, bilinear in the two nearest levels, blended.
     #[default]
     LinearMipmapLinear,
 }
 
+/// Every min filter, in the seed's order.
 pub const MIN_FILTERS: [MinFilter; 6] = [
     MinFilter::Nearest,
     MinFilter::Linear,
@@ -33,6 +43,7 @@ pub const MIN_FILTERS: [MinFilter; 6] = [
 ];
 
 impl MinFilter {
+    /// The exact upper-case WebGL name.
     pub fn name(self) -> &'static str {
         match self {
             Self::Nearest => "NEAREST",
@@ -76,10 +87,14 @@ impl FromStr for MinFilter {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+/// `TEXTURE_WRAP_*` values.
 pub enum Wrap {
     #[default]
+    /// `REPEAT`: the texture tiles.
     Repeat,
+    /// `CLAMP_TO_EDGE`: the edge texels extend.
     Clamp,
+    /// `MIRRORED_REPEAT`: the texture tiles, every other copy mirrored.
     Mirror,
 }
 
@@ -98,13 +113,17 @@ impl FromStr for Wrap {
 /// How one texture unit samples.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SamplerDesc {
+    /// The magnification filter.
     pub mag: MagFilter,
+    /// The minification filter.
     pub min: MinFilter,
     /// Wrap along u, v and w (w matters for 3D and cube textures only).
     pub wrap: [Wrap; 3],
     /// 1 = off; clamped to the device's limit.
     pub anisotropy: f32,
+    /// Added to the computed LOD; clamped to the device's limit.
     pub lod_bias: f32,
+    /// The lowest LOD sampled.
     pub min_lod: f32,
     /// `None`: every level.
     pub max_lod: Option<f32>,

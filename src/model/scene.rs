@@ -13,7 +13,9 @@ use crate::asset::obj::{self, ObjOptions};
 use crate::asset::AssetError;
 
 #[derive(Clone, Debug, PartialEq)]
+/// The image a scene renders to.
 pub struct Output {
+    /// Width and height in pixels.
     pub size: [u32; 2],
     /// 1 (no MSAA) or a multisample count, resolved to one sample.
     pub samples: u32,
@@ -30,16 +32,22 @@ impl Default for Output {
 /// An explicit camera; a scene without one is framed automatically.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CameraSpec {
+    /// Where the camera is.
     pub eye: Vec3,
+    /// The point it looks at.
     pub target: Vec3,
+    /// Which way is up in the image.
     pub up: Vec3,
+    /// Vertical field of view, degrees.
     pub fov_y: f32,
 }
 
 /// A directional light. `direction` is the way the light travels (towards the scene).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
+    /// The way the light travels.
     pub direction: Vec3,
+    /// Linear RGB intensity.
     pub color: Vec3,
 }
 
@@ -72,17 +80,23 @@ impl Object {
 }
 
 #[derive(Clone, Debug)]
+/// What to draw, from where, under which lights, into what size of image.
 pub struct Scene {
+    /// Image size, samples and background.
     pub output: Output,
     /// Ambient light, multiplied by each material's Ka.
     pub ambient: [f32; 3],
+    /// An explicit camera; `None` frames the scene automatically.
     pub camera: Option<CameraSpec>,
     /// Empty means one white headlight along the camera's view.
     pub lights: Vec<Light>,
+    /// The placed meshes.
     pub objects: Vec<Object>,
 }
 
+/// The field of view of an automatic camera, degrees.
 pub const DEFAULT_FOV_Y: f32 = 45.0;
+/// The ambient light when a scene names none.
 pub const DEFAULT_AMBIENT: [f32; 3] = [0.1; 3];
 
 const BUILTIN_CUBE_OBJ: &str = include_str!("builtin/cube.obj");
@@ -125,10 +139,12 @@ impl Scene {
         }
     }
 
+    /// The bounds of every placed object; `None` when there are no vertices.
     pub fn bounds(&self) -> Option<Bounds> {
         self.objects.iter().filter_map(Object::bounds).reduce(Bounds::union)
     }
 
+    /// The output's width over height.
     pub fn aspect(&self) -> f32 {
         self.output.size[0] as f32 / self.output.size[1] as f32
     }

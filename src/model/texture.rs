@@ -7,15 +7,31 @@ use crate::asset::image::{self, TexelImage, Texels};
 use crate::asset::AssetError;
 use super::sampler::SamplerDesc;
 
+/// Where a texture's texels come from.
 #[derive(Clone, Debug, PartialEq)]
 pub enum TextureSource {
+    /// An image file, decoded by `asset::image`.
     File(PathBuf),
     /// The seed's procedural checkerboard: `size`² texels of `rows`×`cols` patches, 0 and 255.
-    Checkerboard { size: u32, rows: u32, cols: u32 },
+    Checkerboard {
+        /// Texels per side.
+        size: u32,
+        /// Patches down.
+        rows: u32,
+        /// Patches across.
+        cols: u32,
+    },
     /// One texel of this linear RGBA colour.
     Solid([f32; 4]),
     /// Raw RGBA8 texels, rows from v = 0 (the seed's `Uint8Array`).
-    Texels { width: u32, height: u32, rgba: Vec<u8> },
+    Texels {
+        /// Texels across.
+        width: u32,
+        /// Texels down.
+        height: u32,
+        /// Four bytes a texel.
+        rgba: Vec<u8>,
+    },
 }
 
 /// How texel values are read: the material role decides, an override is allowed.
@@ -36,6 +52,7 @@ pub enum Combine {
     Modulate,
     /// The texture over the colour by its alpha.
     Decal,
+    /// The texture added to the colour.
     Add,
 }
 
@@ -51,18 +68,22 @@ impl std::str::FromStr for Combine {
     }
 }
 
+/// A texture: its source, optional explicit mip levels, orientation and colour space.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
+    /// Level 0.
     pub source: TextureSource,
     /// Further mip levels, each its own image (the seed's `level` parameter); empty: generated.
     pub levels: Vec<TextureSource>,
     /// Mirror rows on upload (`UNPACK_FLIP_Y_WEBGL`). Image files default to true, so OBJ
     /// texture coordinates (origin bottom-left) show them the right way up.
     pub flip_y: bool,
+    /// sRGB for colour maps, linear for data maps.
     pub color_space: ColorSpace,
 }
 
 impl Texture {
+    /// A texture from `source`, flipped if it is a file, sRGB, with generated mips.
     pub fn new(source: TextureSource) -> Self {
         let flip_y = matches!(source, TextureSource::File(_));
         Self { source, levels: Vec::new(), flip_y, color_space: ColorSpace::Srgb }
@@ -72,15 +93,20 @@ impl Texture {
 /// One texture unit: a texture, its sampler, a UV transform and a combine op.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TextureUnit {
+    /// What is sampled.
     pub texture: Texture,
+    /// How.
     pub sampler: SamplerDesc,
     /// uv' = uv * scale + offset (MTL's `-s` and `-o`).
     pub uv_scale: [f32; 2],
+    /// Added after scaling.
     pub uv_offset: [f32; 2],
+    /// How the sample joins the colour so far.
     pub combine: Combine,
 }
 
 impl TextureUnit {
+    /// A unit sampling `texture` with the default sampler, no UV transform, modulating.
     pub fn new(texture: Texture) -> Self {
         Self { texture, sampler: SamplerDesc::default(), uv_scale: [1.0; 2], uv_offset: [0.0; 2], combine: Combine::Modulate }
     }

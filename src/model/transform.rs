@@ -12,7 +12,12 @@ pub enum Rotation {
     /// Degrees about world X, then world Y, then world Z.
     Euler([f32; 3]),
     /// Degrees about a (non-zero, not necessarily unit) axis.
-    AxisAngle { axis: [f32; 3], degrees: f32 },
+    AxisAngle {
+        /// The axis.
+        axis: [f32; 3],
+        /// The angle, right-handed about the axis.
+        degrees: f32,
+    },
 }
 
 /// An object's placement.

@@ -5,7 +5,9 @@
 use glam::DVec3;
 
 #[derive(Clone, Debug, Default)]
+/// The triangles of a run of polygons.
 pub struct Triangulation {
+    /// Corner indices, three per triangle.
     pub triangles: Vec<[u32; 3]>,
     /// Index of the first triangle of each polygon (len = polygons + 1).
     pub polygon_first: Vec<u32>,
@@ -14,6 +16,7 @@ pub struct Triangulation {
     pub fanned_fallbacks: Vec<usize>,
 }
 
+/// Fans convex polygons in the seed's order and ear-clips the rest (on Newell's plane).
 pub fn triangulate<'a>(positions: &[[f32; 3]], polygons: impl Iterator<Item = &'a [u32]>) -> Triangulation {
     let mut t = Triangulation::default();
     let mut scratch = Scratch::default();

@@ -9,6 +9,7 @@ use image::{ExtendedColorType, ImageEncoder};
 use super::renderer::Frame;
 use crate::asset::write_atomic;
 
+/// The frame as PNG bytes (RGBA8).
 pub fn encode(frame: &Frame) -> io::Result<Vec<u8>> {
     let mut out = Vec::new();
     PngEncoder::new(&mut out)
@@ -17,6 +18,7 @@ pub fn encode(frame: &Frame) -> io::Result<Vec<u8>> {
     Ok(out)
 }
 
+/// Writes the frame as a PNG, atomically: a failure leaves no file.
 pub fn write_png(path: &Path, frame: &Frame) -> io::Result<()> {
     write_atomic(path, &encode(frame)?)
 }

@@ -87,11 +87,14 @@ impl From<&Material> for MaterialUniforms {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct ObjectPush {
+    /// The model matrix, column-major.
     pub model: [[f32; 4]; 4],
+    /// Its inverse transpose, for normals.
     pub normal_matrix: [[f32; 4]; 4],
 }
 
 impl ObjectPush {
+    /// The push constants for an object placed by `model`.
     pub fn new(model: Mat4) -> Self {
         Self { model: model.to_cols_array_2d(), normal_matrix: model.inverse().transpose().to_cols_array_2d() }
     }

@@ -19,6 +19,7 @@ use pass::{ChunkReader, Pass, NONE};
 
 pub use pass::mtllib_names;
 
+/// How [`load`] and [`parse`] treat the files an OBJ refers to.
 #[derive(Clone, Debug, Default)]
 pub struct ObjOptions {
     /// Read MTL and texture files outside the OBJ's folder (absolute paths, `..`).
@@ -28,17 +29,24 @@ pub struct ObjOptions {
 /// One object, group and material range, in polygons.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObjGroup {
+    /// The `o` name in effect, as written; empty before any `o`.
     pub object: String,
+    /// The `g` name(s) in effect, as written; empty before any `g`.
     pub group: String,
     /// Index into [`ObjModel::materials`]; `None` before any `usemtl` or for an unknown name.
     pub material: Option<usize>,
+    /// Index of the range's first polygon (into [`ObjModel::arities`]).
     pub first: u32,
+    /// Number of polygons in the range.
     pub count: u32,
 }
 
+/// An OBJ file as unwelded vertices, polygons, group ranges and materials.
 #[derive(Clone, Debug, Default)]
 pub struct ObjModel {
+    /// The OBJ file it was read from.
     pub path: PathBuf,
+    /// Position of each unwelded vertex.
     pub positions: Vec<[f32; 3]>,
     /// The `v` index (0-based) of each vertex: vertices at one position share generated normals.
     pub position_ids: Vec<u32>,
@@ -48,12 +56,17 @@ pub struct ObjModel {
     pub normals: Option<Vec<Option<[f32; 3]>>>,
     /// Vertex ids of each polygon's corners, concatenated; see `arities`.
     pub corners: Vec<u32>,
+    /// Corner count of each polygon, in file order.
     pub arities: Vec<u32>,
+    /// 1-based line of each polygon's `f` statement, for triangulation warnings.
     pub polygon_lines: Vec<u32>,
+    /// Object, group and material ranges of polygons, in file order.
     pub groups: Vec<ObjGroup>,
+    /// Materials of all `mtllib` files; the first definition of a name wins.
     pub materials: Vec<MtlMaterial>,
     /// Things worth telling a person (already logged as warnings).
     pub warnings: Vec<String>,
+    /// Where this load's time went.
     pub stats: LoadStats,
 }
 
@@ -69,6 +82,7 @@ pub struct LoadStats {
 }
 
 impl ObjModel {
+    /// Each polygon's corner vertex ids, in file order.
     pub fn polygons(&self) -> impl Iterator<Item = &[u32]> {
         let mut at = 0usize;
         self.arities.iter().map(move |&n| {
