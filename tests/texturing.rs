@@ -244,21 +244,25 @@ fn texture_errors_name_the_file() {
     let e = Scene::load(&write("[[object.texture]]\nsource = { color = [1.0, 1.0, 1.0, 1.0] }\nmin_filter = \"TRILINEAR\"\n")).unwrap_err().to_string();
     assert!(e.contains("s.toml:3") && e.contains("TRILINEAR") && e.contains("NEAREST_MIPMAP_LINEAR"), "{e}");
 
-    let ctx = common::context(None);
-    // A truncated PNG: at upload, naming the file.
+    // A truncated PNG: at load (textures are decoded with the scene), naming the file.
     let mut png = Vec::new();
     image::RgbaImage::from_pixel(64, 64, image::Rgba([9, 9, 9, 255]))
         .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .unwrap();
     std::fs::write(dir.path().join("cut.png"), &png[..png.len() / 2]).unwrap();
-    let s = Scene::load(&write("[[object.texture]]\nsource = \"cut.png\"\n")).unwrap();
-    let e = render(&ctx, &s).expect_err("a truncated PNG must fail").to_string();
+    let e = Scene::load(&write("[[object.texture]]\nsource = \"cut.png\"\n")).expect_err("a truncated PNG must fail").to_string();
     assert!(e.contains("cut.png") && e.contains("decode"), "{e}");
     // A 20000×20000 header: refused before decoding, naming the size.
     std::fs::write(dir.path().join("huge.png"), png_header(20000, 20000)).unwrap();
-    let s = Scene::load(&write("[[object.texture]]\nsource = \"huge.png\"\n")).unwrap();
-    let e = render(&ctx, &s).expect_err("a 20000² PNG must fail").to_string();
+    let e = Scene::load(&write("[[object.texture]]\nsource = \"huge.png\"\n")).expect_err("a 20000² PNG must fail").to_string();
     assert!(e.contains("huge.png") && e.contains("20000x20000"), "{e}");
+    // A file source built by hand (not through Scene::load) is decoded at upload instead,
+    // with the same message.
+    let ctx = common::context(None);
+    let mut s = Scene::load(&write("[[object.texture]]\nsource = { color = [1.0, 1.0, 1.0, 1.0] }\n")).unwrap();
+    s.objects[0].mesh.materials[0].units[0].texture.source = ashlar::model::TextureSource::File(dir.path().join("cut.png"));
+    let e = render(&ctx, &s).expect_err("a truncated PNG must fail at upload too").to_string();
+    assert!(e.contains("cut.png") && e.contains("decode"), "{e}");
     common::finish(ctx);
 }
 

@@ -129,14 +129,37 @@ impl Scene {
         Self::load_with(path, &ObjOptions::default())
     }
 
-    /// As [`Scene::load`]; `options` can allow files outside the scene's folder.
+    /// As [`Scene::load`]; `options` can allow files outside the scene's folder. Every
+    /// texture file is decoded here (see [`Scene::decode_textures`]), so a bad image is an
+    /// error of loading, before any GPU work.
     pub fn load_with(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
         let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-        match ext.as_deref() {
-            Some("obj") => Ok(Scene::of_mesh(object_name(path), load_mesh(path, options)?)),
-            Some("toml") => super::scene_file::load(path, options),
-            _ => Err(AssetError::new(path, None, "expected a scene file (.toml) or a Wavefront OBJ (.obj)")),
+        let mut scene = match ext.as_deref() {
+            Some("obj") => Scene::of_mesh(object_name(path), load_mesh(path, options)?),
+            Some("toml") => super::scene_file::load(path, options)?,
+            _ => return Err(AssetError::new(path, None, "expected a scene file (.toml) or a Wavefront OBJ (.obj)")),
+        };
+        scene.decode_textures()?;
+        Ok(scene)
+    }
+
+    /// Decodes every texture file that a material's unit uses (each file once), replacing
+    /// [`TextureSource::File`](crate::model::TextureSource::File) with
+    /// [`TextureSource::Image`](crate::model::TextureSource::Image). Images are refused above
+    /// [`super::MAX_SIZE`] a side here, and above the device's limit at upload.
+    pub fn decode_textures(&mut self) -> Result<(), AssetError> {
+        let mut cache = std::collections::HashMap::new();
+        for o in &mut self.objects {
+            for m in &mut o.mesh.materials {
+                for u in &mut m.units {
+                    u.texture.source.decode(super::MAX_SIZE, &mut cache)?;
+                    for l in &mut u.texture.levels {
+                        l.decode(super::MAX_SIZE, &mut cache)?;
+                    }
+                }
+            }
         }
+        Ok(())
     }
 
     /// The bounds of every placed object; `None` when there are no vertices.

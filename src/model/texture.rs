@@ -1,7 +1,9 @@
 //! Textures as a scene describes them: where the texels come from, how they are sampled, and
 //! how each texture unit combines with the colour so far.
 
-use std::path::PathBuf;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use crate::asset::image::{self, TexelImage, Texels};
 use crate::asset::AssetError;
@@ -10,8 +12,15 @@ use super::sampler::SamplerDesc;
 /// Where a texture's texels come from.
 #[derive(Clone, Debug, PartialEq)]
 pub enum TextureSource {
-    /// An image file, decoded by `asset::image`.
+    /// An image file, to be decoded (see [`crate::Scene::decode_textures`]).
     File(PathBuf),
+    /// An image file decoded by `asset::image` when the scene was loaded.
+    Image {
+        /// The file it came from (for names and messages).
+        path: PathBuf,
+        /// Its texels, rows from the top, not yet flipped.
+        image: Arc<TexelImage>,
+    },
     /// The seed's procedural checkerboard: `size`² texels of `rows`×`cols` patches, 0 and 255.
     Checkerboard {
         /// Texels per side.
@@ -85,7 +94,7 @@ pub struct Texture {
 impl Texture {
     /// A texture from `source`, flipped if it is a file, sRGB, with generated mips.
     pub fn new(source: TextureSource) -> Self {
-        let flip_y = matches!(source, TextureSource::File(_));
+        let flip_y = matches!(source, TextureSource::File(_) | TextureSource::Image { .. });
         Self { source, levels: Vec::new(), flip_y, color_space: ColorSpace::Srgb }
     }
 }
@@ -128,10 +137,46 @@ pub fn checkerboard(size: u32, rows: u32, cols: u32) -> Vec<u8> {
     texels
 }
 
-/// Resolves a source to texels (files decoded under `max_dim`), flipped if asked.
+impl TextureSource {
+    /// The file the texels come from, if any.
+    pub fn path(&self) -> Option<&Path> {
+        match self {
+            Self::File(p) | Self::Image { path: p, .. } => Some(p),
+            _ => None,
+        }
+    }
+
+    /// A `File` decoded into an `Image` (each path once, through `cache`); others unchanged.
+    pub(crate) fn decode(&mut self, max_dim: u32, cache: &mut HashMap<PathBuf, Arc<TexelImage>>) -> Result<(), AssetError> {
+        let TextureSource::File(p) = self else { return Ok(()) };
+        let image = match cache.get(p.as_path()) {
+            Some(i) => i.clone(),
+            None => {
+                let i = Arc::new(image::load(p, max_dim)?);
+                cache.insert(p.clone(), i.clone());
+                i
+            }
+        };
+        *self = TextureSource::Image { path: std::mem::take(p), image };
+        Ok(())
+    }
+}
+
+/// Resolves a source to texels, flipped if asked: decoded images are checked against
+/// `max_dim` (the device's limit), files not yet decoded are decoded under it.
 pub fn load_source(source: &TextureSource, flip_y: bool, max_dim: u32) -> Result<TexelImage, AssetError> {
     let mut img = match source {
         TextureSource::File(p) => image::load(p, max_dim)?,
+        TextureSource::Image { path, image } => {
+            if image.width > max_dim || image.height > max_dim {
+                return Err(AssetError::new(
+                    path,
+                    None,
+                    format!("the image is {}x{}; textures must be 1..={max_dim} on each side on this device", image.width, image.height),
+                ));
+            }
+            (**image).clone()
+        }
         TextureSource::Checkerboard { size, rows, cols } => {
             TexelImage { width: *size, height: *size, texels: Texels::Rgba8(checkerboard(*size, *rows, *cols)) }
         }

@@ -15,7 +15,9 @@ use crate::Error;
 /// A name for debuggers and validation messages: the file's name, or the procedural source.
 pub fn label(texture: &Texture) -> String {
     match &texture.source {
-        TextureSource::File(p) => p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string()),
+        TextureSource::File(p) | TextureSource::Image { path: p, .. } => {
+            p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string())
+        }
         TextureSource::Checkerboard { size, rows, cols } => format!("checkerboard {size} {rows}x{cols}"),
         TextureSource::Solid(c) => format!("color {c:?}"),
         TextureSource::Texels { width, height, .. } => format!("texels {width}x{height}"),
@@ -44,9 +46,9 @@ pub fn stage(
         let l = load_source(src, texture.flip_y, max)?;
         let want = ((w >> (i + 1)).max(1), (h >> (i + 1)).max(1));
         if (l.width, l.height) != want {
-            let what = match src {
-                TextureSource::File(p) => p.display().to_string(),
-                other => format!("{other:?}"),
+            let what = match src.path() {
+                Some(p) => p.display().to_string(),
+                None => label(texture),
             };
             return Err(Error::Usage(format!(
                 "{what}: mip level {} is {}x{}; level {} of a {w}x{h} texture must be {}x{}",
