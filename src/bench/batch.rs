@@ -3,10 +3,9 @@
 //! samplers is a ratio measured in one run. Both sides use the same warm caches.
 
 use std::path::Path;
-use std::process::Command;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
-use super::{median, ms, ratio, scratch};
+use super::{median, ms, ratio, scratch, time_process};
 use crate::{Error, Result};
 
 /// Options of `ashlar bench batch`.
@@ -44,23 +43,6 @@ fn scene_text(i: usize, size: u32) -> String {
     }
 }
 
-fn time(exe: &Path, args: &[String], cache: &Path) -> Result<Duration> {
-    let t = Instant::now();
-    let status = Command::new(exe)
-        .args(args)
-        .env("ASHLAR_CACHE_DIR", cache)
-        .env("MESA_SHADER_CACHE_DIR", cache)
-        .env_remove("ASHLAR_VALIDATION")
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .status()
-        .map_err(|source| Error::Io { path: exe.to_path_buf(), source })?;
-    if !status.success() {
-        return Err(Error::Usage(format!("`ashlar {}` failed with {status}", args.join(" "))));
-    }
-    Ok(t.elapsed())
-}
-
 /// Runs the bench and prints its table.
 pub fn run(args: &BatchBenchArgs) -> Result<()> {
     let n = args.scenes.max(1);
@@ -74,6 +56,10 @@ pub fn run(args: &BatchBenchArgs) -> Result<()> {
             Ok(p.to_string_lossy().into_owned())
         })
         .collect::<Result<_>>()?;
+    let time = |exe: &Path, args: &[String], cache: &Path| {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        time_process(exe, &args, cache, cache)
+    };
     let batch_args = |out: &Path| -> Vec<String> {
         let mut a = vec!["render".to_string()];
         a.extend(scenes.iter().cloned());

@@ -12,7 +12,9 @@ pub mod obj;
 pub mod render;
 pub mod texture;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
 use std::time::Duration;
 
 use crate::{Error, Result};
@@ -72,4 +74,25 @@ pub(crate) fn scratch() -> Result<PathBuf> {
     let dir = std::env::temp_dir().join(format!("ashlar-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|source| Error::Io { path: dir.clone(), source })?;
     Ok(dir)
+}
+
+/// Runs the `ashlar` binary with `args`, timing it from spawn to exit.
+/// `cache` is ashlar's pipeline-cache folder, `mesa` Mesa's own shader-cache folder.
+pub(crate) fn time_process(exe: &Path, args: &[&str], cache: &Path, mesa: &Path) -> Result<Duration> {
+    let t = Instant::now();
+    let status = Command::new(exe)
+        .args(args)
+        .env("ASHLAR_CACHE_DIR", cache)
+        // Mesa keeps its own shader cache; it is pointed at a known folder so "cold" is cold.
+        .env("MESA_SHADER_CACHE_DIR", mesa)
+        .env_remove("ASHLAR_VALIDATION")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .map_err(|source| Error::Io { path: exe.to_path_buf(), source })?;
+    let elapsed = t.elapsed();
+    if !status.success() {
+        return Err(Error::Usage(format!("`ashlar {}` failed with {status}", args.join(" "))));
+    }
+    Ok(elapsed)
 }

@@ -7,14 +7,12 @@
 //! 2. the in-process split: context, pipeline, upload, draw, readback, PNG encode;
 //! 3. draws per second with no readback.
 
-use std::path::Path;
-use std::process::Command;
 use std::time::{Duration, Instant};
 
 use crate::gpu::{Context, ContextOptions};
 use crate::model::Scene;
 use crate::render::{encode_png, Prepared};
-use super::{median, ms, ratio, scratch};
+use super::{median, ms, ratio, scratch, time_process};
 use crate::{Error, Result};
 
 #[derive(clap::Args, Debug, Clone)]
@@ -33,27 +31,6 @@ pub struct RenderBenchArgs {
     pub device: Option<String>,
 }
 
-
-/// Runs the `ashlar` binary with `args`, timing it from spawn to exit.
-/// `cache` is ashlar's pipeline-cache folder, `mesa` Mesa's own shader-cache folder.
-fn time_process(exe: &Path, args: &[&str], cache: &Path, mesa: &Path) -> Result<Duration> {
-    let t = Instant::now();
-    let status = Command::new(exe)
-        .args(args)
-        .env("ASHLAR_CACHE_DIR", cache)
-        // Mesa keeps its own shader cache; it is pointed at a known folder so "cold" is cold.
-        .env("MESA_SHADER_CACHE_DIR", mesa)
-        .env_remove("ASHLAR_VALIDATION")
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .status()
-        .map_err(|source| Error::Io { path: exe.to_path_buf(), source })?;
-    let elapsed = t.elapsed();
-    if !status.success() {
-        return Err(Error::Usage(format!("`ashlar {}` failed with {status}", args.join(" "))));
-    }
-    Ok(elapsed)
-}
 
 #[derive(Default, Clone, Copy)]
 struct Split {

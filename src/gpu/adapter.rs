@@ -20,8 +20,7 @@ pub fn version_string(v: u32) -> String {
 pub struct Adapter {
     /// Its index in the loader's list (what `--device N` names).
     pub index: usize,
-    /// The `VkPhysicalDevice`.
-    pub raw: vk::PhysicalDevice,
+    pub(crate) raw: vk::PhysicalDevice,
     /// `deviceName`.
     pub name: String,
     /// Discrete, integrated, virtual or CPU.
@@ -62,6 +61,11 @@ impl Adapter {
             vk::PhysicalDeviceType::CPU => 3,
             _ => 4,
         }
+    }
+
+    /// The `VkPhysicalDevice`.
+    pub fn raw(&self) -> vk::PhysicalDevice {
+        self.raw
     }
 
     /// The device's limits.
