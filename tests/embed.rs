@@ -76,3 +76,63 @@ fn unsupported_target_formats_and_sample_counts_are_refused() {
     assert!(e.contains("MSAA is not supported"), "{e}");
     common::finish(ctx);
 }
+
+/// IEEE half to f32 (no crate needed for a test).
+fn half(bits: u16) -> f32 {
+    let (sign, exp, frac) = ((bits >> 15) as u32, ((bits >> 10) & 0x1f) as i32, (bits & 0x3ff) as f32);
+    let mag = match exp {
+        0 => frac / 1024.0 * 2f32.powi(-14),
+        31 => f32::INFINITY,
+        e => (1.0 + frac / 1024.0) * 2f32.powi(e - 15),
+    };
+    if sign == 1 { -mag } else { mag }
+}
+
+#[test]
+fn a_float_host_target_gets_pipelines_of_its_own_format() {
+    use ashlar::gpu::{mips_cpu::linear_to_srgb, Image, ImageDesc, Readback};
+    let ctx = common::context(None);
+    let mut scene = ashlar::Scene::builtin_default();
+    scene.output.samples = 1;
+    scene.output.size = [96, 64];
+    let (srgb, _) = ashlar::render(&ctx, &scene).unwrap();
+    // A "host" image: made by ashlar here, but handed over by its raw handles as a host would.
+    let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+    let host_image = Image::new(ctx.device(), "host float image", ImageDesc::d2(vk::Format::R16G16B16A16_SFLOAT, 96, 64, usage)).unwrap();
+    let exit = ashlar::Access { layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL, stage: vk::PipelineStageFlags2::COPY, access: vk::AccessFlags2::TRANSFER_READ };
+    let desc = ashlar::HostTarget {
+        image: host_image.raw(),
+        view: host_image.view(),
+        format: vk::Format::R16G16B16A16_SFLOAT,
+        extent: vk::Extent2D { width: 96, height: 64 },
+        samples: vk::SampleCountFlags::TYPE_1,
+        entry: ashlar::Access::UNDEFINED,
+        exit,
+        depth: None,
+    };
+    // SAFETY: the handles are live, described exactly, and outlive the target (dropped first).
+    let target = unsafe { Target::from_host(ctx.device(), &desc) }.unwrap();
+    let renderer = ashlar::Renderer::new(&ctx, Default::default());
+    let prepared = renderer.prepare(&scene, &target).unwrap();
+    renderer.draw(&prepared, &target).unwrap();
+    // ashlar's own read refuses formats it does not read back; the host reads its image itself.
+    assert!(renderer.read(&target).is_err());
+    let bytes = Readback::read(ctx.device(), target.output(), 0, 0, 8).unwrap();
+    // The float image holds linear colour; sRGB-encoded it is the sRGB target's image.
+    let encoded: Vec<u8> = bytes
+        .chunks_exact(2)
+        .enumerate()
+        .map(|(i, b)| {
+            let v = half(u16::from_le_bytes([b[0], b[1]])).clamp(0.0, 1.0);
+            let v = if i % 4 == 3 { v } else { linear_to_srgb(v) };
+            (v * 255.0).round() as u8
+        })
+        .collect();
+    let worst = encoded.iter().zip(&srgb.rgba).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
+    assert!(worst <= 2, "the float target differs from the sRGB one by {worst}/255");
+    drop(prepared);
+    drop(target);
+    drop(host_image);
+    drop(renderer);
+    common::finish(ctx);
+}

@@ -55,7 +55,7 @@ pub struct HostDepth {
     pub image: vk::Image,
     /// A 2D view of its depth aspect.
     pub view: vk::ImageView,
-    /// A depth format (D16_UNORM, D32_SFLOAT, ...).
+    /// Its format: must be `D32_SFLOAT`, the format ashlar's pipelines test depth in.
     pub format: vk::Format,
     /// Where it is on entry (its contents are cleared).
     pub entry: Access,
@@ -139,6 +139,12 @@ impl Target {
         let desc = ImageDesc::d2(host.format, width, height, vk::ImageUsageFlags::COLOR_ATTACHMENT).with_samples(flag);
         // SAFETY: forwarded from the caller.
         let color = unsafe { Image::from_raw(device, host.image, host.view, desc, host.entry) }?;
+        if let Some(d) = &host.depth {
+            // Pipelines are made for DEPTH_FORMAT; another depth format would not match them.
+            if d.format != DEPTH_FORMAT {
+                return Err(GpuError::Unsupported(format!("host depth format {:?}: ashlar draws with {DEPTH_FORMAT:?} depth", d.format)));
+            }
+        }
         let depth = match &host.depth {
             // SAFETY: forwarded from the caller.
             Some(d) => unsafe {
