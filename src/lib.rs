@@ -16,6 +16,7 @@
 
 pub mod asset;
 mod bench;
+mod chart;
 pub mod diff;
 mod env;
 mod error;
@@ -38,6 +39,7 @@ pub use render::{render, Frame, HostDepth, HostTarget, Prepared, PreparedScene, 
 /// The `ashlar` binary's subcommands, for the CLI (`main.rs`) and tools built like it.
 pub mod cli {
     pub use crate::bench::{run as bench, BenchArgs};
+    pub use crate::chart::{run as chart, ChartArgs};
     pub use crate::diff::cli::{run as diff, DiffArgs};
     pub use crate::obj2json::{run as obj2json, Obj2JsonArgs};
 }

@@ -40,6 +40,8 @@ enum Command {
     Obj2json(ashlar::cli::Obj2JsonArgs),
     /// Measure render time (cold and warm pipeline cache), its split, and draw rate
     Bench(ashlar::cli::BenchArgs),
+    /// Chart speed against accuracy for every method (filters, mips, msaa, compilers)
+    Chart(ashlar::cli::ChartArgs),
 }
 
 #[derive(clap::Args)]
@@ -109,6 +111,7 @@ fn main() -> ExitCode {
         }),
         Command::Info(args) => info(args),
         Command::Bench(args) => ashlar::cli::bench(&args),
+        Command::Chart(args) => ashlar::cli::chart(&args),
         Command::Obj2json(args) => ashlar::cli::obj2json(&args),
         Command::Diff(args) => ashlar::cli::diff(&args).map(|code| {
             if code != 0 {

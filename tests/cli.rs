@@ -165,3 +165,21 @@ fn scene_mesh_outside_its_folder_is_refused() {
     let o = ashlar(&sub, &["render", "s.toml", "-o", "out.png", "--size", "32x32", "--allow-outside-assets"]);
     assert_ok(&o);
 }
+
+#[cfg(unix)]
+#[test]
+fn a_texture_linked_outside_the_folder_is_refused() {
+    let outside = tempfile::tempdir().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    image::RgbaImage::from_pixel(2, 2, image::Rgba([200, 10, 10, 255])).save(outside.path().join("secret.png")).unwrap();
+    std::os::unix::fs::symlink(outside.path().join("secret.png"), dir.path().join("link.png")).unwrap();
+    std::fs::write(dir.path().join("s.toml"), "[output]\nsize = [8, 8]\n[[object]]\nmesh = \"quad\"\n[[object.texture]]\nsource = \"link.png\"\n").unwrap();
+    let o = ashlar(dir.path(), &["render", "s.toml", "-o", "out.png"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("s.toml:5") && err.contains("symbolic link") && err.contains("secret.png"), "{err}");
+    assert_eq!(listing(dir.path()), ["link.png", "s.toml"], "no output file");
+    // Allowed on purpose, the same scene renders.
+    let o = ashlar(dir.path(), &["render", "s.toml", "-o", "out.png", "--allow-outside-assets"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

@@ -30,8 +30,23 @@ impl AssetRoot {
             return Err(format!("`{name}` is an absolute path; only files inside the model's folder are read (allow with --allow-outside-assets)"));
         }
         let joined = base.join(rel);
-        if !self.allow_outside && escapes(&self.dir, &joined) {
+        if self.allow_outside {
+            return Ok(joined);
+        }
+        if escapes(&self.dir, &joined) {
             return Err(format!("`{name}` leaves the model's folder through `..` (allow with --allow-outside-assets)"));
+        }
+        // Lexically inside; a symbolic link on the way may still point out. Resolve both
+        // sides (a file that does not exist is reported as missing by the caller).
+        if let Ok(real) = joined.canonicalize() {
+            let root = self.dir.canonicalize().unwrap_or_else(|_| self.dir.clone());
+            let root = if self.dir.as_os_str().is_empty() { Path::new(".").canonicalize().unwrap_or(root) } else { root };
+            if !real.starts_with(&root) {
+                return Err(format!(
+                    "`{name}` is a symbolic link to {}, outside the model's folder (allow with --allow-outside-assets)",
+                    real.display()
+                ));
+            }
         }
         Ok(joined)
     }
@@ -72,5 +87,28 @@ mod tests {
         assert!(root.resolve(base, "C:\\tex\\a.png").unwrap_err().contains("absolute"));
         let open = AssetRoot { allow_outside: true, ..root };
         assert!(open.resolve(base, "../b/x.png").is_ok());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn links_that_point_outside_are_refused() {
+        let outside = tempfile_dir("outside");
+        let model = tempfile_dir("model");
+        std::fs::write(outside.join("secret.png"), b"not yours").unwrap();
+        std::fs::write(model.join("inside.png"), b"fine").unwrap();
+        std::os::unix::fs::symlink(outside.join("secret.png"), model.join("link.png")).unwrap();
+        std::os::unix::fs::symlink(model.join("inside.png"), model.join("alias.png")).unwrap();
+        let root = AssetRoot { dir: model.clone(), allow_outside: false };
+        let e = root.resolve(&model, "link.png").unwrap_err();
+        assert!(e.contains("symbolic link") && e.contains("secret.png"), "{e}");
+        assert!(root.resolve(&model, "alias.png").is_ok(), "a link within the folder is fine");
+        assert!(AssetRoot { allow_outside: true, ..root }.resolve(&model, "link.png").is_ok());
+        let _ = std::fs::remove_dir_all(outside.parent().unwrap());
+    }
+
+    fn tempfile_dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("ashlar-paths-{}", std::process::id())).join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        d
     }
 }

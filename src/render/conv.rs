@@ -37,9 +37,28 @@ pub fn wrap(w: Wrap) -> vk::SamplerAddressMode {
     }
 }
 
-/// A unit's sampler in Vulkan's terms.
+/// Whether anisotropy may apply to `min`: only the filters that are LINEAR within a level and
+/// read mips. Measured on lavapipe against an independent reference (`ashlar chart filters`),
+/// any anisotropy above 1 makes all six min filters render one image, so a request for NEAREST
+/// would silently become trilinear; point and level-0-only filters therefore keep anisotropy 1.
+pub fn anisotropy_applies(min: MinFilter) -> bool {
+    matches!(min, MinFilter::LinearMipmapNearest | MinFilter::LinearMipmapLinear)
+}
+
+/// A unit's sampler in Vulkan's terms. Anisotropy is dropped (with a warning) for filters it
+/// would override (see [`anisotropy_applies`]).
 pub fn sampler(desc: &SamplerDesc) -> SamplerInfo {
     let (min, mipmap, level0) = min_filter(desc.min);
+    let anisotropy = if desc.anisotropy > 1.0 && !anisotropy_applies(desc.min) {
+        log::warn!(
+            "anisotropy {} ignored for min filter {}: it applies only to LINEAR_MIPMAP_NEAREST and LINEAR_MIPMAP_LINEAR",
+            desc.anisotropy,
+            desc.min.name()
+        );
+        1.0
+    } else {
+        desc.anisotropy
+    };
     // Level 0 only: maxLod 0.25, not 0. Vulkan picks magnification when the clamped LOD is
     // <= 0, so maxLod = 0 would never minify and NEAREST/LINEAR would read as the mag filter.
     // 0.25 with mipmapMode NEAREST still selects level 0 (the spec's own recipe for GL's
@@ -50,7 +69,7 @@ pub fn sampler(desc: &SamplerDesc) -> SamplerInfo {
         min,
         mipmap,
         address: desc.wrap.map(wrap),
-        anisotropy: desc.anisotropy,
+        anisotropy,
         lod_bias: desc.lod_bias,
         min_lod: desc.min_lod,
         max_lod,
@@ -81,6 +100,9 @@ mod tests {
         assert_eq!(min_filter(MinFilter::LinearMipmapLinear), (F::LINEAR, M::LINEAR, false));
         let s = sampler(&SamplerDesc { min: MinFilter::Linear, ..Default::default() });
         assert_eq!(s.max_lod, 0.25);
+        assert_eq!(sampler(&SamplerDesc { min: MinFilter::Nearest, anisotropy: 16.0, ..Default::default() }).anisotropy, 1.0);
+        assert_eq!(sampler(&SamplerDesc { min: MinFilter::NearestMipmapLinear, anisotropy: 8.0, ..Default::default() }).anisotropy, 1.0);
+        assert_eq!(sampler(&SamplerDesc { min: MinFilter::LinearMipmapLinear, anisotropy: 8.0, ..Default::default() }).anisotropy, 8.0);
         let s = sampler(&SamplerDesc { wrap: [Wrap::Clamp, Wrap::Mirror, Wrap::Repeat], ..Default::default() });
         assert_eq!(s.address, [vk::SamplerAddressMode::CLAMP_TO_EDGE, vk::SamplerAddressMode::MIRRORED_REPEAT, vk::SamplerAddressMode::REPEAT]);
     }

@@ -5,7 +5,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 
 use crate::model::Combine;
-use crate::model::{Camera, Light, Material};
+use crate::model::{Camera, Light, Material, Wrap};
 
 /// `MAX_LIGHTS` in `shaders/frame.glsl`.
 pub const MAX_LIGHTS: usize = 4;
@@ -72,7 +72,8 @@ impl From<&Material> for MaterialUniforms {
             flags: [m.unlit as u32, 0, 0, 0],
         };
         for (i, unit) in m.units.iter().take(MAX_UNITS).enumerate() {
-            u.uv[i] = [unit.uv_scale[0], unit.uv_scale[1], unit.uv_offset[0], unit.uv_offset[1]];
+            let [ou, ov] = [0, 1].map(|a| wrap_offset(unit.uv_offset[a], unit.sampler.wrap[a]));
+            u.uv[i] = [unit.uv_scale[0], unit.uv_scale[1], ou, ov];
             u.combine[i] = match unit.combine {
                 Combine::Modulate => 0,
                 Combine::Decal => 1,
@@ -80,6 +81,17 @@ impl From<&Material> for MaterialUniforms {
             };
         }
         u
+    }
+}
+
+/// A UV offset reduced by whole periods of its wrap mode (1 for repeat, 2 for mirror), which
+/// samples the same texels: an offset of 1e6 in f32 would otherwise leave no fractional bits
+/// for the interpolated UV (measured in `ashlar chart filters`: FLIP 0.02 at 1e5 before this).
+pub fn wrap_offset(offset: f32, wrap: Wrap) -> f32 {
+    match wrap {
+        Wrap::Repeat => offset.rem_euclid(1.0),
+        Wrap::Mirror => offset.rem_euclid(2.0),
+        Wrap::Clamp => offset,
     }
 }
 

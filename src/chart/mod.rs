@@ -1,0 +1,230 @@
+//! `ashlar chart`: speed against accuracy for every method, each family a chart.
+//!
+//! A family sweeps one kind of method (`filters`, `mips`, `msaa`, `compilers`). Every point is
+//! timed in the same run as the family's baseline (shown as a ratio to it) and measured
+//! against an independent reference (`reference.rs`): FLIP mean on the y axis, RMSE and the
+//! rest in the JSON. Each family writes `FAMILY.svg`, `FAMILY.png` and `FAMILY.json`, and the
+//! run writes an `index.html` showing every chart with its method note.
+
+mod compilers;
+mod filters;
+mod mips;
+mod msaa;
+mod plot;
+pub(crate) mod reference;
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use image::RgbImage;
+use serde::Serialize;
+
+use crate::gpu::{Context, ContextOptions};
+use crate::render::Frame;
+use crate::{Error, Result};
+
+/// Options of `ashlar chart`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ChartArgs {
+    /// Families to run (filters, mips, msaa, compilers); none: all
+    pub families: Vec<String>,
+    /// Where the charts, JSON and index.html go
+    #[arg(long, default_value = "docs/charts")]
+    pub out_dir: PathBuf,
+    /// Small sizes and few repeats: the whole run fits in a test
+    #[arg(long)]
+    pub quick: bool,
+    /// Device, as for `render`
+    #[arg(long)]
+    pub device: Option<String>,
+}
+
+/// The families, in the order they run and show.
+pub const FAMILIES: [&str; 4] = ["filters", "mips", "msaa", "compilers"];
+
+/// One measured method.
+#[derive(Clone, Debug, Serialize)]
+pub struct Point {
+    /// The series: the WebGL name where one applies (`LINEAR_MIPMAP_LINEAR`), else the method.
+    pub method: String,
+    /// What else distinguishes the point (anisotropy, size, scene, ...).
+    pub params: serde_json::Value,
+    /// Median time, milliseconds.
+    pub time_ms: f64,
+    /// `time_ms` over the family baseline's, measured in the same run.
+    pub ratio: f64,
+    /// FLIP mean against the reference: the y axis.
+    pub flip: f64,
+    /// RMSE against the reference, 0..1 of full scale.
+    pub rmse: f64,
+    /// Family-specific figures (far-field error, edge error, per-level errors, ...).
+    pub extra: serde_json::Value,
+}
+
+/// One family's chart.
+#[derive(Clone, Debug, Serialize)]
+pub struct Family {
+    /// `filters`, `mips`, `msaa` or `compilers`.
+    pub name: String,
+    /// The chart's title.
+    pub title: String,
+    /// The method note shown under the chart.
+    pub note: String,
+    /// What the errors are measured against.
+    pub reference: String,
+    /// What the ratios are relative to.
+    pub baseline: String,
+    /// The device the times come from.
+    pub device: String,
+    /// Whether this was a `--quick` run.
+    pub quick: bool,
+    /// The points.
+    pub points: Vec<Point>,
+    /// Further measurements that are not points of the chart.
+    pub measurements: serde_json::Value,
+}
+
+/// The median of some durations, in milliseconds.
+pub(crate) fn median_ms(mut v: Vec<Duration>) -> f64 {
+    v.sort();
+    v.get(v.len() / 2).map_or(0.0, |d| d.as_secs_f64() * 1e3)
+}
+
+pub(crate) fn rgb(frame: &Frame) -> RgbImage {
+    let rgb: Vec<u8> = frame.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+    RgbImage::from_raw(frame.width, frame.height, rgb).expect("frame size")
+}
+
+/// FLIP mean and RMSE of `actual` against `reference`.
+pub(crate) fn errors(reference: &RgbImage, actual: &RgbImage) -> (f64, f64) {
+    let (flip, _) = crate::diff::flip(reference, actual, crate::diff::defaults::PPD, &[]);
+    let (abs, _) = crate::diff::abs(reference, actual, crate::diff::defaults::PIXEL_TOLERANCE);
+    (flip.mean, abs.rmse)
+}
+
+/// Rows `y0..y1` of an image.
+pub(crate) fn rows(img: &RgbImage, y0: u32, y1: u32) -> RgbImage {
+    image::imageops::crop_imm(img, 0, y0, img.width(), y1.saturating_sub(y0).max(1)).to_image()
+}
+
+/// A progress bar on a terminal, nothing otherwise (indicatif draws only to a terminal).
+pub(crate) struct Progress(indicatif::ProgressBar);
+
+impl Progress {
+    fn new(total: u64) -> Self {
+        let bar = indicatif::ProgressBar::with_draw_target(Some(total), indicatif::ProgressDrawTarget::stderr());
+        if let Ok(style) = indicatif::ProgressStyle::with_template("{prefix:>10} [{bar:40}] {pos}/{len} {msg}") {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        Self(bar)
+    }
+
+    /// Counts one step of `family`, naming it.
+    pub(crate) fn step(&self, family: &str, what: &str) {
+        self.0.set_prefix(family.to_string());
+        self.0.set_message(what.to_string());
+        self.0.inc(1);
+    }
+}
+
+/// The context every family measures on: the CLI's environment, validation off (it would
+/// distort the times).
+fn context(args: &ChartArgs) -> Result<Context> {
+    let mut options = ContextOptions::from_env()?;
+    options.validation = crate::gpu::Validation::Off;
+    if let Some(d) = &args.device {
+        options.device = Some(d.clone());
+    }
+    Ok(Context::new(&options)?)
+}
+
+/// Runs the families `args` names and writes their files and the index.
+pub fn run(args: &ChartArgs) -> Result<()> {
+    let names: Vec<&str> = match args.families.is_empty() {
+        true => FAMILIES.to_vec(),
+        false => args.families.iter().map(String::as_str).collect(),
+    };
+    if let Some(bad) = names.iter().find(|n| !FAMILIES.contains(n)) {
+        return Err(Error::Usage(format!("unknown chart family `{bad}`; expected one of {}", FAMILIES.join(", "))));
+    }
+    std::fs::create_dir_all(&args.out_dir).map_err(|source| Error::Io { path: args.out_dir.clone(), source })?;
+    plot::load_font()?;
+    let ctx = context(args)?;
+    let progress = Progress::new(names.iter().map(|n| steps(n, args.quick)).sum());
+    let mut done = Vec::new();
+    for name in &names {
+        let family = match *name {
+            "filters" => filters::run(&ctx, args.quick, &progress)?,
+            "mips" => mips::run(&ctx, args.quick, &progress)?,
+            "msaa" => msaa::run(&ctx, args.quick, &progress)?,
+            _ => compilers::run(args, args.quick, &progress)?,
+        };
+        write_family(&args.out_dir, &family)?;
+        done.push(family);
+    }
+    progress.0.finish_and_clear();
+    write_index(&args.out_dir, &done)?;
+    for f in &done {
+        eprintln!("wrote {}/{}.{{svg,png,json}} ({} points)", args.out_dir.display(), f.name, f.points.len());
+    }
+    Ok(())
+}
+
+/// Steps a family takes, for the progress bar.
+fn steps(name: &str, quick: bool) -> u64 {
+    match name {
+        "filters" => filters::steps(quick),
+        "mips" => mips::steps(quick),
+        "msaa" => msaa::steps(quick),
+        _ => compilers::steps(),
+    }
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<()> {
+    crate::asset::write_atomic(path, bytes).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+}
+
+fn write_family(dir: &Path, f: &Family) -> Result<()> {
+    let json = serde_json::to_string_pretty(f).map_err(|e| Error::Usage(format!("chart JSON: {e}")))?;
+    write(&dir.join(format!("{}.json", f.name)), json.as_bytes())?;
+    write(&dir.join(format!("{}.svg", f.name)), plot::svg(f)?.as_bytes())?;
+    write(&dir.join(format!("{}.png", f.name)), &plot::png(f)?)
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+fn write_index(dir: &Path, families: &[Family]) -> Result<()> {
+    let mut html = String::from(
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>ashlar: speed against accuracy</title>\n\
+         <style>body{font-family:sans-serif;max-width:980px;margin:2em auto;color:#222}img{max-width:100%;border:1px solid #ccc}\
+         p.meta{color:#666;font-size:90%}</style></head><body>\n<h1>ashlar: speed against accuracy</h1>\n",
+    );
+    for f in families {
+        html.push_str(&format!(
+            "<section id=\"{0}\"><h2>{1}</h2>\n<img src=\"{0}.svg\" alt=\"{1}\">\n<p>{2}</p>\n<p class=\"meta\">Reference: {3}. Baseline: {4}. Device: {5}. \
+             <a href=\"{0}.json\">{0}.json</a>, <a href=\"{0}.png\">{0}.png</a>.</p></section>\n",
+            f.name,
+            escape(&f.title),
+            escape(&f.note),
+            escape(&f.reference),
+            escape(&f.baseline),
+            escape(&f.device)
+        ));
+    }
+    html.push_str("</body></html>\n");
+    write(&dir.join("index.html"), html.as_bytes())
+}
+
+/// The points not dominated by another (faster and no worse, or no slower and better).
+pub fn pareto(points: &[Point]) -> Vec<usize> {
+    let mut front: Vec<usize> = (0..points.len())
+        .filter(|&i| {
+            let p = &points[i];
+            !points.iter().any(|q| (q.ratio <= p.ratio && q.flip < p.flip) || (q.ratio < p.ratio && q.flip <= p.flip))
+        })
+        .collect();
+    front.sort_by(|&a, &b| points[a].ratio.total_cmp(&points[b].ratio));
+    front
+}

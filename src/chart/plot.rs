@@ -1,0 +1,165 @@
+//! Drawing a family's chart with plotters: time ratio on x, FLIP mean on y, a marker per
+//! point with its label, one colour per series, and the Pareto front as a line.
+
+use plotters::prelude::*;
+
+use super::{pareto, Family};
+use crate::{Error, Result};
+
+const SIZE: (u32, u32) = (960, 640);
+
+/// Fonts plotters' `ab_glyph` backend can use: DejaVu Sans (Debian's `fonts-dejavu-core`).
+const FONT_PATHS: [&str; 3] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+];
+
+/// Registers the label font once; an error says which package provides it.
+pub fn load_font() -> Result<()> {
+    static LOADED: std::sync::OnceLock<std::result::Result<(), String>> = std::sync::OnceLock::new();
+    LOADED
+        .get_or_init(|| {
+            let bytes = FONT_PATHS.iter().find_map(|p| std::fs::read(p).ok()).ok_or_else(|| {
+                format!("no label font: `ashlar chart` needs DejaVu Sans ({}); on Debian `apt-get install fonts-dejavu-core`", FONT_PATHS[0])
+            })?;
+            // plotters keeps registered fonts for the process's life.
+            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+            plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| "DejaVu Sans could not be parsed".to_string())
+        })
+        .clone()
+        .map_err(Error::Usage)
+}
+
+fn palette(i: usize) -> RGBColor {
+    const C: [RGBColor; 8] = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(23, 190, 207),
+    ];
+    C[i % C.len()]
+}
+
+fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, f: &Family) -> std::result::Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let (x_max, y_max) = f.points.iter().fold((0.0f64, 0.0f64), |(x, y), p| (x.max(p.ratio), y.max(p.flip)));
+    let (x_max, y_max) = ((x_max * 1.15).max(1.2), (y_max * 1.15).max(1e-3));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(&f.title, ("sans-serif", 22))
+        .margin(16)
+        .x_label_area_size(44)
+        .y_label_area_size(64)
+        .build_cartesian_2d(0.0..x_max, 0.0..y_max)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(format!("time / baseline ({})", f.baseline))
+        .y_desc("FLIP mean vs reference")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(e)?;
+    let mut series: Vec<&str> = Vec::new();
+    for p in &f.points {
+        if !series.contains(&p.method.as_str()) {
+            series.push(&p.method);
+        }
+    }
+    let front = pareto(&f.points);
+    chart
+        .draw_series(LineSeries::new(front.iter().map(|&i| (f.points[i].ratio, f.points[i].flip)), BLACK.stroke_width(1)))
+        .map_err(e)?
+        .label("Pareto front")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], BLACK));
+    for (si, name) in series.iter().enumerate() {
+        let colour = palette(si);
+        let pts: Vec<(f64, f64)> = f.points.iter().filter(|p| p.method == *name).map(|p| (p.ratio, p.flip)).collect();
+        chart
+            .draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 5, colour.filled())))
+            .map_err(e)?
+            .label(*name)
+            .legend(move |(x, y)| Circle::new((x + 8, y), 5, colour.filled()));
+    }
+    for &i in &front {
+        let p = &f.points[i];
+        chart.draw_series(std::iter::once(Circle::new((p.ratio, p.flip), 8, BLACK.stroke_width(2)))).map_err(e)?;
+    }
+    // Labels of points that land on one another are stacked, not overprinted.
+    let (w, h) = (SIZE.0 as f64 - 100.0, SIZE.1 as f64 - 110.0);
+    let px = |p: &super::Point| (p.ratio / x_max * w, p.flip / y_max * h);
+    let mut placed: Vec<(f64, f64)> = Vec::new();
+    for p in &f.points {
+        let (x, y) = px(p);
+        let k = placed.iter().filter(|(a, b)| (a - x).abs() < 60.0 && (b - y).abs() < 6.0).count() as i32;
+        placed.push((x, y));
+        let style = ("sans-serif", 11).into_font().color(&RGBColor(60, 60, 60));
+        let label = EmptyElement::at((p.ratio, p.flip)) + Text::new(label_of(p), (7, -4 + 11 * k), style);
+        chart.draw_series(std::iter::once(label)).map_err(e)?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// A WebGL min-filter name shortened for labels (the legend has the full names).
+fn short(method: &str) -> String {
+    match method {
+        "NEAREST" => "N".into(),
+        "LINEAR" => "L".into(),
+        m if m.contains("_MIPMAP_") => m.split("_MIPMAP_").map(|w| &w[..1]).collect::<Vec<_>>().join("M"),
+        m => m.into(),
+    }
+}
+
+/// A point's label: its method and the parameters that tell it from its series' others.
+fn label_of(p: &super::Point) -> String {
+    if let Some(a) = p.params.get("anisotropy").and_then(|a| a.as_f64()) {
+        return format!("{} x{a}", short(&p.method));
+    }
+    let extra: Vec<String> = p
+        .params
+        .as_object()
+        .map(|m| m.iter().filter(|(k, _)| k.as_str() != "label").map(|(k, v)| format!("{k}={}", v.to_string().trim_matches('"'))).collect())
+        .unwrap_or_default();
+    match p.params.get("label").and_then(|l| l.as_str()) {
+        Some(l) => l.to_string(),
+        None if extra.is_empty() => p.method.clone(),
+        None => format!("{} {}", p.method, extra.join(" ")),
+    }
+}
+
+/// The chart as SVG text.
+pub fn svg(f: &Family) -> Result<String> {
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
+        draw(root, f).map_err(|e| Error::Usage(format!("drawing {}.svg: {e}", f.name)))?;
+    }
+    Ok(out)
+}
+
+/// The chart as PNG bytes.
+pub fn png(f: &Family) -> Result<Vec<u8>> {
+    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
+        draw(root, f).map_err(|e| Error::Usage(format!("drawing {}.png: {e}", f.name)))?;
+    }
+    let img = image::RgbImage::from_raw(SIZE.0, SIZE.1, rgb).ok_or_else(|| Error::Usage("chart buffer size".into()))?;
+    crate::diff::png_bytes(&img).map_err(|source| Error::Io { path: format!("{}.png", f.name).into(), source })
+}

@@ -1,0 +1,91 @@
+//! `ashlar chart --quick`: the files are valid, hold the expected series, and the orderings
+//! the theory promises hold on the reference error.
+
+mod common;
+
+use std::path::Path;
+
+use serde_json::Value;
+
+fn family(dir: &Path, name: &str) -> Value {
+    let text = std::fs::read_to_string(dir.join(format!("{name}.json"))).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+fn points<'a>(f: &'a Value, method: &str) -> Vec<&'a Value> {
+    f["points"].as_array().unwrap().iter().filter(|p| p["method"] == method).collect()
+}
+
+fn num(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+#[test]
+fn quick_charts_are_valid_and_the_promised_orderings_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let started = std::time::Instant::now();
+    let o = common::ashlar(dir.path(), &["chart", "--quick", "--out-dir", "charts"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    eprintln!("ashlar chart --quick took {:.1} s", started.elapsed().as_secs_f64());
+    let out = dir.path().join("charts");
+    let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+    for name in ["filters", "mips", "msaa", "compilers"] {
+        let svg = std::fs::read_to_string(out.join(format!("{name}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.contains("Pareto front"), "{name}.svg");
+        let png = image::open(out.join(format!("{name}.png"))).unwrap();
+        assert_eq!((png.width(), png.height()), (960, 640));
+        assert!(index.contains(&format!("src=\"{name}.svg\"")), "index shows {name}");
+        let f = family(&out, name);
+        assert_eq!(f["quick"], true);
+        assert!(!f["note"].as_str().unwrap().is_empty() && !f["reference"].as_str().unwrap().is_empty());
+        for p in f["points"].as_array().unwrap() {
+            assert!(num(&p["time_ms"]) > 0.0 && num(&p["ratio"]) > 0.0, "{p}");
+            assert!(num(&p["flip"]).is_finite() && num(&p["rmse"]).is_finite(), "{p}");
+        }
+    }
+
+    let filters = family(&out, "filters");
+    for min in ["NEAREST", "LINEAR", "NEAREST_MIPMAP_NEAREST", "LINEAR_MIPMAP_NEAREST", "NEAREST_MIPMAP_LINEAR", "LINEAR_MIPMAP_LINEAR"] {
+        let series = points(&filters, min);
+        let aniso: Vec<f64> = series.iter().map(|p| num(&p["params"]["anisotropy"])).collect();
+        assert_eq!(aniso, [1.0, 2.0, 4.0, 8.0, 16.0], "{min}");
+    }
+    let at = |min: &str, a: f64| *points(&filters, min).iter().find(|p| num(&p["params"]["anisotropy"]) == a).unwrap();
+    let (trilinear, nearest) = (at("LINEAR_MIPMAP_LINEAR", 1.0), at("NEAREST", 1.0));
+    assert!(
+        num(&trilinear["extra"]["far_flip"]) < num(&nearest["extra"]["far_flip"]),
+        "trilinear must beat NEAREST on the far field: {} vs {}",
+        trilinear["extra"]["far_flip"],
+        nearest["extra"]["far_flip"]
+    );
+    assert!(num(&at("LINEAR_MIPMAP_LINEAR", 16.0)["flip"]) <= num(&trilinear["flip"]), "anisotropy 16 not worse than 1 under trilinear");
+    // Anisotropy is dropped for point and level-0 filters: their image does not change.
+    assert_eq!(at("NEAREST", 16.0)["flip"], nearest["flip"]);
+    // Far-off UV offsets render the board at offset 0 (the offset is wrapped on the CPU).
+    for o in filters["measurements"]["uv_offsets"].as_array().unwrap() {
+        assert!(num(&o["flip_vs_offset_0"]) < 1e-3, "{o}");
+    }
+
+    let msaa = family(&out, "msaa");
+    for scene in ["cube", "bunny"] {
+        let edge = |n: &str| num(&points(&msaa, n).iter().find(|p| p["params"]["scene"] == scene).unwrap()["extra"]["edge_rmse"]);
+        assert!(edge("4x") < edge("1x"), "{scene}: 4x edge error {} not below 1x {}", edge("4x"), edge("1x"));
+    }
+
+    let mips = family(&out, "mips");
+    let mut even = 0;
+    for p in points(&mips, "blit") {
+        if p["extra"]["even_size"] == true {
+            even += 1;
+            assert!(num(&p["extra"]["level1_max_diff_vs_cpu_box_255"]) <= 1.0, "blit and CPU box differ at level 1: {p}");
+        }
+    }
+    assert!(even >= 2, "the even sizes were measured");
+    for m in ["cpu-box", "cpu-lanczos3"] {
+        assert_eq!(points(&mips, m).len(), 4, "{m}: two images at two sizes");
+    }
+
+    let compilers = family(&out, "compilers");
+    assert_eq!(points(&compilers, "glslang").len(), points(&compilers, "naga").len());
+    assert!(points(&compilers, "naga").len() >= 4, "the built-in cube and every example scene");
+}
