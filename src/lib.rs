@@ -36,6 +36,12 @@ pub use model::Scene;
 pub use obj2json::convert as obj2json;
 pub use render::{render, Frame, HostDepth, HostTarget, Prepared, PreparedScene, RenderOptions, Renderer, Target, Timings};
 
+/// CPU references that `ashlar chart` and the stability tests measure renders against.
+pub mod reference {
+    pub use crate::chart::filters::{plane_reference, plane_scene};
+    pub use crate::chart::reference::{downsample, exact_level, PlaneView};
+}
+
 /// The `ashlar` binary's subcommands, for the CLI (`main.rs`) and tools built like it.
 pub mod cli {
     pub use crate::bench::{run as bench, BenchArgs};

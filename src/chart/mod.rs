@@ -7,7 +7,7 @@
 //! run writes an `index.html` showing every chart with its method note.
 
 mod compilers;
-mod filters;
+pub(crate) mod filters;
 mod mips;
 mod msaa;
 mod plot;

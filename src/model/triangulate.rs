@@ -69,11 +69,17 @@ fn polygon(positions: &[[f32; 3]], poly: &[u32], out: &mut Vec<[u32; 3]>, scratc
     p2.clear();
     p2.extend(pts.iter().map(|p| [(*p - centre).dot(u), (*p - centre).dot(v)]));
     // The winding is counter-clockwise about `n`, so a convex polygon turns left at every corner.
-    let scale = p2.iter().map(|p| p[0].abs().max(p[1].abs())).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    // A turn counts as left unless it is more negative than f32 rounding of the coordinates
+    // can make it: each coordinate was rounded by up to |x|·2⁻²⁴, which moves a projected
+    // point by up to √3 times that, and a corner's cross product e1×e2 by up to
+    // 2·√3·δ·(|e1| + |e2|). Anything inside that band is a straight corner written in f32.
+    let delta = pts.iter().map(|p| p.abs().max_element()).fold(0.0, f64::max) * f64::from(f32::EPSILON) * 0.5;
     let turns_left = (0..p2.len()).all(|k| {
         let (a, b, c) = (p2[k], p2[(k + 1) % p2.len()], p2[(k + 2) % p2.len()]);
-        let cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
-        cross >= -1e-12 * scale * scale
+        let (e1, e2) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+        let cross = e1[0] * e2[1] - e1[1] * e2[0];
+        let tolerance = 2.0 * 3f64.sqrt() * delta * (e1[0].hypot(e1[1]) + e2[0].hypot(e2[1]));
+        cross >= -tolerance
     });
     if turns_left {
         fan(poly, out);
@@ -111,6 +117,36 @@ mod tests {
         let p = [[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]];
         let t = triangulate(&p, [&[0u32, 1, 2, 3][..]].into_iter());
         assert_eq!(t.triangles, [[0, 1, 2], [0, 2, 3]]);
+    }
+
+    /// A regular `n`-gon of radius `r` about `(cx, 0, cz)` in the XZ plane, counter-clockwise
+    /// seen from +Y, in f32; `inward` pulls vertex 1 towards the centre by that fraction.
+    fn ngon(n: usize, r: f64, cx: f64, cz: f64, inward: f64) -> Vec<[f32; 3]> {
+        (0..n)
+            .map(|k| {
+                let a = -(k as f64) / n as f64 * std::f64::consts::TAU;
+                let rr = if k == 1 { r * (1.0 - inward) } else { r };
+                [(cx + rr * a.cos()) as f32, 0.0, (cz + rr * a.sin()) as f32]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_convex_72_gon_with_f32_noise_is_fanned_in_the_seeds_order() {
+        // Vertex 1 put on the chord of its neighbours, 100 units from the origin: in f32 it
+        // lands one ulp inside, a turn of sine -3.5e-4 that rounding alone made. Convex.
+        let sagitta = 1.0 - (std::f64::consts::PI / 36.0).cos();
+        let p = ngon(72, 0.5, 100.0, 50.0, sagitta * 1.003);
+        let idx: Vec<u32> = (0..72).collect();
+        let t = triangulate(&p, [&idx[..]].into_iter());
+        let fan: Vec<[u32; 3]> = (1..71).map(|k| [0, k, k + 1]).collect();
+        assert_eq!(t.triangles, fan);
+        // Pulled in for real (a clearly reflex corner), it is ear-clipped.
+        let p = ngon(72, 0.5, 100.0, 50.0, 0.2);
+        let t = triangulate(&p, [&idx[..]].into_iter());
+        assert_eq!(t.triangles.len(), 70);
+        assert_ne!(t.triangles, fan);
+        assert!(t.fanned_fallbacks.is_empty());
     }
 
     #[test]

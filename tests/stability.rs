@@ -1,0 +1,278 @@
+//! Where methods are known to break down: each test renders the failure case under validation,
+//! into a float target where NaN would show, and bounds the error against an independent
+//! reference (not merely that the code runs).
+
+mod common;
+
+use ashlar::gpu::mips_cpu::srgb_to_linear;
+use ashlar::gpu::{vk, Image, ImageDesc, Readback};
+use ashlar::model::{CameraSpec, MinFilter, Scene, TextureSource, Wrap, MIN_FILTERS};
+use ashlar::reference::{plane_reference, plane_scene};
+use ashlar::{Context, Frame, HostTarget, RenderOptions, Renderer, Target};
+use glam::{Mat4, Vec3};
+
+const BACKGROUND: [f32; 3] = [0.5, 0.6, 0.8];
+
+/// IEEE half to f32.
+fn half(bits: u16) -> f32 {
+    let (sign, exp, frac) = ((bits >> 15) as u32, ((bits >> 10) & 0x1f) as i32, (bits & 0x3ff) as f32);
+    let mag = match exp {
+        0 => frac / 1024.0 * 2f32.powi(-14),
+        31 if frac == 0.0 => f32::INFINITY,
+        31 => f32::NAN,
+        e => (1.0 + frac / 1024.0) * 2f32.powi(e - 15),
+    };
+    if sign == 1 { -mag } else { mag }
+}
+
+/// `scene` drawn into an R16G16B16A16_SFLOAT target (linear colour, where a NaN survives):
+/// RGBA per pixel.
+fn float_frame(ctx: &Context, renderer: &Renderer, scene: &Scene) -> Vec<[f32; 4]> {
+    let [w, h] = scene.output.size;
+    let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+    let image = Image::new(ctx.device(), "stability float target", ImageDesc::d2(vk::Format::R16G16B16A16_SFLOAT, w, h, usage)).unwrap();
+    let host = HostTarget {
+        image: image.raw(),
+        view: image.view(),
+        format: vk::Format::R16G16B16A16_SFLOAT,
+        extent: vk::Extent2D { width: w, height: h },
+        samples: vk::SampleCountFlags::TYPE_1,
+        entry: ashlar::Access::UNDEFINED,
+        exit: ashlar::Access { layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL, stage: vk::PipelineStageFlags2::COPY, access: vk::AccessFlags2::TRANSFER_READ },
+        depth: None,
+    };
+    // SAFETY: the image and view are live, described exactly, and outlive the target.
+    let target = unsafe { Target::from_host(ctx.device(), &host) }.unwrap();
+    let prepared = renderer.prepare(scene, &target).unwrap();
+    renderer.draw(&prepared, &target).unwrap();
+    let bytes = Readback::read(ctx.device(), target.output(), 0, 0, 8).unwrap();
+    drop(prepared);
+    drop(target);
+    bytes.chunks_exact(8).map(|p| std::array::from_fn(|c| half(u16::from_le_bytes([p[2 * c], p[2 * c + 1]])))).collect()
+}
+
+fn assert_finite(pixels: &[[f32; 4]], what: &str) {
+    let bad = pixels.iter().filter(|p| p.iter().any(|v| !v.is_finite())).count();
+    assert_eq!(bad, 0, "{what}: {bad} pixels are NaN or infinite");
+}
+
+fn is_background(p: &[f32; 4]) -> bool {
+    (0..3).all(|c| (p[c] - BACKGROUND[c]).abs() < 2e-3)
+}
+
+/// Deterministic opaque texels.
+fn texels(w: u32, h: u32, seed: u32) -> Vec<u8> {
+    let mut x = seed.wrapping_mul(2654435761).wrapping_add(7);
+    (0..w * h * 4)
+        .map(|i| {
+            x = x.wrapping_mul(1664525).wrapping_add(1013904223);
+            if i % 4 == 3 { 255 } else { (x >> 24) as u8 }
+        })
+        .collect()
+}
+
+/// The receding plane with `rgba` (w×h) as its texture, sampled with `min`.
+fn plane_with(size: [u32; 2], w: u32, h: u32, rgba: Vec<u8>, min: MinFilter) -> Scene {
+    let mut s = plane_scene(size, min, 1.0, [0.0; 2]);
+    for m in &mut s.objects[0].mesh.materials {
+        m.units[0].texture.source = TextureSource::Texels { width: w, height: h, rgba: rgba.clone() };
+    }
+    s
+}
+
+#[test]
+fn zero_area_triangles_in_uv_and_in_position() {
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let texture = [[255u8, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255], [255, 255, 255, 255]].concat();
+    let mut scene = plane_with([64, 64], 2, 2, texture, MinFilter::LinearMipmapLinear);
+    scene.camera = Some(CameraSpec { eye: Vec3::new(0.0, 30.0, 0.01), target: Vec3::ZERO, up: Vec3::NEG_Z, fov_y: 45.0 });
+    let mesh = &mut scene.objects[0].mesh;
+    // Every corner at the centre of texel (0, 0): zero area in UV space, zero derivatives.
+    let uv = mesh.texcoords.as_mut().unwrap();
+    uv.iter_mut().for_each(|t| *t = [0.25 / 16.0, 0.25 / 16.0]);
+    // And a triangle with zero area in position, which must draw nothing and break nothing.
+    mesh.indices.extend_from_slice(&[0, 0, 1]);
+    mesh.ranges[0].count += 3;
+    let pixels = float_frame(&ctx, &renderer, &scene);
+    assert_finite(&pixels, "zero-area triangles");
+    let covered: Vec<&[f32; 4]> = pixels.iter().filter(|p| !is_background(p)).collect();
+    assert!(covered.len() > 64 * 64 / 2, "the plane fills the view");
+    // Texel (0, 0) is red: with no UV change across the triangle, every pixel is exactly it.
+    let worst = covered.iter().map(|p| (p[0] - 1.0).abs().max(p[1].abs()).max(p[2].abs())).fold(0.0f32, f32::max);
+    assert!(worst < 2e-3, "zero UV area must read one texel; worst channel error {worst}");
+    drop(renderer);
+    common::finish(ctx);
+}
+
+#[test]
+fn tiny_odd_and_npot_textures_under_every_filter_stay_in_their_range() {
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    for (w, h) in [(1u32, 1u32), (1, 9), (9, 1), (5, 3), (37, 23)] {
+        let rgba = texels(w, h, w * 31 + h);
+        // A filter blends texels (in linear light), so it can never leave their range.
+        let lin: Vec<[f32; 3]> = rgba.chunks_exact(4).map(|p| std::array::from_fn(|c| srgb_to_linear(p[c] as f32 / 255.0))).collect();
+        let lo: [f32; 3] = std::array::from_fn(|c| lin.iter().map(|p| p[c]).fold(1.0, f32::min));
+        let hi: [f32; 3] = std::array::from_fn(|c| lin.iter().map(|p| p[c]).fold(0.0, f32::max));
+        for min in MIN_FILTERS {
+            let pixels = float_frame(&ctx, &renderer, &plane_with([96, 64], w, h, rgba.clone(), min));
+            let what = format!("{w}x{h} under {}", min.name());
+            assert_finite(&pixels, &what);
+            let plane: Vec<&[f32; 4]> = pixels.iter().filter(|p| !is_background(p)).collect();
+            assert!(plane.len() > 96 * 64 / 4, "{what}: the plane is drawn");
+            for p in plane {
+                for c in 0..3 {
+                    assert!(p[c] >= lo[c] - 3e-3 && p[c] <= hi[c] + 3e-3, "{what}: channel {c} = {} outside {}..{}", p[c], lo[c], hi[c]);
+                }
+            }
+        }
+    }
+    drop(renderer);
+    common::finish(ctx);
+}
+
+/// The receding plane seen at `degrees` from its normal, with `aniso`.
+fn grazing(degrees: f64, aniso: f32) -> Scene {
+    let mut s = plane_scene([128, 80], MinFilter::LinearMipmapLinear, aniso, [0.0; 2]);
+    let elevation = (90.0 - degrees).to_radians();
+    let eye = Vec3::new(0.0, (15.0 * elevation.tan()) as f32, 9.5);
+    s.camera = Some(CameraSpec { eye, target: Vec3::new(0.0, 0.0, -5.5), up: Vec3::Y, fov_y: 45.0 });
+    s
+}
+
+#[test]
+fn grazing_views_at_89_5_and_89_9_degrees_stay_close_to_the_reference() {
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    for degrees in [89.5, 89.9] {
+        for aniso in [1.0, 16.0] {
+            let scene = grazing(degrees, aniso);
+            let what = format!("{degrees} degrees, anisotropy {aniso}");
+            assert_finite(&float_frame(&ctx, &renderer, &scene), &what);
+            let (frame, _) = renderer.render(&scene).unwrap();
+            let (reference, _) = plane_reference(&scene, [0.0; 2]);
+            let (flip, _) = ashlar::diff::flip(&rgb(&reference), &rgb(&frame), ashlar::diff::defaults::PPD, &[]);
+            eprintln!("{what}: FLIP {:.4} against the area-average reference", flip.mean);
+            // The filters chart puts trilinear at FLIP 0.06 on the whole receding plane; grazing
+            // views are mostly far field, where every filter averages to grey.
+            assert!(flip.mean < 0.1, "{what}: FLIP {} against the reference", flip.mean);
+        }
+    }
+    drop(renderer);
+    common::finish(ctx);
+}
+
+fn rgb(f: &Frame) -> image::RgbImage {
+    image::RgbImage::from_raw(f.width, f.height, f.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect()).unwrap()
+}
+
+#[test]
+fn anisotropy_never_turns_a_point_or_level_0_filter_into_trilinear() {
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let frame = |min, aniso| renderer.render(&plane_scene([128, 80], min, aniso, [0.0; 2])).unwrap().0;
+    for min in [MinFilter::Nearest, MinFilter::Linear, MinFilter::NearestMipmapNearest, MinFilter::NearestMipmapLinear] {
+        assert_eq!(frame(min, 16.0), frame(min, 1.0), "{}: anisotropy 16 must leave the filter as it is", min.name());
+    }
+    if ctx.device().enabled_features().sampler_anisotropy && ctx.device().limits().max_sampler_anisotropy > 1.0 {
+        assert_ne!(frame(MinFilter::LinearMipmapLinear, 16.0), frame(MinFilter::LinearMipmapLinear, 1.0), "trilinear takes anisotropy");
+    }
+    drop(renderer);
+    common::finish(ctx);
+}
+
+#[test]
+fn uv_offsets_far_from_the_origin_render_the_board_at_offset_0() {
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let with = |offset: f32, wrap: Wrap| {
+        let mut s = plane_scene([128, 80], MinFilter::LinearMipmapLinear, 1.0, [offset, offset]);
+        s.objects[0].mesh.materials[0].units[0].sampler.wrap = [wrap; 3];
+        renderer.render(&s).unwrap().0
+    };
+    let zero = with(0.0, Wrap::Repeat);
+    for offset in [1e2, 1e4, 1e5, 1e6] {
+        assert_eq!(with(offset, Wrap::Repeat), zero, "repeat at offset {offset}");
+    }
+    // Mirrored repeat has period 2: an even offset is offset 0, an odd one offset 1.
+    assert_eq!(with(1e6, Wrap::Mirror), with(0.0, Wrap::Mirror));
+    assert_eq!(with(1e6 + 1.0, Wrap::Mirror), with(1.0, Wrap::Mirror));
+    // Clamped far away, level 0 only: every UV reads corner texel (63, 63), which is black.
+    let mut s = plane_scene([64, 40], MinFilter::Linear, 1.0, [1e6, 1e6]);
+    s.objects[0].mesh.materials[0].units[0].sampler.wrap = [Wrap::Clamp; 3];
+    let pixels = float_frame(&ctx, &renderer, &s);
+    assert_finite(&pixels, "clamp at 1e6");
+    let plane: Vec<&[f32; 4]> = pixels.iter().filter(|p| !is_background(p)).collect();
+    assert!(!plane.is_empty() && plane.iter().all(|p| p[0] < 1e-3 && p[1] < 1e-3 && p[2] < 1e-3), "clamped far off, the plane is the corner texel");
+    drop(renderer);
+    common::finish(ctx);
+}
+
+#[test]
+fn scene_scales_from_1e_minus_4_to_1e4_frame_and_depth_test_alike() {
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let cube = |scale: f32| {
+        let mut s = Scene::builtin_default();
+        s.output.size = [128, 128];
+        s.objects[0].transform = Mat4::from_scale(Vec3::splat(scale));
+        renderer.render(&s).unwrap().0
+    };
+    let unit = cube(1.0);
+    for scale in [1e-4, 1e-2, 1e2, 1e4] {
+        let (flip, _) = ashlar::diff::flip(&rgb(&unit), &rgb(&cube(scale)), ashlar::diff::defaults::PPD, &[]);
+        assert!(flip.mean < 0.01, "scale {scale}: the auto camera and depth range must make the same picture (FLIP {})", flip.mean);
+    }
+    // Z-fighting: two planes 1/1000 of the scene's size apart, the upper one green, seen from
+    // above at an angle; count pixels where the lower (red) one shows through.
+    let fighting = |scale: f32| {
+        let base = plane_scene([160, 100], MinFilter::LinearMipmapLinear, 1.0, [0.0; 2]);
+        let mut s = base.clone();
+        s.camera = Some(CameraSpec { eye: Vec3::new(0.0, 6.0, 12.0) * scale, target: Vec3::ZERO, up: Vec3::Y, fov_y: 45.0 });
+        let mut lower = base.objects[0].clone();
+        let mut upper = lower.clone();
+        for (o, colour, y) in [(&mut lower, [1.0, 0.0, 0.0, 1.0], 0.0), (&mut upper, [0.0, 1.0, 0.0, 1.0], 0.02)] {
+            o.transform = Mat4::from_translation(Vec3::new(0.0, y * scale, 0.0)) * Mat4::from_scale(Vec3::splat(scale));
+            o.mesh.materials[0].units[0].texture.source = TextureSource::Solid(colour);
+        }
+        s.objects = vec![lower, upper];
+        let (f, _) = renderer.render(&s).unwrap();
+        let px: Vec<&[u8]> = f.rgba.chunks_exact(4).collect();
+        let red = px.iter().filter(|p| p[0] > 128 && p[1] < 64).count();
+        let green = px.iter().filter(|p| p[1] > 128 && p[0] < 64).count();
+        (red, green)
+    };
+    for scale in [1.0, 1e4] {
+        let (red, green) = fighting(scale);
+        eprintln!("scale {scale}: {red} pixels of the lower plane show through {green} of the upper");
+        assert!(green > 1000, "scale {scale}: the upper plane is drawn");
+        assert!(red * 1000 <= green, "scale {scale}: z-fighting on {red} of {} pixels", red + green);
+    }
+    drop(renderer);
+    common::finish(ctx);
+}
+
+#[test]
+fn nearly_collinear_convex_polygons_are_fanned_and_self_intersecting_ones_warned() {
+    // Vertex 1 of a convex 72-gon 100 units out sits on its neighbours' chord; in f32 it lands
+    // one ulp inside (a turn of sine -3.5e-4 made by rounding alone): fanned in the seed's order.
+    let sagitta = 1.0 - (std::f64::consts::PI / 36.0).cos();
+    let p: Vec<[f32; 3]> = (0..72)
+        .map(|k| {
+            let a = -(k as f64) / 72.0 * std::f64::consts::TAU;
+            let r = if k == 1 { 0.5 * (1.0 - sagitta * 1.003) } else { 0.5 };
+            [(100.0 + r * a.cos()) as f32, 0.0, (50.0 + r * a.sin()) as f32]
+        })
+        .collect();
+    let idx: Vec<u32> = (0..72).collect();
+    let t = ashlar::model::triangulate(&p, [&idx[..]].into_iter());
+    assert_eq!(t.triangles, (1..71).map(|k| [0, k, k + 1]).collect::<Vec<_>>());
+    assert!(t.fanned_fallbacks.is_empty());
+    // An uneven bow-tie crosses itself: ear-clipping cannot split it, so it is fanned and
+    // reported. (An even one has no area by Newell's normal and is fanned silently.)
+    let bow = [[0.0, 0.0, 0.0], [2.0, 0.0, 2.0], [2.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
+    let t = ashlar::model::triangulate(&bow, [&[0u32, 1, 2, 3][..]].into_iter());
+    assert_eq!(t.triangles.len(), 2, "still two triangles");
+    assert_eq!(t.fanned_fallbacks, [0], "reported, so the loader warns with the line");
+}
