@@ -101,7 +101,14 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
             progress.step("filters", &format!("{} x{aniso}", min.name()));
         }
     }
-    let baseline = raw.iter().find(|r| r.0 == MinFilter::Nearest && r.1 == 1.0).map_or(1.0, |r| r.2).max(1e-6);
+    // The baseline is measured again last, and the faster of the two kept: the first
+    // configuration alone would carry whatever the machine was doing when the sweep began.
+    let (_, again) = measure(&renderer, &target, &plane_scene(size, MinFilter::Nearest, 1.0, [0.0; 2]), frames)?;
+    let first = raw.iter().find(|r| r.0 == MinFilter::Nearest && r.1 == 1.0).map_or(again, |r| r.2);
+    let baseline = first.min(again).max(1e-6);
+    if let Some(r) = raw.iter_mut().find(|r| r.0 == MinFilter::Nearest && r.1 == 1.0) {
+        r.2 = baseline;
+    }
     let points = raw
         .iter()
         .map(|&(min, aniso, ms, flip, rmse, far_flip, far_rmse)| Point {
