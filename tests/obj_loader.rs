@@ -166,6 +166,8 @@ fn texture_file_names_with_spaces() {
 
 /// Polygon area (by Newell's normal) and the triangles' areas must agree, every triangle must
 /// keep the polygon's winding, and every triangle's centroid must lie inside the polygon.
+/// Slivers whose area is within what f32 rounding of the coordinates can make (a corner that
+/// is straight but for rounding, fanned as the seed does) are exempt from the last two.
 fn assert_covers_exactly(name: &str, m: &ObjModel) {
     let mesh = Mesh::from_obj(m);
     let tris: Vec<[u32; 3]> = mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
@@ -183,12 +185,17 @@ fn assert_covers_exactly(name: &str, m: &ObjModel) {
         let v = n.cross(u);
         let to2 = |q: DVec3| [(q - c).dot(u), (q - c).dot(v)];
         let ring: Vec<[f64; 2]> = poly.iter().map(|&i| to2(p(i))).collect();
+        let delta = poly.iter().map(|&i| p(i).abs().max_element()).fold(0.0, f64::max) * f64::from(f32::EPSILON) * 0.5;
         let mut sum = 0.0;
         for t in mine {
             let [a, b, cc] = t.map(|i| to2(p(i)));
             let signed = ((b[0] - a[0]) * (cc[1] - a[1]) - (b[1] - a[1]) * (cc[0] - a[0])) / 2.0;
-            assert!(signed > -1e-9 * area, "{name}: triangle {t:?} is flipped");
+            let longest = [(a, b), (b, cc), (cc, a)].iter().map(|(x, y)| (x[0] - y[0]).hypot(x[1] - y[1])).fold(0.0, f64::max);
             sum += signed;
+            if signed.abs() <= 2.0 * 3f64.sqrt() * delta * longest {
+                continue; // a rounding-level sliver
+            }
+            assert!(signed > -1e-9 * area, "{name}: triangle {t:?} is flipped");
             let centroid = [(a[0] + b[0] + cc[0]) / 3.0, (a[1] + b[1] + cc[1]) / 3.0];
             assert!(inside(&ring, centroid), "{name}: triangle {t:?} lies outside its polygon");
         }

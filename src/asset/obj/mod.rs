@@ -245,7 +245,7 @@ fn load_materials(
     let mut materials: Vec<MtlMaterial> = Vec::new();
     for (name, line) in mtllibs {
         let p = root.resolve(base, name).map_err(|e| AssetError::new(obj, Some(*line), format!("`mtllib`: {e}")))?;
-        let bytes = read_file(&p).map_err(|e| AssetError::new(&p, None, format!("cannot read MTL file: {e}")))?;
+        let bytes = read_file(&p).map_err(|e| AssetError::new(obj, Some(*line), format!("`mtllib`: cannot read MTL file {}: {e}", p.display())))?;
         let Some(bytes) = bytes else {
             warnings.push(format!("{}:{line}: MTL file {} not found; its materials fall back to grey", obj.display(), p.display()));
             continue;
