@@ -27,7 +27,7 @@
 //! flip_y = true                   # default: true for files, false for procedural sources
 //! mag_filter = "NEAREST"          # NEAREST, LINEAR (or lower case)
 //! min_filter = "LINEAR_MIPMAP_LINEAR" # NEAREST, LINEAR, {NEAREST,LINEAR}_MIPMAP_{NEAREST,LINEAR}
-//! anisotropy = 8                  # 1..16, clamped to the device
+//! anisotropy = 8                  # 1..16, clamped to the device; LINEAR_MIPMAP_* filters only
 //! wrap = ["repeat", "clamp"]      # u, v[, w]; or one of repeat, clamp, mirror for all axes
 //! uv_scale = [4.0, 4.0]           # uv' = uv * scale + offset
 //! uv_offset = [0.0, 0.0]
