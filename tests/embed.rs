@@ -77,16 +77,6 @@ fn unsupported_target_formats_and_sample_counts_are_refused() {
     common::finish(ctx);
 }
 
-/// IEEE half to f32 (no crate needed for a test).
-fn half(bits: u16) -> f32 {
-    let (sign, exp, frac) = ((bits >> 15) as u32, ((bits >> 10) & 0x1f) as i32, (bits & 0x3ff) as f32);
-    let mag = match exp {
-        0 => frac / 1024.0 * 2f32.powi(-14),
-        31 => f32::INFINITY,
-        e => (1.0 + frac / 1024.0) * 2f32.powi(e - 15),
-    };
-    if sign == 1 { -mag } else { mag }
-}
 
 #[test]
 fn a_float_host_target_gets_pipelines_of_its_own_format() {
@@ -123,7 +113,7 @@ fn a_float_host_target_gets_pipelines_of_its_own_format() {
         .chunks_exact(2)
         .enumerate()
         .map(|(i, b)| {
-            let v = half(u16::from_le_bytes([b[0], b[1]])).clamp(0.0, 1.0);
+            let v = common::half(u16::from_le_bytes([b[0], b[1]])).clamp(0.0, 1.0);
             let v = if i % 4 == 3 { v } else { linear_to_srgb(v) };
             (v * 255.0).round() as u8
         })

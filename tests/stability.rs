@@ -13,17 +13,6 @@ use glam::{Mat4, Vec3};
 
 const BACKGROUND: [f32; 3] = [0.5, 0.6, 0.8];
 
-/// IEEE half to f32.
-fn half(bits: u16) -> f32 {
-    let (sign, exp, frac) = ((bits >> 15) as u32, ((bits >> 10) & 0x1f) as i32, (bits & 0x3ff) as f32);
-    let mag = match exp {
-        0 => frac / 1024.0 * 2f32.powi(-14),
-        31 if frac == 0.0 => f32::INFINITY,
-        31 => f32::NAN,
-        e => (1.0 + frac / 1024.0) * 2f32.powi(e - 15),
-    };
-    if sign == 1 { -mag } else { mag }
-}
 
 /// `scene` drawn into an R16G16B16A16_SFLOAT target (linear colour, where a NaN survives):
 /// RGBA per pixel.
@@ -48,7 +37,7 @@ fn float_frame(ctx: &Context, renderer: &Renderer, scene: &Scene) -> Vec<[f32; 4
     let bytes = Readback::read(ctx.device(), target.output(), 0, 0, 8).unwrap();
     drop(prepared);
     drop(target);
-    bytes.chunks_exact(8).map(|p| std::array::from_fn(|c| half(u16::from_le_bytes([p[2 * c], p[2 * c + 1]])))).collect()
+    bytes.chunks_exact(8).map(|p| std::array::from_fn(|c| common::half(u16::from_le_bytes([p[2 * c], p[2 * c + 1]])))).collect()
 }
 
 fn assert_finite(pixels: &[[f32; 4]], what: &str) {

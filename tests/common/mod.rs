@@ -105,3 +105,15 @@ pub fn assert_clean(stats: &ValidationStats) {
         stats.messages().join("\n")
     );
 }
+
+/// IEEE half to f32, for reading float render targets back (no crate needed for tests).
+pub fn half(bits: u16) -> f32 {
+    let (sign, exp, frac) = ((bits >> 15) as u32, ((bits >> 10) & 0x1f) as i32, (bits & 0x3ff) as f32);
+    let mag = match exp {
+        0 => frac / 1024.0 * 2f32.powi(-14),
+        31 if frac == 0.0 => f32::INFINITY,
+        31 => f32::NAN,
+        e => (1.0 + frac / 1024.0) * 2f32.powi(e - 15),
+    };
+    if sign == 1 { -mag } else { mag }
+}
