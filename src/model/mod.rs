@@ -2,6 +2,7 @@
 //! objects, camera and lights.
 
 mod camera;
+pub mod cubemap;
 mod material;
 mod mesh;
 mod normals;
