@@ -150,7 +150,7 @@ pub fn run(args: &ChartArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out_dir).map_err(|source| Error::Io { path: args.out_dir.clone(), source })?;
     plot::load_font()?;
     let ctx = context(args)?;
-    let progress = Progress::new(names.iter().map(|n| steps(n, args.quick)).sum());
+    let progress = Progress::new(names.iter().map(|n| steps(n, &ctx, args.quick)).sum());
     let mut done = Vec::new();
     for name in &names {
         let family = match *name {
@@ -171,11 +171,11 @@ pub fn run(args: &ChartArgs) -> Result<()> {
 }
 
 /// Steps a family takes, for the progress bar.
-fn steps(name: &str, quick: bool) -> u64 {
+fn steps(name: &str, ctx: &Context, quick: bool) -> u64 {
     match name {
         "filters" => filters::steps(quick),
         "mips" => mips::steps(quick),
-        "msaa" => msaa::steps(quick),
+        "msaa" => msaa::steps(ctx),
         _ => compilers::steps(),
     }
 }

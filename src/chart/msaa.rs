@@ -15,9 +15,9 @@ use crate::{Error, Result};
 
 const FACTOR: u32 = 4;
 
-/// Progress steps.
-pub fn steps(_quick: bool) -> u64 {
-    2 * 5
+/// Progress steps: per scene, the reference and each sample count.
+pub fn steps(ctx: &Context) -> u64 {
+    2 * (1 + counts(ctx).len() as u64)
 }
 
 /// The sample counts to chart: those of 1, 2, 4, 8 that colour and depth both support.
