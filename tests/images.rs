@@ -10,16 +10,6 @@ use ashlar::gpu::Readback;
 use ashlar::gpu::{MipPath, Texture, TextureDesc};
 use ashlar::gpu::{vk, Context, ImageKind};
 
-/// Deterministic texels (an LCG), opaque.
-fn noise(n: usize, seed: u32) -> Vec<u8> {
-    let mut x = seed.wrapping_mul(2654435761).wrapping_add(1);
-    (0..n * 4)
-        .map(|i| {
-            x = x.wrapping_mul(1664525).wrapping_add(1013904223);
-            if i % 4 == 3 { 255 } else { (x >> 24) as u8 }
-        })
-        .collect()
-}
 
 fn upload(ctx: &Context, kind: ImageKind, w: u32, h: u32, n: u32, level0: &[u8], mipmaps: bool, cpu: bool) -> Arc<Texture> {
     let levels = [level0.to_vec()];
@@ -63,8 +53,7 @@ fn max_diff(a: &[u8], b: &[u8]) -> u8 {
 fn cube_faces_upload_mipmap_and_read_back_face_by_face() {
     let ctx = common::context(None);
     let size = 16u32;
-    let face = (size * size) as usize;
-    let faces: Vec<Vec<u8>> = (0..6).map(|f| noise(face, 10 + f)).collect();
+    let faces: Vec<Vec<u8>> = (0..6).map(|f| common::noise(size, size, 10 + f)).collect();
     let level0 = faces.concat();
     for cpu in [false, true] {
         let t = upload(&ctx, ImageKind::Cube, size, size, 6, &level0, true, cpu);
@@ -90,8 +79,7 @@ fn cube_faces_upload_mipmap_and_read_back_face_by_face() {
 fn array_layers_are_mipmapped_in_one_blit_each_level() {
     let ctx = common::context(None);
     let (w, h, layers) = (12u32, 5u32, 3u32);
-    let per = (w * h) as usize;
-    let data: Vec<Vec<u8>> = (0..layers).map(|l| noise(per, 40 + l)).collect();
+    let data: Vec<Vec<u8>> = (0..layers).map(|l| common::noise(w, h, 40 + l)).collect();
     let t = upload(&ctx, ImageKind::D2Array, w, h, layers, &data.concat(), true, false);
     assert_eq!(t.image.desc().view_type(), vk::ImageViewType::TYPE_2D_ARRAY);
     let back = read_all(&ctx, &t);
@@ -111,7 +99,7 @@ fn array_layers_are_mipmapped_in_one_blit_each_level() {
 fn volume_levels_halve_depth_too() {
     let ctx = common::context(None);
     let (w, h, d) = (8u32, 8u32, 4u32);
-    let level0 = noise((w * h * d) as usize, 77);
+    let level0 = common::noise(w * h, d, 77);
     for cpu in [false, true] {
         let t = upload(&ctx, ImageKind::D3, w, h, d, &level0, true, cpu);
         let desc = *t.image.desc();

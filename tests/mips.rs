@@ -11,16 +11,6 @@ use ashlar::gpu::{MipPath, Texture, TextureDesc};
 use ashlar::gpu::{vk, Context};
 use ashlar::model::checkerboard;
 
-/// Deterministic, non-trivial texels (an LCG), opaque.
-fn noise(w: u32, h: u32, seed: u32) -> Vec<u8> {
-    let mut x = seed.wrapping_mul(2654435761).wrapping_add(1);
-    (0..w * h * 4)
-        .map(|i| {
-            x = x.wrapping_mul(1664525).wrapping_add(1013904223);
-            if i % 4 == 3 { 255 } else { (x >> 24) as u8 }
-        })
-        .collect()
-}
 
 fn upload(ctx: &Context, w: u32, h: u32, format: vk::Format, level0: Vec<u8>, force_cpu: bool) -> Arc<Texture> {
     let levels = [level0];
@@ -89,7 +79,7 @@ fn pot_levels_are_box_averages() {
     let ctx = common::context(None);
     for format in [vk::Format::R8G8B8A8_UNORM, vk::Format::R8G8B8A8_SRGB] {
         let (w, h) = (64, 32);
-        let t = upload(&ctx, w, h, format, noise(w, h, 1), false);
+        let t = upload(&ctx, w, h, format, common::noise(w, h, 1), false);
         let levels = read_levels(&ctx, &t);
         assert_eq!(levels.len() as u32, level_count(w, h));
         let enc = enc_of(format);
@@ -111,7 +101,7 @@ fn npot_levels_match_the_specified_blit() {
     let ctx = common::context(None);
     for (w, h) in [(37, 23), (5, 3), (1, 100), (100, 1), (129, 64)] {
         for format in [vk::Format::R8G8B8A8_UNORM, vk::Format::R8G8B8A8_SRGB] {
-            let t = upload(&ctx, w, h, format, noise(w, h, w * 7 + h), false);
+            let t = upload(&ctx, w, h, format, common::noise(w, h, w * 7 + h), false);
             let levels = read_levels(&ctx, &t);
             let enc = enc_of(format);
             let mut worst_box = 0u8;
@@ -141,7 +131,7 @@ fn brick() -> (u32, u32, Vec<u8>) {
 fn forced_cpu_chain_matches_the_blit_chain_on_pot() {
     let ctx = common::context(None);
     let (bw, bh, brick) = brick();
-    let inputs = [("brick", bw, bh, brick), ("checkerboard", 64, 64, checkerboard(64, 8, 8)), ("noise", 32, 32, noise(32, 32, 9))];
+    let inputs = [("brick", bw, bh, brick), ("checkerboard", 64, 64, checkerboard(64, 8, 8)), ("noise", 32, 32, common::noise(32, 32, 9))];
     for (name, w, h, data) in inputs {
         for format in [vk::Format::R8G8B8A8_UNORM, vk::Format::R8G8B8A8_SRGB] {
             let gpu = upload(&ctx, w, h, format, data.clone(), false);

@@ -49,16 +49,6 @@ fn is_background(p: &[f32; 4]) -> bool {
     (0..3).all(|c| (p[c] - BACKGROUND[c]).abs() < 2e-3)
 }
 
-/// Deterministic opaque texels.
-fn texels(w: u32, h: u32, seed: u32) -> Vec<u8> {
-    let mut x = seed.wrapping_mul(2654435761).wrapping_add(7);
-    (0..w * h * 4)
-        .map(|i| {
-            x = x.wrapping_mul(1664525).wrapping_add(1013904223);
-            if i % 4 == 3 { 255 } else { (x >> 24) as u8 }
-        })
-        .collect()
-}
 
 /// The receding plane with `rgba` (w×h) as its texture, sampled with `min`.
 fn plane_with(size: [u32; 2], w: u32, h: u32, rgba: Vec<u8>, min: MinFilter) -> Scene {
@@ -99,7 +89,7 @@ fn tiny_odd_and_npot_textures_under_every_filter_stay_in_their_range() {
     let ctx = common::context(None);
     let renderer = Renderer::new(&ctx, RenderOptions::default());
     for (w, h) in [(1u32, 1u32), (1, 9), (9, 1), (5, 3), (37, 23)] {
-        let rgba = texels(w, h, w * 31 + h);
+        let rgba = common::noise(w, h, w * 31 + h);
         // A filter blends texels (in linear light), so it can never leave their range.
         let lin: Vec<[f32; 3]> = rgba.chunks_exact(4).map(|p| std::array::from_fn(|c| srgb_to_linear(p[c] as f32 / 255.0))).collect();
         let lo: [f32; 3] = std::array::from_fn(|c| lin.iter().map(|p| p[c]).fold(1.0, f32::min));

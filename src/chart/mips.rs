@@ -13,7 +13,7 @@ use super::filters::{measure, plane_reference, plane_scene};
 use super::reference::exact_level;
 use super::{errors, median_ms, rgb, Family, Point, Progress};
 use crate::gpu::mips_cpu::{self, decode, encode, level_count, level_size, Encoding};
-use crate::gpu::{Context, MipPath, Readback, Texture, TextureDesc};
+use crate::gpu::{Context, Readback, Texture, TextureDesc};
 use crate::model::{MinFilter, TextureSource};
 use crate::render::{Frame, RenderOptions, Renderer, Target};
 use crate::Result;
@@ -102,7 +102,6 @@ fn chain(ctx: &Context, method: &str, level0: &[u8], w: u32, h: u32) -> Result<(
     let desc = TextureDesc { mipmaps, ..TextureDesc::d2(w, h, vk::Format::R8G8B8A8_SRGB, &levels) };
     let tex = Texture::upload(d, method, &desc)?;
     let elapsed = t.elapsed();
-    debug_assert!(tex.path == if mipmaps { MipPath::Blit } else { MipPath::Given } || !crate::gpu::can_blit(d, vk::Format::R8G8B8A8_SRGB));
     let read = (1..tex.image.desc().mip_levels).map(|l| Readback::read(d, &tex.image, l, 0, 4)).collect::<std::result::Result<Vec<_>, _>>()?;
     Ok((read, elapsed))
 }

@@ -152,8 +152,6 @@ impl Texture {
         let bytes: Vec<u8> = levels.concat();
         let src = Buffer::with_data(device, &format!("{name} staging"), &bytes, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
         let texture = std::sync::Arc::new(Self { image, path });
-        // The upload leaves the image sampled; later barriers start from there.
-        texture.image.set_state(Access::FRAGMENT_SAMPLED);
         staging.push_texture(src, texture.clone(), regions);
         Ok(texture)
     }

@@ -10,7 +10,7 @@ use crate::asset::AssetError;
 use super::sampler::SamplerDesc;
 
 /// Where a texture's texels come from.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub enum TextureSource {
     /// An image file, to be decoded (see [`crate::Scene::decode_textures`]).
     File(PathBuf),
@@ -135,6 +135,22 @@ pub fn checkerboard(size: u32, rows: u32, cols: u32) -> Vec<u8> {
         }
     }
     texels
+}
+
+impl PartialEq for TextureSource {
+    fn eq(&self, other: &Self) -> bool {
+        use TextureSource::*;
+        match (self, other) {
+            (File(a), File(b)) => a == b,
+            // Decoded once per file: the same image is the same `Arc`, so texels are compared
+            // only for copies made elsewhere.
+            (Image { path: a, image: x }, Image { path: b, image: y }) => a == b && (Arc::ptr_eq(x, y) || x == y),
+            (Checkerboard { size: a, rows: b, cols: c }, Checkerboard { size: x, rows: y, cols: z }) => (a, b, c) == (x, y, z),
+            (Solid(a), Solid(b)) => a == b,
+            (Texels { width: a, height: b, rgba: c }, Texels { width: x, height: y, rgba: z }) => (a, b, c) == (x, y, z),
+            _ => false,
+        }
+    }
 }
 
 impl TextureSource {

@@ -175,16 +175,7 @@ impl<'c> Renderer<'c> {
     /// outside any render pass, for a queue of [`crate::Device::queue_family`]; `scene` and
     /// `target` must outlive its execution.
     pub unsafe fn record(&self, cmd: vk::CommandBuffer, scene: &PreparedScene, target: &Target) -> Result<()> {
-        if (scene.format, scene.samples) != (target.format(), target.samples()) {
-            return Err(GpuError::Unsupported(format!(
-                "the scene was prepared for {:?} x{} but the target is {:?} x{}",
-                scene.format,
-                scene.samples.as_raw(),
-                target.format(),
-                target.samples().as_raw()
-            ))
-            .into());
-        }
+        check_target(scene, target)?;
         let device = self.ctx.device();
         let raw = device.raw();
         target.begin(device, cmd, scene.background);
@@ -220,15 +211,14 @@ impl<'c> Renderer<'c> {
 
     /// Records `scene` into `target` on ashlar's queue and waits for it.
     pub fn draw(&self, scene: &PreparedScene, target: &Target) -> Result<Duration> {
+        // Refuse a mismatch before anything is submitted; `record` then cannot fail.
+        check_target(scene, target)?;
         let t = Instant::now();
-        let mut result = Ok(());
         self.ctx.device().one_shot(|cmd| {
             // SAFETY: `one_shot` hands a recording primary buffer of ashlar's queue family and
             // waits for it, while `scene` and `target` are borrowed.
-            result = unsafe { self.record(cmd, scene, target) };
-            Ok(())
+            unsafe { self.record(cmd, scene, target) }.map_err(|e| GpuError::Config(e.to_string()))
         })?;
-        result?;
         Ok(t.elapsed())
     }
 
@@ -257,6 +247,21 @@ impl<'c> Renderer<'c> {
         timings.readback = t.elapsed();
         Ok((frame, timings))
     }
+}
+
+/// Refuses a target of another format or sample count than the scene was prepared for.
+fn check_target(scene: &PreparedScene, target: &Target) -> Result<()> {
+    if (scene.format, scene.samples) != (target.format(), target.samples()) {
+        return Err(GpuError::Unsupported(format!(
+            "the scene was prepared for {:?} x{} but the target is {:?} x{}",
+            scene.format,
+            scene.samples.as_raw(),
+            target.format(),
+            target.samples().as_raw()
+        ))
+        .into());
+    }
+    Ok(())
 }
 
 /// A scene made ready to draw into a target of its own: renderer, target and uploaded data.

@@ -117,3 +117,14 @@ pub fn half(bits: u16) -> f32 {
     };
     if sign == 1 { -mag } else { mag }
 }
+
+/// Deterministic, non-trivial texels (an LCG), opaque: `w`×`h` RGBA8.
+pub fn noise(w: u32, h: u32, seed: u32) -> Vec<u8> {
+    let mut x = seed.wrapping_mul(2654435761).wrapping_add(1);
+    (0..w * h * 4)
+        .map(|i| {
+            x = x.wrapping_mul(1664525).wrapping_add(1013904223);
+            if i % 4 == 3 { 255 } else { (x >> 24) as u8 }
+        })
+        .collect()
+}
