@@ -13,6 +13,7 @@ layout(set = 0, binding = 0) uniform Frame {
     vec4 ambient;    // rgb: ambient light, multiplied by the material's Ka
     Light lights[MAX_LIGHTS];
     uvec4 counts;    // x: number of lights in use
+    mat4 sky;        // columns 0..2: NDC (x, y, 1) to the world-space view ray (skybox)
 } frame;
 
 // Per-draw transform, as push constants (128 bytes, the guaranteed minimum).

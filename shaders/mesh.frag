@@ -1,10 +1,15 @@
 #version 450
 // Permutations (build.rs): UNITS = 0..8 texture units, compiled for exactly the number a
-// material uses.
+// material uses; ENV = 1 adds the environment map (set 2) for reflective or refractive
+// objects, so a scene without one binds no cube map.
 #include "frame.glsl"
 #include "material.glsl"
 #include "blinn_phong.glsl"
 #include "units.glsl"
+#if ENV
+#include "environment.glsl"
+#include "reflection.glsl"
+#endif
 
 layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
@@ -20,6 +25,9 @@ void main() {
         : vec4(blinn_phong(v_normal, v_world), material.diffuse.a);
 #if UNITS > 0
     color = apply_units(color, v_uv);
+#endif
+#if ENV
+    color.rgb = apply_environment(color.rgb, v_normal, v_world);
 #endif
     // The target is sRGB: write linear colour and let the hardware encode it.
     out_color = color;

@@ -17,6 +17,7 @@
 pub mod asset;
 mod bench;
 mod chart;
+mod cubemap_cli;
 pub mod diff;
 mod env;
 mod error;
@@ -46,6 +47,7 @@ pub mod reference {
 pub mod cli {
     pub use crate::bench::{run as bench, BenchArgs};
     pub use crate::chart::{run as chart, ChartArgs};
+    pub use crate::cubemap_cli::{run as cubemap, CubeLayout, CubemapArgs};
     pub use crate::diff::cli::{run as diff, DiffArgs};
     pub use crate::obj2json::{run as obj2json, Obj2JsonArgs};
 }

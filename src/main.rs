@@ -40,8 +40,10 @@ enum Command {
     Obj2json(ashlar::cli::Obj2JsonArgs),
     /// Measure render time (cold and warm pipeline cache), its split, and draw rate
     Bench(ashlar::cli::BenchArgs),
-    /// Chart speed against accuracy for every method (filters, mips, msaa, compilers)
+    /// Chart speed against accuracy for every method (filters, mips, msaa, compilers, cubemaps)
     Chart(ashlar::cli::ChartArgs),
+    /// Convert an equirectangular image, cross or faces into a cube, written as a cross or faces
+    Cubemap(ashlar::cli::CubemapArgs),
 }
 
 #[derive(clap::Args)]
@@ -68,6 +70,9 @@ struct RenderArgs {
     /// Print the time split to stderr
     #[arg(long)]
     timings: bool,
+    /// Print what each scene made: pipelines, textures, environment cubes (and how), skybox
+    #[arg(long)]
+    report: bool,
     /// Read meshes, MTL files and textures outside the scene's folder (absolute paths, `..`)
     #[arg(long)]
     allow_outside_assets: bool,
@@ -113,6 +118,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => ashlar::cli::bench(&args),
         Command::Chart(args) => ashlar::cli::chart(&args),
         Command::Obj2json(args) => ashlar::cli::obj2json(&args),
+        Command::Cubemap(args) => ashlar::cli::cubemap(&args),
         Command::Diff(args) => ashlar::cli::diff(&args).map(|code| {
             if code != 0 {
                 std::process::exit(code);
@@ -221,13 +227,18 @@ fn render(args: RenderArgs) -> Result<i32> {
     let renderer = Renderer::new(&ctx, RenderOptions::default());
     for (job, scene) in jobs.iter().zip(&scenes) {
         let Some(scene) = scene else { continue };
-        let result = renderer.render(scene).and_then(|(frame, timings)| {
+        let result = renderer.render_reported(scene).and_then(|(frame, timings, made)| {
             let t = Instant::now();
             write_png(&job.output, &frame).map_err(|source| Error::Io { path: job.output.clone(), source })?;
-            Ok((frame, timings, t.elapsed()))
+            Ok((frame, timings, made, t.elapsed()))
         });
         match result {
-            Ok((frame, tm, encode)) => {
+            Ok((frame, tm, made, encode)) => {
+                if args.report {
+                    for line in &made {
+                        eprintln!("made {line}");
+                    }
+                }
                 if args.timings {
                     eprintln!(
                         "context {:.1} ms, pipeline {:.1} ms, upload {:.1} ms, draw {:.1} ms, readback {:.1} ms, png {:.1} ms, total {:.1} ms",

@@ -136,14 +136,72 @@ pub struct MtlMaterial {
     pub d: Option<f32>,
     /// `illum`: illumination model number.
     pub illum: Option<u32>,
-    /// Texture maps, at most one per [`MapKind`] (a later statement replaces an earlier one).
+    /// Texture maps, at most one per [`MapKind`] (a later statement replaces an earlier one),
+    /// except `refl`: at most one per `-type`, since a cube takes six.
     pub maps: Vec<TextureMap>,
 }
 
 impl MtlMaterial {
-    /// The material's map of `kind`, if it has one.
+    /// The material's map of `kind`, if it has one (for `refl`, the first of its maps).
     pub fn map(&self, kind: MapKind) -> Option<&TextureMap> {
         self.maps.iter().find(|m| m.kind == kind)
+    }
+
+    /// Every map of `kind`, in file order.
+    pub fn maps_of(&self, kind: MapKind) -> impl Iterator<Item = &TextureMap> {
+        self.maps.iter().filter(move |m| m.kind == kind)
+    }
+
+    /// The `refl` map whose `-type` is `ty` (ASCII case ignored).
+    pub fn refl(&self, ty: &str) -> Option<&TextureMap> {
+        self.maps_of(MapKind::Refl).find(|m| m.options.kind.as_deref().is_some_and(|k| k.eq_ignore_ascii_case(ty)))
+    }
+}
+
+/// The `refl -type` names of a cube's six maps, in layer order (+X, −X, +Y, −Y, +Z, −Z):
+///
+/// | `-type`       | layer | face |
+/// | ------------- | ----- | ---- |
+/// | `cube_right`  | 0     | +X   |
+/// | `cube_left`   | 1     | −X   |
+/// | `cube_top`    | 2     | +Y   |
+/// | `cube_bottom` | 3     | −Y   |
+/// | `cube_back`   | 4     | +Z   |
+/// | `cube_front`  | 5     | −Z   |
+///
+/// Front is −Z because that is what a default camera, looking along −Z, sees.
+pub const REFL_CUBE_TYPES: [&str; 6] = ["cube_right", "cube_left", "cube_top", "cube_bottom", "cube_back", "cube_front"];
+
+/// Warns about `refl` maps the model will ignore: an unknown or missing `-type`, a cube with
+/// some of its six maps missing, or cube maps beside a sphere map (the sphere is used).
+fn check_refl(path: &Path, m: &MtlMaterial) {
+    let known = |k: &str| k.eq_ignore_ascii_case("sphere") || REFL_CUBE_TYPES.iter().any(|t| k.eq_ignore_ascii_case(t));
+    for r in m.maps_of(MapKind::Refl) {
+        match r.options.kind.as_deref() {
+            Some(k) if known(k) => {}
+            k => log::warn!(
+                "{}:{}: `refl` needs -type sphere or -type {}, found {}; ignored",
+                path.display(),
+                r.line,
+                REFL_CUBE_TYPES.join("|"),
+                k.map_or("none".to_string(), |k| format!("`{k}`"))
+            ),
+        }
+    }
+    let Some(first) = m.maps_of(MapKind::Refl).find(|r| r.options.kind.as_deref().is_some_and(|k| k.to_ascii_lowercase().starts_with("cube_"))) else {
+        return;
+    };
+    let missing: Vec<&str> = REFL_CUBE_TYPES.iter().copied().filter(|t| m.refl(t).is_none()).collect();
+    if m.refl("sphere").is_some() {
+        log::warn!("{}:{}: material `{}` has both `refl -type sphere` and cube maps; the sphere map is used", path.display(), first.line, m.name);
+    } else if !missing.is_empty() {
+        log::warn!(
+            "{}:{}: material `{}` lacks `refl -type {}`; a cube needs all six, so its refl maps are ignored",
+            path.display(),
+            first.line,
+            m.name,
+            missing.join("|")
+        );
     }
 }
 
@@ -205,6 +263,9 @@ pub fn parse(path: &Path, text: &str, root: &AssetRoot) -> Result<Vec<MtlMateria
             if let (Some(m), Some(t)) = (out.last_mut(), tr.take()) {
                 m.d.get_or_insert(1.0 - t);
             }
+            if let Some(m) = out.last() {
+                check_refl(path, m);
+            }
             if rest.is_empty() {
                 return Err(cx.err("`newmtl` needs a name"));
             }
@@ -235,7 +296,9 @@ pub fn parse(path: &Path, text: &str, root: &AssetRoot) -> Result<Vec<MtlMateria
                 Some(kind) => {
                     let (file, options) = parse_map(&cx, key, rest)?;
                     let path = root.resolve(base, &file).map_err(|e| cx.err(format!("`{key}`: {e}")))?;
-                    m.maps.retain(|x| x.kind != kind);
+                    // One map per kind; refl keeps one per -type, for the six cube faces.
+                    let ty = |o: &TextureOptions| o.kind.as_deref().map(str::to_ascii_lowercase);
+                    m.maps.retain(|x| x.kind != kind || (kind == MapKind::Refl && ty(&x.options) != ty(&options)));
                     m.maps.push(TextureMap { kind, file: file.replace('\\', "/"), path, options, line: i + 1 });
                 }
                 // PBR extensions (Pr, Pm, ...), Tf, sharpness and friends are not used.
@@ -245,6 +308,9 @@ pub fn parse(path: &Path, text: &str, root: &AssetRoot) -> Result<Vec<MtlMateria
     }
     if let (Some(m), Some(t)) = (out.last_mut(), tr) {
         m.d.get_or_insert(1.0 - t);
+    }
+    if let Some(m) = out.last() {
+        check_refl(path, m);
     }
     Ok(out)
 }
@@ -376,5 +442,15 @@ mod tests {
         assert!(e.contains(":1:") && e.contains("newmtl"), "{e}");
         let e = parse_str("newmtl a\nmap_Kd ../../etc/passwd\n").unwrap_err().to_string();
         assert!(e.contains(":2:") && e.contains(".."), "{e}");
+    }
+
+    #[test]
+    fn every_refl_type_is_kept_and_a_later_one_replaces_its_own_type() {
+        let text = "newmtl a\nrefl -type cube_top old.png\nrefl -type cube_left l.png\nrefl -type cube_top t.png\nmap_Kd a.png\nmap_Kd b.png\n";
+        let m = &parse_str(text).unwrap()[0];
+        let refl: Vec<(&str, &str)> = m.maps_of(MapKind::Refl).map(|r| (r.options.kind.as_deref().unwrap(), r.file.as_str())).collect();
+        assert_eq!(refl, [("cube_left", "l.png"), ("cube_top", "t.png")]);
+        assert_eq!(m.refl("CUBE_TOP").unwrap().line, 4);
+        assert_eq!(m.maps_of(MapKind::Kd).map(|k| k.file.as_str()).collect::<Vec<_>>(), ["b.png"]);
     }
 }

@@ -48,6 +48,7 @@ pub fn plane_scene(size: [u32; 2], min: MinFilter, anisotropy: f32, uv_offset: [
         camera: Some(CameraSpec { eye: Vec3::new(0.0, 0.6, 9.5), target: Vec3::ZERO, up: Vec3::Y, fov_y: 45.0 }),
         lights: Vec::new(),
         objects: vec![Object::new("plane".into(), mesh)],
+        environment: None,
     }
 }
 

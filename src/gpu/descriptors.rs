@@ -182,3 +182,21 @@ pub fn write_uniform(device: &Device, set: vk::DescriptorSet, binding: u32, buff
     // SAFETY: the set was just allocated and is not in use by any pending command buffer.
     unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
 }
+
+/// Points (set, binding) at an image view in `layout`: a sampled image (texture2D,
+/// textureCube) or, in `GENERAL`, a storage image.
+pub fn write_image(device: &Device, set: vk::DescriptorSet, binding: u32, kind: vk::DescriptorType, view: vk::ImageView, layout: vk::ImageLayout) {
+    let info = [vk::DescriptorImageInfo { sampler: vk::Sampler::null(), image_view: view, image_layout: layout }];
+    let write = vk::WriteDescriptorSet::default().dst_set(set).dst_binding(binding).descriptor_type(kind).image_info(&info);
+    // SAFETY: the set is not in use by any pending command buffer (callers write sets right
+    // after allocating them), and the view outlives the set (its owner keeps both).
+    unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
+}
+
+/// Points (set, binding) at a separate sampler.
+pub fn write_sampler(device: &Device, set: vk::DescriptorSet, binding: u32, sampler: vk::Sampler) {
+    let info = [vk::DescriptorImageInfo { sampler, image_view: vk::ImageView::null(), image_layout: vk::ImageLayout::UNDEFINED }];
+    let write = vk::WriteDescriptorSet::default().dst_set(set).dst_binding(binding).descriptor_type(vk::DescriptorType::SAMPLER).image_info(&info);
+    // SAFETY: as for `write_image`; the sampler cache outlives every set.
+    unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
+}

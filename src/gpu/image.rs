@@ -400,6 +400,21 @@ impl Access {
         stage: vk::PipelineStageFlags2::FRAGMENT_SHADER,
         access: vk::AccessFlags2::SHADER_SAMPLED_READ,
     };
+    /// Sampled by fragment and compute shaders: where uploaded textures are left, since a
+    /// compute pass (cube-map conversion, prefiltering) may read them before any draw.
+    pub const SHADER_SAMPLED: Access = Access {
+        layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        stage: vk::PipelineStageFlags2::from_raw(
+            vk::PipelineStageFlags2::FRAGMENT_SHADER.as_raw() | vk::PipelineStageFlags2::COMPUTE_SHADER.as_raw(),
+        ),
+        access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+    };
+    /// Written as a storage image by compute shaders.
+    pub const COMPUTE_WRITE: Access = Access {
+        layout: vk::ImageLayout::GENERAL,
+        stage: vk::PipelineStageFlags2::COMPUTE_SHADER,
+        access: vk::AccessFlags2::SHADER_STORAGE_WRITE,
+    };
 }
 
 /// Records one barrier per `(image, range, from, to)`, in a single `vkCmdPipelineBarrier2`.

@@ -11,11 +11,18 @@ use ash::vk;
 use super::image::{transition, Access, Image};
 use super::Device;
 
-/// Whether this device can make `format`'s mips by blitting.
-pub fn can_blit(device: &Device, format: vk::Format) -> bool {
+/// Whether optimally tiled images of `format` have every one of `features` on this device.
+pub fn format_supports(device: &Device, format: vk::Format, features: vk::FormatFeatureFlags) -> bool {
     // SAFETY: the physical device belongs to the device's instance.
     let p = unsafe { device.instance.raw.get_physical_device_format_properties(device.adapter.raw, format) };
-    p.optimal_tiling_features.contains(
+    p.optimal_tiling_features.contains(features)
+}
+
+/// Whether this device can make `format`'s mips by blitting.
+pub fn can_blit(device: &Device, format: vk::Format) -> bool {
+    format_supports(
+        device,
+        format,
         vk::FormatFeatureFlags::BLIT_SRC | vk::FormatFeatureFlags::BLIT_DST | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR,
     )
 }
@@ -25,7 +32,7 @@ fn corner(e: vk::Extent3D) -> [vk::Offset3D; 2] {
 }
 
 /// Records the chain. Expects every level in TRANSFER_DST with level 0 written; leaves every
-/// level in SHADER_READ_ONLY for fragment shaders (and the image's tracked state so).
+/// level in SHADER_READ_ONLY for fragment and compute shaders (and the image's tracked state so).
 pub(crate) fn record_blit_chain(device: &Device, cmd: vk::CommandBuffer, image: &Image) {
     let desc = *image.desc();
     let (levels, layers) = (desc.mip_levels, desc.layers);
@@ -54,9 +61,9 @@ pub(crate) fn record_blit_chain(device: &Device, cmd: vk::CommandBuffer, image: 
     let mut to_shader = Vec::new();
     if levels > 1 {
         let sources = image.range().level_count(levels - 1);
-        to_shader.push((image, sources, Access::TRANSFER_SRC, Access::FRAGMENT_SAMPLED));
+        to_shader.push((image, sources, Access::TRANSFER_SRC, Access::SHADER_SAMPLED));
     }
-    to_shader.push((image, image.level_range(levels - 1), Access::TRANSFER_DST, Access::FRAGMENT_SAMPLED));
+    to_shader.push((image, image.level_range(levels - 1), Access::TRANSFER_DST, Access::SHADER_SAMPLED));
     transition(device, cmd, &to_shader);
-    image.set_state(Access::FRAGMENT_SAMPLED);
+    image.set_state(Access::SHADER_SAMPLED);
 }

@@ -13,6 +13,9 @@ pub enum Encoding {
     Srgb8,
     /// 32-bit floats, linear.
     Float32,
+    /// 16-bit floats, linear (the HDR cube-map format: linear filtering and blits are
+    /// mandatory for it, unlike 32-bit floats).
+    Float16,
 }
 
 /// The sRGB transfer function's inverse: encoded 0..1 to linear light.
@@ -37,6 +40,7 @@ pub fn linear_to_srgb(c: f32) -> f32 {
 pub fn decode(bytes: &[u8], enc: Encoding) -> Vec<f32> {
     match enc {
         Encoding::Float32 => bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect(),
+        Encoding::Float16 => bytes.chunks_exact(2).map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32()).collect(),
         Encoding::Unorm8 => bytes.iter().map(|&b| b as f32 / 255.0).collect(),
         Encoding::Srgb8 => bytes
             .iter()
@@ -51,6 +55,7 @@ pub fn encode(values: &[f32], enc: Encoding) -> Vec<u8> {
     let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
     match enc {
         Encoding::Float32 => values.iter().flat_map(|v| v.to_le_bytes()).collect(),
+        Encoding::Float16 => values.iter().flat_map(|&v| half::f16::from_f32(v).to_le_bytes()).collect(),
         Encoding::Unorm8 => values.iter().map(|&v| q(v)).collect(),
         Encoding::Srgb8 => values.iter().enumerate().map(|(i, &v)| if i % 4 == 3 { q(v) } else { q(linear_to_srgb(v)) }).collect(),
     }

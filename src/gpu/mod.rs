@@ -4,6 +4,7 @@
 
 mod adapter;
 mod buffer;
+pub(crate) mod compute;
 mod context;
 pub(crate) mod descriptors;
 mod device;
@@ -22,6 +23,7 @@ mod staging;
 mod submit;
 mod texture;
 mod validation;
+mod view;
 
 pub use ash::vk;
 pub use gpu_allocator::MemoryLocation;
@@ -34,12 +36,14 @@ pub use error::GpuError;
 pub use image::{full_mip_count, Access, Image, ImageDesc, ImageKind};
 pub(crate) use image::transition as image_barrier;
 pub use instance::Validation;
-pub use mips::can_blit;
+pub use mips::{can_blit, format_supports};
+pub(crate) use mips::record_blit_chain;
 pub use readback::Readback;
 pub use requirements::{DeviceRequirements, Features};
 pub use sampler::{SamplerCache, SamplerInfo};
 pub use shader::ShaderCompiler;
-pub use staging::{PendingUpload, Staging};
+pub use staging::{Pass, PendingUpload, Staging};
 pub use texture::{MipPath, Texture, TextureDesc};
 pub use validation::ValidationStats;
+pub use view::View;
 

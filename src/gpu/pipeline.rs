@@ -89,6 +89,22 @@ pub struct GraphicsDesc<'a> {
     pub depth_format: vk::Format,
     pub samples: vk::SampleCountFlags,
     pub cull_mode: vk::CullModeFlags,
+    /// The depth test; [`DepthTest::OPAQUE`] for meshes.
+    pub depth: DepthTest,
+}
+
+/// How a pipeline tests and writes depth.
+#[derive(Clone, Copy, Debug)]
+pub struct DepthTest {
+    pub compare: vk::CompareOp,
+    pub write: bool,
+}
+
+impl DepthTest {
+    /// Nearest wins, and is written.
+    pub const OPAQUE: DepthTest = DepthTest { compare: vk::CompareOp::LESS, write: true };
+    /// Drawn where nothing nearer than the far plane was: a background after opaque geometry.
+    pub const BACKGROUND: DepthTest = DepthTest { compare: vk::CompareOp::LESS_OR_EQUAL, write: false };
 }
 
 pub struct Pipeline {
@@ -132,8 +148,8 @@ impl Pipeline {
         let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(true)
-            .depth_write_enable(true)
-            .depth_compare_op(vk::CompareOp::LESS);
+            .depth_write_enable(desc.depth.write)
+            .depth_compare_op(desc.depth.compare);
         let blend_attachments = [vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA)];
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];

@@ -15,11 +15,21 @@ use super::error::GpuError;
 use super::texture::Texture;
 use super::Device;
 
+/// GPU work that turns uploaded data into more (a cube-map conversion, a prefilter), recorded
+/// after every copy of the batch. The pass owns (or shares) everything its commands use, and
+/// is kept until the batch has executed.
+pub trait Pass: Send + Sync {
+    /// Records the pass into `cmd`, which is recording outside a render pass, after the
+    /// batch's copies and their barriers.
+    fn record(&self, device: &Device, cmd: vk::CommandBuffer);
+}
+
 /// Uploads waiting to be recorded.
 pub struct Staging {
     device: Device,
     buffers: Vec<(Buffer, vk::Buffer, u64)>,
     textures: Vec<(Buffer, Arc<Texture>, Vec<vk::BufferImageCopy>)>,
+    passes: Vec<Box<dyn Pass>>,
 }
 
 /// Staging memory of a batch recorded into a host's command buffer.
@@ -27,6 +37,7 @@ pub struct Staging {
 pub struct PendingUpload {
     _staging: Vec<Buffer>,
     _textures: Vec<Arc<Texture>>,
+    _passes: Vec<Box<dyn Pass>>,
 }
 
 impl PendingUpload {
@@ -41,7 +52,7 @@ impl PendingUpload {
 impl Staging {
     /// An empty batch.
     pub fn new(device: &Device) -> Self {
-        Self { device: device.clone(), buffers: Vec::new(), textures: Vec::new() }
+        Self { device: device.clone(), buffers: Vec::new(), textures: Vec::new(), passes: Vec::new() }
     }
 
     /// A device-local buffer that will hold `bytes` once the batch has run.
@@ -57,9 +68,14 @@ impl Staging {
         self.textures.push((src, texture, regions));
     }
 
+    /// Adds a pass, recorded after every copy (in the order passes were added).
+    pub fn push_pass(&mut self, pass: Box<dyn Pass>) {
+        self.passes.push(pass);
+    }
+
     /// Whether there is nothing to upload.
     pub fn is_empty(&self) -> bool {
-        self.buffers.is_empty() && self.textures.is_empty()
+        self.buffers.is_empty() && self.textures.is_empty() && self.passes.is_empty()
     }
 
     fn record(&self, cmd: vk::CommandBuffer) {
@@ -76,10 +92,18 @@ impl Staging {
         let barrier = [vk::MemoryBarrier2::default()
             .src_stage_mask(vk::PipelineStageFlags2::TRANSFER)
             .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-            .dst_stage_mask(vk::PipelineStageFlags2::VERTEX_INPUT | vk::PipelineStageFlags2::VERTEX_SHADER | vk::PipelineStageFlags2::FRAGMENT_SHADER)
+            .dst_stage_mask(
+                vk::PipelineStageFlags2::VERTEX_INPUT
+                    | vk::PipelineStageFlags2::VERTEX_SHADER
+                    | vk::PipelineStageFlags2::FRAGMENT_SHADER
+                    | vk::PipelineStageFlags2::COMPUTE_SHADER,
+            )
             .dst_access_mask(vk::AccessFlags2::VERTEX_ATTRIBUTE_READ | vk::AccessFlags2::INDEX_READ | vk::AccessFlags2::UNIFORM_READ)];
         // SAFETY: `cmd` is recording.
         unsafe { d.raw.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().memory_barriers(&barrier)) };
+        for pass in &self.passes {
+            pass.record(d, cmd);
+        }
     }
 
     /// Records every copy, submits once on ashlar's queue and waits; the staging memory is
@@ -108,6 +132,6 @@ impl Staging {
             staging.push(src);
             textures.push(texture);
         }
-        PendingUpload { _staging: staging, _textures: textures }
+        PendingUpload { _staging: staging, _textures: textures, _passes: self.passes }
     }
 }

@@ -38,7 +38,7 @@ pub struct TextureDesc<'a> {
     pub height: u32,
     /// Layers (D2Array; 6 for Cube) or depth (D3); 1 for D2.
     pub depth_or_layers: u32,
-    /// R8G8B8A8 sRGB or UNORM, or R32G32B32A32_SFLOAT.
+    /// R8G8B8A8 sRGB or UNORM, R16G16B16A16_SFLOAT or R32G32B32A32_SFLOAT.
     pub format: vk::Format,
     /// Level 0, then optionally further levels (all of them, if any). Each level holds every
     /// layer (or depth slice) in order, rows from the top, texels tightly packed.
@@ -68,7 +68,7 @@ impl<'a> TextureDesc<'a> {
 
 /// A texture on the GPU and how its mips were made.
 pub struct Texture {
-    /// The image, in SHADER_READ_ONLY once its upload has run.
+    /// The image, in SHADER_READ_ONLY (for fragment and compute shaders) once its upload has run.
     pub image: Image,
     /// How levels after 0 were made.
     pub path: MipPath,
@@ -80,6 +80,7 @@ pub fn encoding_of(format: vk::Format) -> Result<(Encoding, usize), GpuError> {
         vk::Format::R8G8B8A8_SRGB => (Encoding::Srgb8, 4),
         vk::Format::R8G8B8A8_UNORM => (Encoding::Unorm8, 4),
         vk::Format::R32G32B32A32_SFLOAT => (Encoding::Float32, 16),
+        vk::Format::R16G16B16A16_SFLOAT => (Encoding::Float16, 8),
         f => return Err(GpuError::Config(format!("texture format {f:?} is not supported"))),
     })
 }
@@ -176,8 +177,8 @@ impl Texture {
         if self.path == MipPath::Blit {
             record_blit_chain(device, cmd, image);
         } else {
-            transition(device, cmd, &[(image, image.range(), Access::TRANSFER_DST, Access::FRAGMENT_SAMPLED)]);
+            transition(device, cmd, &[(image, image.range(), Access::TRANSFER_DST, Access::SHADER_SAMPLED)]);
         }
-        image.set_state(Access::FRAGMENT_SAMPLED);
+        image.set_state(Access::SHADER_SAMPLED);
     }
 }

@@ -195,8 +195,15 @@ pub fn equirect_to_cube(src: &RgbaF32, size: u32) -> CubeFaces {
 }
 
 /// The seam metric: the mean colour step between texels across the 12 shared face edges,
-/// divided by the mean step between neighbouring texels inside the faces. A cube whose faces
-/// meet as the spec orients them gives about 1; a flipped or misplaced face, far more.
+/// divided by the mean step between neighbouring texels inside the faces along those same
+/// edges (each border texel and its inward neighbour). A cube whose faces meet as the spec
+/// orients them gives about 1; a flipped or misplaced face, far more.
+///
+/// The inside steps are taken at the borders, not over whole faces, because a border texel
+/// subtends about half the angle of a centre one: against whole faces a clean cube of smooth
+/// content would score about 0.66, and one of fine detail lower still.
+/// Steps are measured on x / (1 + x) of each channel (Reinhard's curve), so that in an HDR
+/// cube a sun of 10⁴ does not outweigh every other step; for 0..1 values it changes little.
 pub fn seam_ratio(cube: &CubeFaces) -> f64 {
     let n = cube.size as i64;
     if n < 2 {
@@ -204,43 +211,38 @@ pub fn seam_ratio(cube: &CubeFaces) -> f64 {
     }
     let texel = |face: Face, x: i64, y: i64| {
         let i = ((y * n + x) * 4) as usize;
-        [0, 1, 2].map(|c| cube.faces[face.layer()][i + c] as f64)
+        [0, 1, 2].map(|c| {
+            let v = (cube.faces[face.layer()][i + c] as f64).max(0.0);
+            v / (1.0 + v)
+        })
     };
     let step = |a: [f64; 3], b: [f64; 3]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
-    let (mut across, mut na, mut inside, mut ni) = (0.0, 0usize, 0.0, 0usize);
+    let (mut across, mut inside) = (0.0, 0.0);
     for face in FACES {
         for y in 0..n {
             for x in 0..n {
-                let here = texel(face, x, y);
-                if x + 1 < n {
-                    inside += step(here, texel(face, x + 1, y));
-                    ni += 1;
-                }
-                if y + 1 < n {
-                    inside += step(here, texel(face, x, y + 1));
-                    ni += 1;
-                }
                 // Off each edge this texel touches: one texel further along the face's plane,
-                // which the spec's face selection puts on the neighbouring face.
+                // which the spec's face selection puts on the neighbouring face; and one
+                // texel the other way, inside this face.
                 for (dx, dy) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
                     let (ox, oy) = (x + dx, y + dy);
                     if (0..n).contains(&ox) && (0..n).contains(&oy) {
                         continue;
                     }
+                    let here = texel(face, x, y);
                     let d = direction(face, (ox as f64 + 0.5) / n as f64, (oy as f64 + 0.5) / n as f64);
                     let (f2, s2, t2) = face_of(d);
                     let (x2, y2) = (((s2 * n as f64) as i64).clamp(0, n - 1), ((t2 * n as f64) as i64).clamp(0, n - 1));
                     across += step(here, texel(f2, x2, y2));
-                    na += 1;
+                    inside += step(here, texel(face, x - dx, y - dy));
                 }
             }
         }
     }
-    let inside = inside / ni.max(1) as f64;
     if inside == 0.0 {
         return if across == 0.0 { 1.0 } else { f64::INFINITY };
     }
-    across / na.max(1) as f64 / inside
+    across / inside
 }
 
 /// Where each face sits in a cross, as (column, row, rotated by 180°).
@@ -291,6 +293,55 @@ pub fn faces_to_cross(cube: &CubeFaces) -> RgbaF32 {
         }
     }
     RgbaF32 { width: w, height: h, texels }
+}
+
+/// Each face's colour in the test pattern, as 8-bit levels; opposite faces are complementary
+/// (+X red, −X cyan, +Y green, −Y magenta, +Z blue, −Z yellow), so a wrong face shows.
+const PATTERN_COLOURS: [[u8; 3]; 6] = [[200, 48, 48], [48, 200, 200], [48, 200, 48], [200, 48, 200], [48, 48, 200], [200, 200, 48]];
+
+/// A 5×7 bitmap for the glyphs of face names, one row per byte, bit 4 the left column. Drawn
+/// by hand: five glyphs do not warrant a font crate.
+fn glyph(c: char) -> [u8; 7] {
+    match c {
+        '+' => [0b00000, 0b00100, 0b00100, 0b11111, 0b00100, 0b00100, 0b00000],
+        '-' => [0b00000, 0b00000, 0b00000, 0b11111, 0b00000, 0b00000, 0b00000],
+        'X' => [0b10001, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001, 0b10001],
+        'Y' => [0b10001, 0b10001, 0b01010, 0b00100, 0b00100, 0b00100, 0b00100],
+        _ => [0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b10000, 0b11111], // 'Z'
+    }
+}
+
+/// The procedural cube for looking at orientation: each face its own colour, a grid of 8×8
+/// cells in half that colour, and the face's name (+X, −X, ...) in white, centred and upright
+/// in the face image (top row first, as uploaded). Values are 8-bit levels / 255, like a
+/// decoded PNG. Faces under 11 texels have no room for the name; under 8, no grid.
+pub fn test_pattern(size: u32) -> CubeFaces {
+    let n = size.max(1);
+    // Two glyphs and a one-column gap (11 columns) across about half the face.
+    let scale = n / 22;
+    let (tw, th) = (11 * scale, 7 * scale);
+    let (x0, y0) = ((n - tw) / 2, (n - th) / 2);
+    let cell = n / 8;
+    let faces = FACES.map(|face| {
+        let name = [['+', '-'][face.layer() % 2], ['X', 'Y', 'Z'][face.layer() / 2]].map(glyph);
+        let base = PATTERN_COLOURS[face.layer()];
+        let mut out = Vec::with_capacity((n * n * 4) as usize);
+        for y in 0..n {
+            for x in 0..n {
+                let in_text = scale > 0 && (x0..x0 + tw).contains(&x) && (y0..y0 + th).contains(&y);
+                let lit = in_text && {
+                    let (col, row) = ((x - x0) / scale, ((y - y0) / scale) as usize);
+                    let (g, c) = (col / 6, col % 6);
+                    c < 5 && name[g as usize][row] & (0b10000 >> c) != 0
+                };
+                let grid = cell > 0 && (x % cell == 0 || y % cell == 0);
+                let rgb = if lit { [255; 3] } else if grid { base.map(|v| v / 2) } else { base };
+                out.extend(rgb.iter().chain(&[255]).map(|&v| v as f32 / 255.0));
+            }
+        }
+        out
+    });
+    CubeFaces { size: n, faces }
 }
 
 #[cfg(test)]
@@ -402,5 +453,47 @@ mod tests {
         let bad = seam_ratio(&broken);
         eprintln!("seam ratio: clean {ratio:.3}, one face flipped {bad:.3}");
         assert!(bad > 2.0 * ratio, "a flipped face must show at the seams: {bad} vs {ratio}");
+    }
+
+    #[test]
+    fn the_test_pattern_has_six_colours_and_upright_names() {
+        let cube = test_pattern(64);
+        let texel = |f: &Vec<f32>, x: u32, y: u32| -> [u8; 3] {
+            std::array::from_fn(|c| (f[((y * 64 + x) * 4) as usize + c] * 255.0).round() as u8)
+        };
+        let mut dominant = Vec::new();
+        for face in &cube.faces {
+            let mut counts = std::collections::HashMap::new();
+            for y in 0..64 {
+                for x in 0..64 {
+                    *counts.entry(texel(face, x, y)).or_insert(0) += 1;
+                }
+            }
+            dominant.push(counts.into_iter().max_by_key(|&(_, n)| n).unwrap().0);
+        }
+        assert_eq!(dominant, PATTERN_COLOURS.to_vec(), "each face is mostly its own colour");
+        // The white name's bounding box, and the runs of white along one of its rows.
+        let white = |f: &Vec<f32>| -> (u32, u32, u32, u32) {
+            let lit: Vec<(u32, u32)> = (0..64).flat_map(|y| (0..64).map(move |x| (x, y))).filter(|&(x, y)| texel(f, x, y) == [255; 3]).collect();
+            let xs = lit.iter().map(|p| p.0);
+            let ys = lit.iter().map(|p| p.1);
+            (xs.clone().min().unwrap(), xs.max().unwrap(), ys.clone().min().unwrap(), ys.max().unwrap())
+        };
+        let runs = |f: &Vec<f32>, y: u32| -> Vec<u32> {
+            (0..64).filter(|&x| texel(f, x, y) == [255; 3] && (x == 0 || texel(f, x - 1, y) != [255; 3])).collect()
+        };
+        // "+Y": the Y's two arms are at the top and its stem at the bottom, so it is not upside down.
+        let py = &cube.faces[Face::PosY.layer()];
+        // (The + has nothing in its top and bottom rows.)
+        let (_, _, top, bottom) = white(py);
+        assert_eq!(runs(py, top).len(), 2, "two arms of the Y at the top");
+        assert_eq!(runs(py, bottom).len(), 1, "one stem at the bottom");
+        // "-Z": the Z's second row lights its rightmost column, so it is not mirrored.
+        let nz = &cube.faces[Face::NegZ.layer()];
+        let (_, right, top, _) = white(nz);
+        let s = 64 / 22;
+        assert_eq!(runs(nz, top + s), vec![right + 1 - s]);
+        // Tiny faces still have their colour.
+        assert_eq!(test_pattern(1).faces[Face::NegY.layer()][..3], PATTERN_COLOURS[3].map(|v| v as f32 / 255.0));
     }
 }

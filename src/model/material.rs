@@ -1,7 +1,8 @@
 //! Materials as the renderer shades them: Blinn-Phong values taken from MTL.
 
+use super::environment::{EnvironmentSource, MaterialEnvironment};
 use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
-use crate::asset::mtl::{MapKind, MtlMaterial};
+use crate::asset::mtl::{MapKind, MtlMaterial, REFL_CUBE_TYPES};
 use super::sampler::Wrap;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -23,6 +24,24 @@ pub struct Material {
     pub units: Vec<TextureUnit>,
     /// Colour is Kd and the units alone, without lighting.
     pub unlit: bool,
+    /// The material's own environment, from MTL `refl`, reflected and mixed by Ks:
+    /// `refl -type sphere file` is read as an equirectangular map (what HDRI exporters
+    /// write, though the MTL spec means a mirror-ball image), and the six cube maps become
+    /// the layers as follows.
+    ///
+    /// | `refl -type`  | layer | face |
+    /// | ------------- | ----- | ---- |
+    /// | `cube_right`  | 0     | +X   |
+    /// | `cube_left`   | 1     | −X   |
+    /// | `cube_top`    | 2     | +Y   |
+    /// | `cube_bottom` | 3     | −Y   |
+    /// | `cube_back`   | 4     | +Z   |
+    /// | `cube_front`  | 5     | −Z   |
+    ///
+    /// Front is −Z, what a default camera (looking along −Z) sees. A sphere map wins over
+    /// cube maps; a cube with any of the six missing, or any of their files missing, is no
+    /// environment (the MTL and OBJ loaders warned).
+    pub environment: Option<MaterialEnvironment>,
 }
 
 impl Material {
@@ -37,6 +56,7 @@ impl Material {
             dissolve: 1.0,
             units: Vec::new(),
             unlit: false,
+            environment: None,
         }
     }
 
@@ -57,7 +77,27 @@ impl Material {
             dissolve: m.d.unwrap_or(1.0),
             units: Self::mtl_units(m),
             unlit: false,
+            environment: Self::mtl_environment(m),
         }
+    }
+
+    /// `refl` as described on [`Material::environment`], mixed by the largest component of
+    /// Ks (1 without Ks: a `refl` with no Ks means a mirror).
+    fn mtl_environment(m: &MtlMaterial) -> Option<MaterialEnvironment> {
+        let source = match m.refl("sphere") {
+            Some(s) => EnvironmentSource::Equirect(s.path.clone()),
+            None => {
+                // All six or none (the MTL parser warned about a partial cube).
+                let faces: Option<Vec<_>> = REFL_CUBE_TYPES.iter().map(|t| m.refl(t).map(|r| r.path.clone())).collect();
+                EnvironmentSource::Faces(faces?.try_into().ok()?)
+            }
+        };
+        let files_exist = match &source {
+            EnvironmentSource::Faces(f) => f.iter().all(|p| p.is_file()),
+            other => other.path().is_file(),
+        };
+        let mix = m.ks.map_or(1.0, |k| k.into_iter().fold(0.0f32, f32::max).clamp(0.0, 1.0));
+        files_exist.then(|| MaterialEnvironment::new(source, mix))
     }
 
     /// `map_Kd` becomes unit 0, with its `-s`/`-o` as the UV transform and `-clamp` as wrap.
@@ -78,5 +118,51 @@ impl Material {
             unit.texture.color_space = ColorSpace::Linear;
         }
         vec![unit]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::asset::{mtl, AssetRoot};
+    use std::path::PathBuf;
+
+    fn materials(name: &str, text: &str, files: &[&str]) -> (PathBuf, Vec<Material>) {
+        let dir = std::env::temp_dir().join(format!("ashlar-material-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for f in files {
+            std::fs::write(dir.join(f), b"not decoded here").unwrap();
+        }
+        let root = AssetRoot { dir: dir.clone(), allow_outside: false };
+        let parsed = mtl::parse(&dir.join("m.mtl"), text, &root).unwrap();
+        (dir, parsed.iter().map(Material::from_mtl).collect())
+    }
+
+    #[test]
+    fn mtl_refl_cube_maps_onto_layers_and_ks_is_the_mix() {
+        let names = ["top", "bottom", "front", "back", "left", "right"];
+        let text: String = names.iter().map(|n| format!("refl -type cube_{n} {n}.png\n")).collect();
+        let files: Vec<String> = names.iter().map(|n| format!("{n}.png")).collect();
+        let files: Vec<&str> = files.iter().map(String::as_str).collect();
+        let (dir, m) = materials("cube", &format!("newmtl a\nKs 0.3 0.7 0.2\n{text}newmtl b\nKs 2\n{text}"), &files);
+        let env = m[0].environment.as_ref().unwrap();
+        let layers = ["right", "left", "top", "bottom", "back", "front"].map(|n| dir.join(format!("{n}.png")));
+        assert_eq!(env.source, EnvironmentSource::Faces(layers));
+        assert_eq!(env.mix, 0.7);
+        assert_eq!(m[1].environment.as_ref().unwrap().mix, 1.0, "clamped");
+        assert_eq!(Material::grey().environment, None);
+    }
+
+    #[test]
+    fn mtl_refl_sphere_is_equirect_and_incomplete_cubes_are_ignored() {
+        let text = "newmtl s\nrefl -type sphere sky.hdr\nnewmtl five\nKs 0.5\nrefl -type cube_top t.png\nrefl -type cube_bottom t.png\n\
+            refl -type cube_front t.png\nrefl -type cube_back t.png\nrefl -type cube_left t.png\n\
+            newmtl gone\nrefl -type sphere missing.hdr\nnewmtl none\nKd 1 1 1\n";
+        let (dir, m) = materials("sphere", text, &["sky.hdr", "t.png"]);
+        let env = m[0].environment.as_ref().unwrap();
+        assert_eq!((env.source.clone(), env.mix), (EnvironmentSource::Equirect(dir.join("sky.hdr")), 1.0));
+        assert_eq!(m[1].environment, None, "five of six cube maps");
+        assert_eq!(m[2].environment, None, "a missing file is dropped");
+        assert_eq!(m[3].environment, None);
     }
 }

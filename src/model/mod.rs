@@ -1,8 +1,9 @@
 //! Layer 3: the CPU model of a scene: meshes, materials, texture units and samplers, placed
-//! objects, camera and lights.
+//! objects, camera, lights and the environment (cube map).
 
 mod camera;
 pub mod cubemap;
+pub mod environment;
 mod material;
 mod mesh;
 mod normals;
@@ -15,6 +16,7 @@ mod transform;
 mod triangulate;
 
 pub use camera::Camera;
+pub use environment::{test_pattern, EnvMode, Environment, EnvironmentImage, EnvironmentSource, MaterialEnvironment, ObjectEnvironment};
 pub use material::Material;
 pub use mesh::{Bounds, DrawRange, GroupRange, Mesh};
 pub use sampler::{MagFilter, MinFilter, SamplerDesc, Wrap, MIN_FILTERS};

@@ -8,6 +8,7 @@ use std::path::Path;
 use glam::{Mat4, Vec3};
 
 use super::camera::Camera;
+use super::environment::{self, Environment, ObjectEnvironment};
 use super::mesh::{Bounds, Mesh};
 use crate::asset::obj::{self, ObjOptions};
 use crate::asset::AssetError;
@@ -60,12 +61,14 @@ pub struct Object {
     pub mesh: Mesh,
     /// Its model matrix (T·R·S, see [`super::transform::Transform`]).
     pub transform: Mat4,
+    /// How it looks up the scene's environment (`[object.environment]`); `None` shows none.
+    pub environment: Option<ObjectEnvironment>,
 }
 
 impl Object {
-    /// A mesh at the origin, unrotated and unscaled.
+    /// A mesh at the origin, unrotated and unscaled, with no environment lookup.
     pub fn new(name: String, mesh: Mesh) -> Self {
-        Self { name, mesh, transform: Mat4::IDENTITY }
+        Self { name, mesh, transform: Mat4::IDENTITY, environment: None }
     }
 
     /// The bounds of the placed mesh: of its transformed vertices, so as tight as they are.
@@ -90,8 +93,10 @@ pub struct Scene {
     pub camera: Option<CameraSpec>,
     /// Empty means one white headlight along the camera's view.
     pub lights: Vec<Light>,
-    /// The placed meshes.
+    /// The placed meshes; may be empty when the environment draws a skybox.
     pub objects: Vec<Object>,
+    /// The cube-map environment (`[environment]`): a skybox and what objects reflect.
+    pub environment: Option<Environment>,
 }
 
 /// The field of view of an automatic camera, degrees.
@@ -111,6 +116,7 @@ impl Scene {
             camera: None,
             lights: Vec::new(),
             objects: vec![Object::new(name, mesh)],
+            environment: None,
         }
     }
 
@@ -145,17 +151,36 @@ impl Scene {
 
     /// Decodes every texture file that a material's unit uses (each file once), replacing
     /// [`TextureSource::File`](crate::model::TextureSource::File) with
-    /// [`TextureSource::Image`](crate::model::TextureSource::Image). Images are refused above
-    /// [`super::MAX_SIZE`] a side here, and above the device's limit at upload.
+    /// [`TextureSource::Image`](crate::model::TextureSource::Image), and the environments:
+    /// the scene's and each material's MTL `refl` (each source once). Images are refused
+    /// above [`super::MAX_SIZE`] a side here, and above the device's limits at upload.
+    ///
+    /// A bad scene environment is an error; a bad `refl` is a warning and the material
+    /// loses its environment, as MTL problems elsewhere fall back rather than fail.
     pub fn decode_textures(&mut self) -> Result<(), AssetError> {
+        let max = super::MAX_SIZE;
         let mut cache = std::collections::HashMap::new();
+        let mut envs = environment::Cache::new();
+        if let Some(e) = &mut self.environment {
+            e.decode_with(max, max, &mut envs)?;
+        }
+        let mut failed = std::collections::HashSet::new();
         for o in &mut self.objects {
             for m in &mut o.mesh.materials {
                 for u in &mut m.units {
-                    u.texture.source.decode(super::MAX_SIZE, &mut cache)?;
+                    u.texture.source.decode(max, &mut cache)?;
                     for l in &mut u.texture.levels {
-                        l.decode(super::MAX_SIZE, &mut cache)?;
+                        l.decode(max, &mut cache)?;
                     }
+                }
+                let Some(env) = &mut m.environment else { continue };
+                // Each bad source is warned about once, however many materials share it.
+                if failed.contains(&env.source) {
+                    m.environment = None;
+                } else if let Err(e) = env.decode_with(max, max, &mut envs) {
+                    log::warn!("{e}; the `refl` environment of material `{}` is ignored", m.name);
+                    failed.insert(env.source.clone());
+                    m.environment = None;
                 }
             }
         }

@@ -14,7 +14,15 @@
 //! [[light]]
 //! direction = [-0.4, -1.0, -0.6]  # the way the light travels
 //! color = [1.0, 1.0, 1.0]
-//! [[object]]
+//! [environment]                   # optional: a cube map, see `model::environment`
+//! source = "courtyard.exr"        # equirectangular (2:1), relative to the scene file
+//!                                 # or { faces = ["px.png", "nx.png", "py.png", "ny.png", "pz.png", "nz.png"] }
+//!                                 # or { cross = "cross.png" } (4:3 or 3:4) or { test_pattern = 64 }
+//! size = 512                      # face size, for an equirectangular source only
+//! skybox = true                   # draw it behind the scene
+//! exposure = 0.0                  # stops
+//! rotate_y = 0.0                  # degrees
+//! [[object]]                      # at least one, unless the environment draws a skybox
 //! mesh = "cube.obj"               # relative to the scene file, or quad, plane, cube, sphere
 //! unlit = false                   # true: Kd and the textures only
 //! translate = [0.0, 0.0, 0.0]     # the model matrix is T·R·S
@@ -35,14 +43,20 @@
 //! lod_bias = 0.0                  # also min_lod, max_lod
 //! color_space = "srgb"            # srgb (colour maps) or linear (data maps)
 //! levels = ["l1.png", "l2.png"]   # optional: each mip level as its own image
+//! [object.environment]            # look up the scene's environment (or the MTL's refl)
+//! mode = "reflect"                # reflect, refract or fresnel
+//! ior = 1.5
+//! mix = 1.0                       # 0..=1: 1 shows only the environment
+//! glossy = false                  # blur by the material's Ns
 //! ```
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 use serde::Deserialize;
 use toml::Spanned;
 
+use super::environment::{EnvMode, Environment, EnvironmentSource, ObjectEnvironment};
 use super::primitives;
 use super::transform::{Rotation, Transform};
 use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
@@ -65,6 +79,44 @@ struct File {
     light: Vec<LightTable>,
     #[serde(default)]
     object: Vec<ObjectTable>,
+    environment: Option<EnvironmentTable>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EnvironmentTable {
+    source: Spanned<EnvSourceSpec>,
+    size: Option<Spanned<u32>>,
+    skybox: Option<bool>,
+    exposure: Option<Spanned<f32>>,
+    rotate_y: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(
+    untagged,
+    expecting = "environment `source` must be a file name, { faces = [six file names] }, { cross = \"file\" } or { test_pattern = size }"
+)]
+enum EnvSourceSpec {
+    Path(String),
+    Table(EnvSourceTable),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EnvSourceTable {
+    faces: Option<Vec<String>>,
+    cross: Option<String>,
+    test_pattern: Option<u32>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObjectEnvTable {
+    mode: Option<Spanned<String>>,
+    ior: Option<Spanned<f32>>,
+    mix: Option<Spanned<f32>>,
+    glossy: Option<bool>,
 }
 
 #[derive(Deserialize, Default)]
@@ -104,6 +156,7 @@ struct ObjectTable {
     translate: Option<Spanned<[f32; 3]>>,
     rotate: Option<Spanned<RotateSpec>>,
     scale: Option<Spanned<ScaleSpec>>,
+    environment: Option<Spanned<ObjectEnvTable>>,
 }
 
 #[derive(Deserialize)]
@@ -333,6 +386,90 @@ impl Ctx<'_> {
     }
 }
 
+impl Ctx<'_> {
+    /// A file an environment names, through the same folder checks as textures.
+    fn env_file(&self, root: &AssetRoot, dir: &Path, span: &std::ops::Range<usize>, name: &str) -> Result<PathBuf, AssetError> {
+        let resolved = root.resolve(dir, name).or_else(|e| self.err(span.clone(), format!("environment `source`: {e}")))?;
+        if !resolved.is_file() {
+            return self.err(span.clone(), format!("environment file {} not found", resolved.display()));
+        }
+        Ok(resolved)
+    }
+
+    fn environment(&self, root: &AssetRoot, dir: &Path, t: &EnvironmentTable) -> Result<Environment, AssetError> {
+        let span = t.source.span();
+        let source = match t.source.get_ref() {
+            EnvSourceSpec::Path(p) => EnvironmentSource::Equirect(self.env_file(root, dir, &span, p)?),
+            EnvSourceSpec::Table(EnvSourceTable { faces: Some(f), cross: None, test_pattern: None }) => {
+                if f.len() != 6 {
+                    return self.err(span, format!("`faces` takes six files (+X, -X, +Y, -Y, +Z, -Z: px nx py ny pz nz), got {}", f.len()));
+                }
+                let paths = f.iter().map(|p| self.env_file(root, dir, &span, p)).collect::<Result<Vec<_>, _>>()?;
+                EnvironmentSource::Faces(paths.try_into().expect("six faces"))
+            }
+            EnvSourceSpec::Table(EnvSourceTable { faces: None, cross: Some(c), test_pattern: None }) => {
+                EnvironmentSource::Cross(self.env_file(root, dir, &span, c)?)
+            }
+            EnvSourceSpec::Table(EnvSourceTable { faces: None, cross: None, test_pattern: Some(n) }) => {
+                if !(1..=MAX_SIZE).contains(n) {
+                    return self.err(span, format!("`test_pattern` is a face size in 1..={MAX_SIZE}, got {n}"));
+                }
+                EnvironmentSource::TestPattern(*n)
+            }
+            EnvSourceSpec::Table(_) => return self.err(span, "environment `source` takes one of `faces`, `cross` or `test_pattern`"),
+        };
+        let mut env = Environment::new(source);
+        if let Some(s) = &t.size {
+            if !(1..=MAX_SIZE).contains(s.get_ref()) {
+                return self.err(s.span(), format!("`size` must be a face size in 1..={MAX_SIZE}, got {}", s.get_ref()));
+            }
+            if !matches!(env.source, EnvironmentSource::Equirect(_)) {
+                return self.err(s.span(), "`size` applies to an equirectangular source; faces, crosses and test patterns have their own");
+            }
+            env.size = Some(*s.get_ref());
+        }
+        if let Some(b) = t.skybox {
+            env.skybox = b;
+        }
+        if let Some(e) = &t.exposure {
+            if !e.get_ref().is_finite() {
+                return self.err(e.span(), "`exposure` must be a finite number of stops");
+            }
+            env.exposure = *e.get_ref();
+        }
+        if let Some(r) = &t.rotate_y {
+            if !r.get_ref().is_finite() {
+                return self.err(r.span(), "`rotate_y` must be a finite number of degrees");
+            }
+            env.rotate_y = *r.get_ref();
+        }
+        Ok(env)
+    }
+
+    fn object_environment(&self, t: &ObjectEnvTable) -> Result<ObjectEnvironment, AssetError> {
+        let mut env = ObjectEnvironment::default();
+        if let Some(m) = &t.mode {
+            env.mode = m.get_ref().parse::<EnvMode>().or_else(|e| self.err(m.span(), e))?;
+        }
+        if let Some(i) = &t.ior {
+            if !(i.get_ref().is_finite() && *i.get_ref() > 0.0) {
+                return self.err(i.span(), format!("`ior` must be a positive number, got {}", i.get_ref()));
+            }
+            env.ior = *i.get_ref();
+        }
+        if let Some(m) = &t.mix {
+            if !(0.0..=1.0).contains(m.get_ref()) {
+                return self.err(m.span(), format!("`mix` must be in 0..=1, got {}", m.get_ref()));
+            }
+            env.mix = *m.get_ref();
+        }
+        if let Some(g) = t.glossy {
+            env.glossy = g;
+        }
+        Ok(env)
+    }
+}
+
 pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| AssetError::new(path, None, format!("cannot read scene file: {e}")))?;
@@ -398,11 +535,16 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
         Some(a) => cx.vec3("ambient", a)?.to_array(),
         None => DEFAULT_AMBIENT,
     };
-    if file.object.is_empty() {
-        return Err(AssetError::new(path, None, "the scene has no [[object]]: expected at least one with `mesh = \"file.obj\"`"));
-    }
     let root = AssetRoot::of_file(path, options.allow_outside_assets);
     let dir = path.parent().unwrap_or(Path::new(""));
+    let environment = file.environment.as_ref().map(|e| cx.environment(&root, dir, e)).transpose()?;
+    if file.object.is_empty() && !environment.as_ref().is_some_and(|e| e.skybox) {
+        return Err(AssetError::new(
+            path,
+            None,
+            "the scene has no [[object]]: expected at least one with `mesh = \"file.obj\"`, or an [environment] with `skybox = true`",
+        ));
+    }
     let mut objects = Vec::new();
     for o in &file.object {
         let name = o.mesh.get_ref().clone();
@@ -430,7 +572,15 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
             m.unlit |= o.unlit;
         }
         let transform = cx.transform(o)?;
-        objects.push(Object { name, mesh, transform });
+        let object_env = match &o.environment {
+            None => None,
+            // An MTL refl is the material's own environment, so the scene need not have one.
+            Some(t) if environment.is_none() && !mesh.materials.iter().any(|m| m.environment.is_some()) => {
+                return cx.err(t.span(), "[object.environment] needs the scene's [environment] (or an MTL `refl` on the mesh's materials)");
+            }
+            Some(t) => Some(cx.object_environment(t.get_ref())?),
+        };
+        objects.push(Object { name, mesh, transform, environment: object_env });
     }
-    Ok(Scene { output, ambient, camera, lights, objects })
+    Ok(Scene { output, ambient, camera, lights, objects, environment })
 }

@@ -1,16 +1,21 @@
 //! Layer 4: turns a model into GPU work and draws it to an offscreen target.
 
+mod bake;
 mod conv;
+mod environment;
 mod pipelines;
 mod png;
 mod renderer;
 mod shaders;
+mod skybox;
 mod target;
 mod textures;
 mod uniforms;
 mod upload;
 
+pub use bake::BakedCube;
 pub use conv::TARGET_FORMATS;
+pub use environment::{Cube, CubeMade, CubeOptions, HDR_FORMAT, LDR_FORMAT};
 pub use png::{encode as encode_png, write_png};
 pub use renderer::{render, Frame, Prepared, PreparedScene, RenderOptions, Renderer, Timings};
 pub use target::{HostDepth, HostTarget, Target, COLOR_FORMAT, DEPTH_FORMAT};

@@ -1,5 +1,5 @@
-//! The mesh pipelines a scene needs: one permutation per texture-unit count that some
-//! material uses, for the target's colour format and sample count, and no others.
+//! The mesh pipelines a scene needs: one permutation per (texture-unit count, environment
+//! lookup) that some draw uses, for the target's colour format and sample count, and no others.
 
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -7,19 +7,30 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::target::DEPTH_FORMAT;
-use super::uniforms::{FrameUniforms, MaterialUniforms, ObjectPush, MAX_UNITS};
+use super::environment::ENV_SET;
+use super::uniforms::{EnvironmentUniforms, FrameUniforms, MaterialUniforms, ObjectPush, MAX_UNITS};
 use super::upload::{FRAME_SET, MATERIAL_SET};
 use crate::gpu::descriptors::PipelineLayout;
-use crate::gpu::pipeline::{GraphicsDesc, Pipeline, VertexStream};
+use crate::gpu::pipeline::{DepthTest, GraphicsDesc, Pipeline, VertexStream};
 use crate::gpu::shader::ShaderModule;
 use super::shaders;
 use crate::gpu::{Context, GpuError};
 
+/// What a mesh draw's fragment shader reads: its texture units, and whether it looks up the
+/// environment (set 2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Permutation {
+    /// Texture units.
+    pub units: u32,
+    /// Reflects or refracts the environment.
+    pub env: bool,
+}
+
 /// What a mesh pipeline is made for: its permutation and its target.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub struct PipelineKey {
-    /// Texture units the fragment shader reads.
-    pub units: u32,
+    /// The shader permutation.
+    pub permutation: Permutation,
     /// The colour attachment's format, as its raw value.
     pub format: i32,
     /// The sample count, as its raw value.
@@ -39,9 +50,10 @@ const NORMAL: VertexStream = VertexStream { location: 1, format: vk::Format::R32
 const UV: VertexStream = VertexStream { location: 2, format: vk::Format::R32G32_SFLOAT, stride: 8 };
 
 impl MeshPipeline {
-    /// Compiles the permutation for `units` texture units, drawing into `format` at `samples`.
-    pub fn new(ctx: &Context, units: u32, format: vk::Format, samples: vk::SampleCountFlags) -> Result<Self, GpuError> {
+    /// Compiles `permutation`, drawing into `format` at `samples`.
+    pub fn new(ctx: &Context, permutation: Permutation, format: vk::Format, samples: vk::SampleCountFlags) -> Result<Self, GpuError> {
         let device = ctx.device();
+        let Permutation { units, env } = permutation;
         if units as usize > MAX_UNITS {
             return Err(GpuError::Unsupported(format!("{units} texture units; at most {MAX_UNITS} are supported")));
         }
@@ -54,7 +66,8 @@ impl MeshPipeline {
         }
         let uses_uv = units > 0;
         let vs = ShaderModule::new(device, shaders::find("mesh.vert", if uses_uv { "uv" } else { "plain" })?, ctx.shader_compiler())?;
-        let fs = ShaderModule::new(device, shaders::find("mesh.frag", &format!("units{units}"))?, ctx.shader_compiler())?;
+        let variant = format!("units{units}{}", if env { "_env" } else { "" });
+        let fs = ShaderModule::new(device, shaders::find("mesh.frag", &variant)?, ctx.shader_compiler())?;
         let layout = PipelineLayout::from_shaders(device, &[&vs, &fs])?;
         layout.expect_uniform(FRAME_SET, 0, std::mem::size_of::<FrameUniforms>())?;
         layout.expect_uniform(MATERIAL_SET, 0, std::mem::size_of::<MaterialUniforms>())?;
@@ -73,13 +86,17 @@ impl MeshPipeline {
                 samples,
                 // OBJ files disagree about winding; draw both sides and let depth sort it out.
                 cull_mode: vk::CullModeFlags::NONE,
+                depth: DepthTest::OPAQUE,
             },
         )?;
-        let name = format!("ashlar pipeline units={units} samples={} format={format:?}", samples.as_raw());
+        if env {
+            layout.expect_uniform(ENV_SET, 2, std::mem::size_of::<EnvironmentUniforms>())?;
+        }
+        let name = format!("ashlar pipeline units={units} env={env} samples={} format={format:?}", samples.as_raw());
         device.set_name(pipeline.raw, &name);
         device.set_name(layout.raw, &format!("{name} layout"));
         device.set_name(vs.raw, &format!("ashlar shader mesh.vert {}", if uses_uv { "uv" } else { "plain" }));
-        device.set_name(fs.raw, &format!("ashlar shader mesh.frag units{units}"));
+        device.set_name(fs.raw, &format!("ashlar shader mesh.frag {variant}"));
         Ok(Self { layout, pipeline, uses_uv, _modules: [vs, fs] })
     }
 }
@@ -91,28 +108,28 @@ pub struct PipelineSet {
 }
 
 impl PipelineSet {
-    /// The pipelines for each unit count in `used`, drawing into `format` at `samples`: made
-    /// where missing, shared where already made. Returns them by unit count.
-    pub fn for_units(
+    /// The pipelines for each permutation in `used`, drawing into `format` at `samples`: made
+    /// where missing, shared where already made. Returns them by permutation.
+    pub fn for_permutations(
         &self,
         ctx: &Context,
-        used: impl IntoIterator<Item = u32>,
+        used: impl IntoIterator<Item = Permutation>,
         format: vk::Format,
         samples: vk::SampleCountFlags,
-    ) -> Result<BTreeMap<u32, Arc<MeshPipeline>>, GpuError> {
+    ) -> Result<BTreeMap<Permutation, Arc<MeshPipeline>>, GpuError> {
         let mut out = BTreeMap::new();
         let mut made = self.made.lock().map_err(|_| GpuError::Config("pipeline set lock poisoned".into()))?;
-        for units in used {
-            let key = PipelineKey { units, format: format.as_raw(), samples: samples.as_raw() };
+        for permutation in used {
+            let key = PipelineKey { permutation, format: format.as_raw(), samples: samples.as_raw() };
             let p = match made.get(&key) {
                 Some(p) => p.clone(),
                 None => {
-                    let p = Arc::new(MeshPipeline::new(ctx, units, format, samples)?);
+                    let p = Arc::new(MeshPipeline::new(ctx, permutation, format, samples)?);
                     made.insert(key, p.clone());
                     p
                 }
             };
-            out.insert(units, p);
+            out.insert(permutation, p);
         }
         Ok(out)
     }

@@ -11,10 +11,12 @@ use std::time::{Duration, Instant};
 
 use ash::vk;
 
-use super::pipelines::{MeshPipeline, PipelineSet};
+use super::environment::{stage_cube, Converter, CubeOptions, GpuEnvironment, ENV_SET};
+use super::pipelines::{MeshPipeline, Permutation, PipelineSet};
+use super::skybox::SkyboxPipeline;
 use super::target::{Target, COLOR_FORMAT};
 use super::uniforms::{FrameUniforms, MAX_LIGHTS};
-use super::upload::{used_unit_counts, GpuScene, FRAME_SET, MATERIAL_SET};
+use super::upload::{used_permutations, EnvSets, GpuScene, FRAME_SET, MATERIAL_SET};
 use crate::gpu::Readback;
 use crate::gpu::SamplerCache;
 use crate::gpu::{PendingUpload, Staging};
@@ -51,12 +53,16 @@ pub struct Timings {
 pub struct RenderOptions {
     /// Make every mip chain on the CPU even where the GPU could blit it.
     pub force_cpu_mips: bool,
+    /// Convert equirectangular environments with the CPU reference, not the compute pass.
+    pub cpu_cubemap: bool,
 }
 
 /// What every scene drawn on one context shares: pipelines and samplers.
 pub struct Renderer<'c> {
     ctx: &'c Context,
     pipelines: PipelineSet,
+    skyboxes: std::sync::Mutex<std::collections::BTreeMap<(i32, u32), Arc<SkyboxPipeline>>>,
+    converter: std::sync::Mutex<Option<Arc<Converter>>>,
     samplers: Arc<SamplerCache>,
     options: RenderOptions,
 }
@@ -65,7 +71,10 @@ pub struct Renderer<'c> {
 pub struct PreparedScene {
     // Drop order: data referencing the pipelines' layouts goes first.
     gpu: GpuScene,
-    pipelines: std::collections::BTreeMap<u32, Arc<MeshPipeline>>,
+    environments: Vec<GpuEnvironment>,
+    pipelines: std::collections::BTreeMap<Permutation, Arc<MeshPipeline>>,
+    skybox: Option<(Arc<SkyboxPipeline>, vk::DescriptorSet)>,
+    made: Vec<String>,
     background: [f32; 3],
     format: vk::Format,
     samples: vk::SampleCountFlags,
@@ -79,21 +88,76 @@ impl PreparedScene {
         self.pipelines.len()
     }
 
-    /// How many textures it uploaded.
+    /// How many textures it uploaded (environment cubes not counted).
     pub fn texture_count(&self) -> usize {
         self.gpu.textures.len()
+    }
+
+    /// How many environment cubes it made: the scene's, and each MTL `refl` map's.
+    pub fn environment_count(&self) -> usize {
+        self.environments.len()
+    }
+
+    /// Whether it draws a skybox.
+    pub fn has_skybox(&self) -> bool {
+        self.skybox.is_some()
+    }
+
+    /// What preparing the scene made, one line each: pipelines, textures, environment cubes
+    /// (with how each was made) and the skybox. Nothing else was compiled or uploaded.
+    pub fn report(&self) -> Vec<String> {
+        self.made.clone()
     }
 }
 
 impl<'c> Renderer<'c> {
     /// A renderer on `ctx`.
     pub fn new(ctx: &'c Context, options: RenderOptions) -> Self {
-        Self { ctx, pipelines: PipelineSet::default(), samplers: Arc::new(SamplerCache::new(ctx.device())), options }
+        Self {
+            ctx,
+            pipelines: PipelineSet::default(),
+            skyboxes: Default::default(),
+            converter: Default::default(),
+            samplers: Arc::new(SamplerCache::new(ctx.device())),
+            options,
+        }
     }
 
-    /// How many pipelines all scenes so far needed.
+    /// How many pipelines all scenes so far needed (mesh permutations and skyboxes).
     pub fn pipeline_count(&self) -> usize {
-        self.pipelines.len()
+        self.pipelines.len() + self.skyboxes.lock().map(|s| s.len()).unwrap_or(0)
+    }
+
+    /// The equirectangular conversion pipeline, compiled on first use.
+    pub(crate) fn converter(&self) -> Result<Arc<Converter>, GpuError> {
+        let mut c = self.converter.lock().map_err(|_| GpuError::Config("converter lock poisoned".into()))?;
+        if c.is_none() {
+            *c = Some(Arc::new(Converter::new(self.ctx)?));
+        }
+        Ok(c.clone().expect("just made"))
+    }
+
+    fn skybox(&self, format: vk::Format, samples: vk::SampleCountFlags) -> Result<Arc<SkyboxPipeline>, GpuError> {
+        let mut made = self.skyboxes.lock().map_err(|_| GpuError::Config("skybox lock poisoned".into()))?;
+        let key = (format.as_raw(), samples.as_raw());
+        if let Some(p) = made.get(&key) {
+            return Ok(p.clone());
+        }
+        let p = Arc::new(SkyboxPipeline::new(self.ctx, format, samples)?);
+        made.insert(key, p.clone());
+        Ok(p)
+    }
+
+    pub(crate) fn cube_options(&self) -> CubeOptions {
+        CubeOptions { cpu_conversion: self.options.cpu_cubemap, cpu_mips: self.options.force_cpu_mips, mipmaps: true }
+    }
+
+    pub(crate) fn context(&self) -> &Context {
+        self.ctx
+    }
+
+    pub(crate) fn samplers(&self) -> &Arc<SamplerCache> {
+        &self.samplers
     }
 
     /// How many distinct samplers all scenes so far needed.
@@ -110,22 +174,71 @@ impl<'c> Renderer<'c> {
             .into());
         }
         let t = Instant::now();
-        // Compile only the permutations the scene's materials use.
-        let pipelines = self.pipelines.for_units(self.ctx, used_unit_counts(scene), target.format(), target.samples())?;
+        // Compile only the permutations the scene's draws use, and the skybox if it is drawn.
+        let (format, samples) = (target.format(), target.samples());
+        let pipelines = self.pipelines.for_permutations(self.ctx, used_permutations(scene), format, samples)?;
+        let sky = scene.environment.as_ref().is_some_and(|e| e.skybox);
+        let skybox = if sky { Some(self.skybox(format, samples)?) } else { None };
         let pipeline = t.elapsed();
         let t = Instant::now();
         let device = self.ctx.device();
-        let mut gpu = GpuScene::upload(device, &pipelines, &self.samplers, scene, self.options.force_cpu_mips, staging)?;
+        let mut made = Vec::new();
+        let mut environments = Vec::new();
+        let mut envs = EnvSets::default();
+        // The layout environment sets are made from: any pipeline that reads set 2.
+        let env_layout = skybox.as_ref().map(|s| &s.layout).or_else(|| pipelines.iter().find(|(p, _)| p.env).map(|(_, p)| &p.layout));
+        if let Some(layout) = env_layout {
+            let uses_scene = scene.objects.iter().any(|o| o.environment.is_some());
+            if let Some(env) = scene.environment.as_ref().filter(|e| e.skybox || uses_scene) {
+                let cube = stage_cube(device, || self.converter(), &self.samplers, staging, env, &self.cube_options())?;
+                made.push(format!("environment: {}", cube.describe()));
+                let e = GpuEnvironment::new(device, layout, &self.samplers, cube, env.rotation(), env.exposure_scale())?;
+                envs.scene = Some((e.set, (e.cube.levels() - 1) as f32));
+                environments.push(e);
+            }
+            for (oi, o) in scene.objects.iter().enumerate() {
+                for r in &o.mesh.ranges {
+                    let m = &o.mesh.materials[r.material];
+                    let Some(me) = m.environment.as_ref().filter(|e| e.image.is_some()) else { continue };
+                    if envs.materials.contains_key(&(oi, r.material)) {
+                        continue;
+                    }
+                    let mut env = crate::model::Environment::new(me.source.clone());
+                    env.image = me.image.clone();
+                    let cube = stage_cube(device, || self.converter(), &self.samplers, staging, &env, &self.cube_options())?;
+                    made.push(format!("environment of material {}: {}", m.name, cube.describe()));
+                    let e = GpuEnvironment::new(device, layout, &self.samplers, cube, glam::DMat3::IDENTITY, 1.0)?;
+                    envs.materials.insert((oi, r.material), (e.set, (e.cube.levels() - 1) as f32));
+                    environments.push(e);
+                }
+            }
+        }
+        let frame_layout = match (pipelines.values().next(), &skybox) {
+            (Some(p), _) => &p.layout,
+            (None, Some(s)) => &s.layout,
+            (None, None) => return Err(crate::Error::Usage("the scene draws nothing: no objects and no skybox".into())),
+        };
+        let mut gpu = GpuScene::upload(device, frame_layout, &pipelines, &self.samplers, scene, &envs, self.options.force_cpu_mips, staging)?;
         let extent = target.extent();
         let aspect = extent.width as f32 / extent.height as f32;
         let camera = scene.camera_for(aspect);
         gpu.set_frame(&FrameUniforms::new(&camera, aspect, scene.ambient, &scene.lights_for(&camera)))?;
+        let names: Vec<String> = pipelines.keys().map(|p| format!("units{}{}", p.units, if p.env { "+env" } else { "" })).collect();
+        made.insert(0, format!("pipelines: {}{}", names.join(", "), if sky { ", skybox" } else { "" }));
+        made.insert(1, format!("textures: {}", gpu.textures.len()));
+        let skybox = match (skybox, envs.scene) {
+            (Some(p), Some((set, _))) => Some((p, set)),
+            _ => None,
+        };
         Ok(PreparedScene {
             gpu,
+            environments,
             pipelines,
+            skybox,
+            made,
             background: scene.output.background,
-            format: target.format(),
-            samples: target.samples(),
+            format,
+            samples,
             timings: Timings { pipeline, upload: t.elapsed(), ..Default::default() },
         })
     }
@@ -164,8 +277,9 @@ impl<'c> Renderer<'c> {
     ///    `COLOR_ATTACHMENT_OPTIMAL` (`COLOR_ATTACHMENT_OUTPUT`, colour read and write) and the
     ///    depth image to `DEPTH_ATTACHMENT_OPTIMAL` (early and late fragment tests);
     /// 2. the pass: vertex and index buffers read at `VERTEX_INPUT`, uniforms at the vertex
-    ///    and fragment shaders, textures sampled in `SHADER_READ_ONLY_OPTIMAL` at
-    ///    `FRAGMENT_SHADER`; all written by `prepare`, whose own barriers cover them;
+    ///    and fragment shaders, textures and environment cubes sampled in
+    ///    `SHADER_READ_ONLY_OPTIMAL` at `FRAGMENT_SHADER`; all written by `prepare`, whose own
+    ///    barriers cover them; the skybox, if any, drawn last;
     /// 3. for a host's target, one barrier from `COLOR_ATTACHMENT_OPTIMAL` (colour write at
     ///    `COLOR_ATTACHMENT_OUTPUT`) to the target's exit access, and likewise for a host's
     ///    depth image.
@@ -179,19 +293,19 @@ impl<'c> Renderer<'c> {
         let device = self.ctx.device();
         let raw = device.raw();
         target.begin(device, cmd, scene.background);
-        let mut bound: Option<u32> = None;
+        let mut bound: Option<Permutation> = None;
         for o in &scene.gpu.objects {
             // SAFETY: `cmd` is recording inside the pass begun above; every handle bound
             // belongs to `scene`, which the caller keeps alive until execution.
             unsafe { raw.cmd_bind_index_buffer(cmd, o.indices.raw(), 0, vk::IndexType::UINT32) };
             for d in &o.draws {
-                let p = &scene.pipelines[&d.units];
+                let p = &scene.pipelines[&d.permutation];
                 // SAFETY: as above; the pipeline matches the target (checked on entry).
                 unsafe {
-                    if bound != Some(d.units) {
+                    if bound != Some(d.permutation) {
                         raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p.pipeline.raw);
                         raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, FRAME_SET, &[scene.gpu.frame_set], &[]);
-                        bound = Some(d.units);
+                        bound = Some(d.permutation);
                     }
                     // Each draw binds the streams its permutation reads: UVs only when textured.
                     let n = if p.uses_uv { 3 } else { 2 };
@@ -201,8 +315,21 @@ impl<'c> Renderer<'c> {
                         raw.cmd_push_constants(cmd, p.layout.raw, range.stage_flags, 0, bytemuck::bytes_of(&o.push));
                     }
                     raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, MATERIAL_SET, &[d.set], &[]);
+                    if let Some(env) = d.env {
+                        raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, ENV_SET, &[env], &[]);
+                    }
                     raw.cmd_draw_indexed(cmd, d.range.count, 1, d.range.first, 0, 0);
                 }
+            }
+        }
+        if let Some((sky, env)) = &scene.skybox {
+            // After every mesh: its depth test leaves only the uncovered pixels.
+            // SAFETY: as above; the skybox pipeline was made for this target's format.
+            unsafe {
+                raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, sky.pipeline.raw);
+                raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, sky.layout.raw, FRAME_SET, &[scene.gpu.frame_set], &[]);
+                raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, sky.layout.raw, ENV_SET, &[*env], &[]);
+                raw.cmd_draw(cmd, 3, 1, 0, 0);
             }
         }
         target.end(device, cmd);
@@ -237,6 +364,11 @@ impl<'c> Renderer<'c> {
     /// Prepares, draws and reads back `scene` in a target of its own output size, then frees
     /// the scene's objects (pipelines and samplers stay for the next scene).
     pub fn render(&self, scene: &Scene) -> Result<(Frame, Timings)> {
+        self.render_reported(scene).map(|(f, t, _)| (f, t))
+    }
+
+    /// As [`Renderer::render`], with [`PreparedScene::report`]: what the scene made.
+    pub fn render_reported(&self, scene: &Scene) -> Result<(Frame, Timings, Vec<String>)> {
         let [w, h] = scene.output.size;
         let target = Target::new(self.ctx.device(), w, h, scene.output.samples)?;
         let prepared = self.prepare(scene, &target)?;
@@ -245,7 +377,7 @@ impl<'c> Renderer<'c> {
         let t = Instant::now();
         let frame = self.read(&target)?;
         timings.readback = t.elapsed();
-        Ok((frame, timings))
+        Ok((frame, timings, prepared.report()))
     }
 }
 

@@ -5,7 +5,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 
 use crate::model::Combine;
-use crate::model::{Camera, Light, Material, Wrap};
+use crate::model::{Camera, EnvMode, Light, Material, ObjectEnvironment, Wrap};
 
 /// `MAX_LIGHTS` in `shaders/frame.glsl`.
 pub const MAX_LIGHTS: usize = 4;
@@ -26,6 +26,8 @@ pub struct FrameUniforms {
     pub ambient: [f32; 4],
     pub lights: [LightUniform; MAX_LIGHTS],
     pub counts: [u32; 4],
+    /// Columns 0..2 take NDC (x, y, 1) to the world-space view ray, for the skybox.
+    pub sky: [[f32; 4]; 4],
 }
 
 impl FrameUniforms {
@@ -39,8 +41,21 @@ impl FrameUniforms {
             slot.color = l.color.extend(1.0).to_array();
         }
         u.counts[0] = lights.len().min(MAX_LIGHTS) as u32;
+        u.sky = sky_rays(camera, aspect).to_cols_array_2d();
         u
     }
+}
+
+/// The matrix taking NDC (x, y, 1) to the view ray through that point, built from the camera's
+/// basis rather than by inverting `view_proj`, whose near and far planes (fitted tightly to
+/// the scene) would cost precision. NDC y points down the image (see `Camera::view_proj`).
+fn sky_rays(camera: &Camera, aspect: f32) -> Mat4 {
+    let forward = camera.forward();
+    let right = forward.cross(camera.up).normalize_or(glam::Vec3::X);
+    let up = right.cross(forward);
+    let ty = (camera.fov_y.to_radians() * 0.5).tan();
+    let tx = ty * aspect;
+    Mat4::from_cols((right * tx).extend(0.0), (-up * ty).extend(0.0), forward.extend(0.0), glam::Vec4::W)
 }
 
 /// `MAX_UNITS` in `shaders/material.glsl`.
@@ -56,6 +71,10 @@ pub struct MaterialUniforms {
     pub uv: [[f32; 4]; MAX_UNITS],
     pub combine: [u32; MAX_UNITS],
     pub flags: [u32; 4],
+    /// x: 0 none, 1 reflect, 2 refract, 3 fresnel; y: 1 = glossy.
+    pub env_mode: [u32; 4],
+    /// x: ior, y: mix, z: the glossy level.
+    pub env_params: [f32; 4],
 }
 
 impl From<&Material> for MaterialUniforms {
@@ -70,6 +89,8 @@ impl From<&Material> for MaterialUniforms {
             uv: [[1.0, 1.0, 0.0, 0.0]; MAX_UNITS],
             combine: [0; MAX_UNITS],
             flags: [m.unlit as u32, 0, 0, 0],
+            env_mode: [0; 4],
+            env_params: [1.0, 0.0, 0.0, 0.0],
         };
         for (i, unit) in m.units.iter().take(MAX_UNITS).enumerate() {
             let [ou, ov] = [0, 1].map(|a| wrap_offset(unit.uv_offset[a], unit.sampler.wrap[a]));
@@ -82,6 +103,41 @@ impl From<&Material> for MaterialUniforms {
         }
         u
     }
+}
+
+impl MaterialUniforms {
+    /// With the object's environment lookup; `last_level` is the cube's last mip level, which
+    /// the glossy mapping spreads Ns over.
+    pub fn with_environment(mut self, env: Option<&ObjectEnvironment>, shininess: f32, last_level: f32) -> Self {
+        if let Some(e) = env {
+            let mode = match e.mode {
+                EnvMode::Reflect => 1,
+                EnvMode::Refract => 2,
+                EnvMode::Fresnel => 3,
+            };
+            self.env_mode = [mode, e.glossy as u32, 0, 0];
+            self.env_params = [e.ior, e.mix, glossy_level(shininess, last_level), 0.0];
+        }
+        self
+    }
+}
+
+/// The mip level a Phong exponent reads in a chain whose level l was convolved with the lobe
+/// of perceptual roughness r = l / last (see `render::environment`): Ns maps to GGX
+/// α = sqrt(2 / (Ns + 2)) (Walter et al.'s Phong–Beckmann correspondence), and r = sqrt(α).
+pub fn glossy_level(shininess: f32, last_level: f32) -> f32 {
+    let alpha = (2.0 / (shininess.max(0.0) + 2.0)).sqrt();
+    (alpha.sqrt() * last_level).clamp(0.0, last_level.max(0.0))
+}
+
+/// `Environment` in `shaders/environment.glsl`: set 2, binding 2.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct EnvironmentUniforms {
+    /// World direction to map direction.
+    pub rotation: [[f32; 4]; 4],
+    /// x: exposure scale, y: the last mip level.
+    pub params: [f32; 4],
 }
 
 /// A UV offset reduced by whole periods of its wrap mode (1 for repeat, 2 for mirror), which

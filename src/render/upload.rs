@@ -10,17 +10,17 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use super::conv;
-use super::pipelines::MeshPipeline;
+use super::pipelines::{MeshPipeline, Permutation};
 use super::textures;
 use super::uniforms::{FrameUniforms, MaterialUniforms, ObjectPush};
 use crate::gpu::Buffer;
-use crate::gpu::descriptors::{write_uniform, DescriptorPool};
+use crate::gpu::descriptors::{write_image, write_sampler, write_uniform, DescriptorPool, PipelineLayout};
 use crate::gpu::SamplerCache;
 use crate::gpu::Staging;
 use crate::gpu::Texture as GpuTexture;
 use crate::gpu::Device;
 use crate::model::Texture;
-use crate::model::{DrawRange, Scene};
+use crate::model::{DrawRange, EnvMode, Material, Object, ObjectEnvironment, Scene};
 use crate::{Error, Result};
 
 /// The descriptor set of per-frame data (camera, lights).
@@ -28,11 +28,13 @@ pub const FRAME_SET: u32 = 0;
 /// The descriptor set of one material (uniforms and texture units).
 pub const MATERIAL_SET: u32 = 1;
 
-/// One draw range with its permutation and material set.
+/// One draw range with its permutation, material set and environment set.
 pub struct Draw {
     pub(crate) range: DrawRange,
-    pub(crate) units: u32,
+    pub(crate) permutation: Permutation,
     pub(crate) set: vk::DescriptorSet,
+    /// Set 2, for permutations that look up the environment.
+    pub(crate) env: Option<vk::DescriptorSet>,
 }
 
 /// One object's buffers and draws.
@@ -42,6 +44,16 @@ pub struct GpuObject {
     pub(crate) indices: Buffer,
     pub(crate) draws: Vec<Draw>,
     pub(crate) push: ObjectPush,
+}
+
+/// The environment sets a scene's draws read: the scene's, and each material's own (MTL
+/// `refl`), with the last mip level of each cube (which glossy reflections spread Ns over).
+#[derive(Default)]
+pub struct EnvSets {
+    /// The scene's `[environment]`.
+    pub scene: Option<(vk::DescriptorSet, f32)>,
+    /// By (object, material) index.
+    pub materials: BTreeMap<(usize, usize), (vk::DescriptorSet, f32)>,
 }
 
 /// Everything a scene uploaded.
@@ -60,26 +72,47 @@ fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
     bytemuck::cast_slice(v)
 }
 
-/// The unit count of each material a draw uses: which pipelines the scene needs.
+/// The unit count of each material a draw uses.
 pub fn used_unit_counts(scene: &Scene) -> Vec<u32> {
-    let mut v: Vec<u32> = scene
+    let mut v: Vec<u32> = used_permutations(scene).into_iter().map(|p| p.units).collect();
+    v.dedup();
+    v
+}
+
+/// Whether object `o`'s material `m` looks up an environment: its own `[object.environment]`,
+/// or the material's MTL `refl`.
+pub fn uses_environment(o: &Object, m: &Material) -> bool {
+    o.environment.is_some() || m.environment.as_ref().is_some_and(|e| e.image.is_some())
+}
+
+/// The permutation of each (object, material) a draw uses: which pipelines the scene needs.
+pub fn used_permutations(scene: &Scene) -> Vec<Permutation> {
+    let mut v: Vec<Permutation> = scene
         .objects
         .iter()
-        .flat_map(|o| o.mesh.ranges.iter().map(|r| o.mesh.materials[r.material].units.len() as u32))
+        .flat_map(|o| o.mesh.ranges.iter().map(move |r| permutation_of(o, &o.mesh.materials[r.material])))
         .collect();
     v.sort_unstable();
     v.dedup();
     v
 }
 
+fn permutation_of(o: &Object, m: &Material) -> Permutation {
+    Permutation { units: m.units.len() as u32, env: uses_environment(o, m) }
+}
+
 impl GpuScene {
     /// Makes the scene's buffers, textures and descriptor sets, staging every upload into
-    /// `staging` (which the caller submits or records).
+    /// `staging` (which the caller submits or records). The frame set comes from
+    /// `frame_layout`, whose set 0 every pipeline of the scene defines identically.
+    #[allow(clippy::too_many_arguments)]
     pub fn upload(
         device: &Device,
-        pipelines: &BTreeMap<u32, Arc<MeshPipeline>>,
+        frame_layout: &PipelineLayout,
+        pipelines: &BTreeMap<Permutation, Arc<MeshPipeline>>,
         samplers: &Arc<SamplerCache>,
         scene: &Scene,
+        envs: &EnvSets,
         force_cpu_mips: bool,
         staging: &mut Staging,
     ) -> Result<Self> {
@@ -91,30 +124,39 @@ impl GpuScene {
                 slots.entry((oi, r.material)).or_insert(next);
             }
         }
-        let units_of = |oi: usize, mi: usize| scene.objects[oi].mesh.materials[mi].units.len() as u32;
-        let mut pools = Vec::new();
+        let perm_of = |oi: usize, mi: usize| permutation_of(&scene.objects[oi], &scene.objects[oi].mesh.materials[mi]);
+        let mut pools = vec![DescriptorPool::new(device, frame_layout, &[(FRAME_SET, 1)])?];
         let mut pool_of = BTreeMap::new();
-        for (units, p) in pipelines {
-            let count = slots.keys().filter(|&&(oi, mi)| units_of(oi, mi) == *units).count() as u32;
-            let sets: &[(u32, u32)] = if pools.is_empty() { &[(FRAME_SET, 1), (MATERIAL_SET, count)] } else { &[(MATERIAL_SET, count)] };
-            pool_of.insert(*units, pools.len());
-            pools.push(DescriptorPool::new(device, &p.layout, sets)?);
+        for (perm, p) in pipelines {
+            let count = slots.keys().filter(|&&(oi, mi)| perm_of(oi, mi) == *perm).count() as u32;
+            pool_of.insert(*perm, pools.len());
+            pools.push(DescriptorPool::new(device, &p.layout, &[(MATERIAL_SET, count)])?);
         }
-        let any = pipelines.values().next().ok_or_else(|| Error::Usage("the scene draws nothing".into()))?;
 
         let frame_size = std::mem::size_of::<FrameUniforms>() as u64;
         let frame = Buffer::new(device, "ashlar frame uniforms", frame_size, vk::BufferUsageFlags::UNIFORM_BUFFER, MemoryLocation::CpuToGpu)?;
-        // Set 0 is defined identically in every permutation, so one set serves them all.
-        let frame_set = pools[0].allocate(&any.layout, FRAME_SET)?;
+        // Set 0 is defined identically in every pipeline, so one set serves them all.
+        let frame_set = pools[0].allocate(frame_layout, FRAME_SET)?;
         write_uniform(device, frame_set, 0, &frame, 0, frame_size);
 
+        let env_of = |oi: usize, mi: usize| envs.materials.get(&(oi, mi)).copied().or(envs.scene);
         // One buffer for all materials, each at an offset the device's alignment allows.
         let align = device.limits().min_uniform_buffer_offset_alignment.max(1);
         let size = std::mem::size_of::<MaterialUniforms>() as u64;
         let stride = size.div_ceil(align) * align;
         let mut material_bytes = vec![0u8; (stride * slots.len() as u64) as usize];
         for (&(oi, mi), &slot) in &slots {
-            let u = MaterialUniforms::from(&scene.objects[oi].mesh.materials[mi]);
+            let o = &scene.objects[oi];
+            let m = &o.mesh.materials[mi];
+            let u = match uses_environment(o, m) {
+                true => {
+                    let Some((_, last)) = env_of(oi, mi) else {
+                        return Err(Error::Usage(format!("`{}` looks up an environment, but the scene has no [environment]", o.name)));
+                    };
+                    MaterialUniforms::from(m).with_environment(Some(&environment_of(o, m)), m.shininess, last)
+                }
+                false => MaterialUniforms::from(m),
+            };
             let at = slot * stride as usize;
             material_bytes[at..at + size as usize].copy_from_slice(bytemuck::bytes_of(&u));
         }
@@ -127,9 +169,9 @@ impl GpuScene {
         let mut sets = BTreeMap::new();
         for (&(oi, mi), &slot) in &slots {
             let material = &scene.objects[oi].mesh.materials[mi];
-            let units = material.units.len() as u32;
-            let pipeline = &pipelines[&units];
-            let set = pools[pool_of[&units]].allocate(&pipeline.layout, MATERIAL_SET)?;
+            let perm = perm_of(oi, mi);
+            let pipeline = &pipelines[&perm];
+            let set = pools[pool_of[&perm]].allocate(&pipeline.layout, MATERIAL_SET)?;
             device.set_name(set, &format!("ashlar material {} of {}", material.name, scene.objects[oi].name));
             write_uniform(device, set, 0, materials.as_ref().expect("slots exist"), slot as u64 * stride, size);
             for (i, unit) in material.units.iter().enumerate() {
@@ -148,9 +190,9 @@ impl GpuScene {
                 let sampler = samplers.get(&conv::sampler(&unit.sampler), &name)?;
                 write_unit(device, set, i as u32, textures[t].2.image.view(), sampler);
             }
-            sets.insert((oi, mi), (set, units));
+            let env = if perm.env { env_of(oi, mi).map(|e| e.0) } else { None };
+            sets.insert((oi, mi), (set, perm, env));
         }
-
         let mut objects = Vec::new();
         for (oi, o) in scene.objects.iter().enumerate() {
             let m = &o.mesh;
@@ -177,8 +219,8 @@ impl GpuScene {
                 .ranges
                 .iter()
                 .map(|r| {
-                    let (set, units) = sets[&(oi, r.material)];
-                    Draw { range: *r, units, set }
+                    let (set, permutation, env) = sets[&(oi, r.material)];
+                    Draw { range: *r, permutation, set, env }
                 })
                 .collect();
             objects.push(GpuObject { streams, indices, draws, push: ObjectPush::new(o.transform) });
@@ -192,15 +234,18 @@ impl GpuScene {
     }
 }
 
+/// The environment lookup of object `o`'s material `m`: the object's own table, or else
+/// the material's MTL `refl` as a mirror weighted by its mix.
+fn environment_of(o: &Object, m: &Material) -> ObjectEnvironment {
+    match (&o.environment, &m.environment) {
+        (Some(e), _) => *e,
+        (None, Some(me)) => ObjectEnvironment { mode: EnvMode::Reflect, mix: me.mix, ..ObjectEnvironment::default() },
+        (None, None) => ObjectEnvironment::default(),
+    }
+}
+
 /// Unit `i`: its texture at binding 1 + 2i and its sampler at 2 + 2i (see shaders/units.glsl).
 fn write_unit(device: &Device, set: vk::DescriptorSet, i: u32, view: vk::ImageView, sampler: vk::Sampler) {
-    let image = [vk::DescriptorImageInfo { sampler: vk::Sampler::null(), image_view: view, image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL }];
-    let samp = [vk::DescriptorImageInfo { sampler, image_view: vk::ImageView::null(), image_layout: vk::ImageLayout::UNDEFINED }];
-    let writes = [
-        vk::WriteDescriptorSet::default().dst_set(set).dst_binding(1 + 2 * i).descriptor_type(vk::DescriptorType::SAMPLED_IMAGE).image_info(&image),
-        vk::WriteDescriptorSet::default().dst_set(set).dst_binding(2 + 2 * i).descriptor_type(vk::DescriptorType::SAMPLER).image_info(&samp),
-    ];
-    // SAFETY: the set is not in use by any pending command buffer (just allocated), and the
-    // view and sampler are alive for as long as the set (the scene holds both).
-    unsafe { device.raw.update_descriptor_sets(&writes, &[]) };
+    write_image(device, set, 1 + 2 * i, vk::DescriptorType::SAMPLED_IMAGE, view, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+    write_sampler(device, set, 2 + 2 * i, sampler);
 }

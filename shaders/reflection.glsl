@@ -1,0 +1,41 @@
+// Environment mapping of a surface, as the seed describes it: from the normal and the ray to
+// the eye, the direction of the incoming ray, looked up in the cube map. Needs frame.glsl,
+// material.glsl and environment.glsl.
+
+// Schlick's approximation of the Fresnel reflectance for a dielectric of this ior.
+float schlick(float cos_theta, float ior) {
+    float f0 = (ior - 1.0) / (ior + 1.0);
+    f0 *= f0;
+    return f0 + (1.0 - f0) * pow(1.0 - clamp(cos_theta, 0.0, 1.0), 5.0);
+}
+
+// Mixes the environment into the lit colour by the material's mix (1: environment only).
+vec3 apply_environment(vec3 lit, vec3 normal, vec3 position) {
+    uint mode = material.env_mode.x;
+    if (mode == 0u) {
+        return lit;
+    }
+    vec3 v = normalize(frame.eye.xyz - position);
+    vec3 n = normalize(normal);
+    // Meshes are drawn two-sided: shade the side the eye sees.
+    if (dot(n, v) < 0.0) {
+        n = -n;
+    }
+    float ior = material.env_params.x;
+    vec3 r = reflect(-v, n);
+    vec3 reflected = vec3(0.0);
+    if (mode != 2u) {
+        // Glossy: the material's Ns picks a level of the chain (see README, "Glossy reflection").
+        reflected = material.env_mode.y == 1u
+            ? env_sample_lod(r, material.env_params.z)
+            : env_sample(r);
+    }
+    vec3 refracted = vec3(0.0);
+    if (mode != 1u) {
+        vec3 t = refract(-v, n, 1.0 / ior);
+        // Total internal reflection returns zero: the light is reflected instead.
+        refracted = dot(t, t) == 0.0 ? env_sample(r) : env_sample(t);
+    }
+    vec3 e = mode == 1u ? reflected : mode == 2u ? refracted : mix(refracted, reflected, schlick(dot(n, v), ior));
+    return mix(lit, e, material.env_params.y);
+}

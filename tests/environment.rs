@@ -1,0 +1,314 @@
+//! Cube maps and environment mapping: the skybox looks the way the spec's face table and the
+//! stated equirectangular convention say, reflections and refractions follow the analytic
+//! sphere, the GPU conversion agrees with the CPU reference, and the faces meet at their seams.
+
+mod common;
+
+use std::path::Path;
+
+use ashlar::model::cubemap::{direction, equirect_direction, face_of, seam_ratio, Face, FACES};
+use ashlar::model::Scene;
+use ashlar::render::{CubeMade, CubeOptions};
+use ashlar::{Frame, RenderOptions, Renderer};
+use glam::DVec3;
+
+/// One saturated colour per face, in layer order (+X red, −X cyan, +Y green, −Y magenta,
+/// +Z blue, −Z yellow): 0 and 255 read the same in sRGB and linear.
+const COLOURS: [[u8; 3]; 6] = [[255, 0, 0], [0, 255, 255], [0, 255, 0], [255, 0, 255], [0, 0, 255], [255, 255, 0]];
+
+fn colour_of(d: DVec3) -> [u8; 3] {
+    COLOURS[face_of(d).0.layer()]
+}
+
+/// Six solid faces of `n`² in `dir`, named px.png .. nz.png.
+fn write_faces(dir: &Path, n: u32) {
+    for f in FACES {
+        let c = COLOURS[f.layer()];
+        image::RgbaImage::from_pixel(n, n, image::Rgba([c[0], c[1], c[2], 255])).save(dir.join(format!("{}.png", f.stem()))).unwrap();
+    }
+}
+
+/// An equirectangular PNG coloured by the face each texel's direction selects, made from the
+/// convention itself (`equirect_direction`), not from ashlar's conversion.
+fn write_equirect_faces(path: &Path, w: u32) {
+    let h = w / 2;
+    let img = image::RgbaImage::from_fn(w, h, |x, y| {
+        let c = colour_of(equirect_direction((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64));
+        image::Rgba([c[0], c[1], c[2], 255])
+    });
+    img.save(path).unwrap();
+}
+
+/// A smooth HDR equirectangular EXR: colour 0.5 + 0.5·d, so every direction has its own.
+pub fn write_gradient_exr(path: &Path, w: u32) {
+    let h = w / 2;
+    let img = image::Rgba32FImage::from_fn(w, h, |x, y| {
+        let d = equirect_direction((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64);
+        image::Rgba([0.5 + 0.5 * d.x as f32, 0.5 + 0.5 * d.y as f32, 0.5 + 0.5 * d.z as f32, 1.0])
+    });
+    img.save(path).unwrap();
+}
+
+fn faces_source() -> &'static str {
+    r#"{ faces = ["px.png", "nx.png", "py.png", "ny.png", "pz.png", "nz.png"] }"#
+}
+
+/// A scene file looking from the origin along `d` at the skybox of `source`.
+fn sky_scene(dir: &Path, source: &str, d: DVec3, extra: &str) -> Scene {
+    let up = if d.y.abs() > 0.9 * d.length() { "[0.0, 0.0, -1.0]" } else { "[0.0, 1.0, 0.0]" };
+    let text = format!(
+        "[output]\nsize = [15, 15]\nsamples = 1\n[camera]\neye = [0.0, 0.0, 0.0]\ntarget = [{}, {}, {}]\nup = {up}\nfov_y = 10.0\n[environment]\nsource = {source}\n{extra}\n",
+        d.x, d.y, d.z
+    );
+    let path = dir.join("sky.toml");
+    std::fs::write(&path, text).unwrap();
+    Scene::load(&path).unwrap()
+}
+
+fn centre(f: &Frame) -> [u8; 3] {
+    let i = ((f.height / 2 * f.width + f.width / 2) * 4) as usize;
+    [f.rgba[i], f.rgba[i + 1], f.rgba[i + 2]]
+}
+
+fn near(a: [u8; 3], b: [u8; 3], tol: u8) -> bool {
+    (0..3).all(|c| a[c].abs_diff(b[c]) <= tol)
+}
+
+const LOOKS: [[f64; 3]; 9] = [
+    [1.0, 0.0, 0.0],
+    [-1.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0],
+    [0.0, -1.0, 0.0],
+    [0.0, 0.0, 1.0],
+    [0.0, 0.0, -1.0],
+    [1.0, 0.5, 0.25],
+    [-0.3, 1.0, 0.6],
+    [0.2, -0.4, -1.0],
+];
+
+#[test]
+fn skybox_looks_where_the_face_table_and_the_equirect_convention_say() {
+    let dir = tempfile::tempdir().unwrap();
+    write_faces(dir.path(), 16);
+    write_equirect_faces(&dir.path().join("equi.png"), 512);
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    for look in LOOKS {
+        let d = DVec3::from(look);
+        for source in [faces_source(), "\"equi.png\""] {
+            let (frame, _) = renderer.render(&sky_scene(dir.path(), source, d, "")).unwrap();
+            let got = centre(&frame);
+            assert!(near(got, colour_of(d), 2), "looking along {d:?} at {source}: {got:?}, expected {:?}", colour_of(d));
+        }
+    }
+    // rotate_y turns the environment: +90° shows along −X what the map has along −Z.
+    let (frame, _) = renderer.render(&sky_scene(dir.path(), faces_source(), DVec3::NEG_X, "rotate_y = 90.0")).unwrap();
+    assert!(near(centre(&frame), COLOURS[Face::NegZ.layer()], 2), "rotated: {:?}", centre(&frame));
+    drop(renderer);
+    common::finish(ctx);
+}
+
+#[test]
+fn cube_maps_filter_seamlessly_across_faces() {
+    // Solid 8² faces, looking exactly at the +X/+Z edge, magnified: with seamless filtering
+    // the colour crosses the edge through mixtures of both faces; per-face clamping would
+    // jump from pure red to pure blue.
+    let dir = tempfile::tempdir().unwrap();
+    write_faces(dir.path(), 8);
+    let text = format!(
+        "[output]\nsize = [64, 8]\nsamples = 1\n[camera]\neye = [0.0, 0.0, 0.0]\ntarget = [1.0, 0.0, 1.0]\nfov_y = 2.0\n[environment]\nsource = {}\n",
+        faces_source()
+    );
+    std::fs::write(dir.path().join("edge.toml"), text).unwrap();
+    let scene = Scene::load(&dir.path().join("edge.toml")).unwrap();
+    let ctx = common::context(None);
+    let (frame, _) = ashlar::render(&ctx, &scene).unwrap();
+    let row: Vec<[u8; 3]> = (0..64).map(|x| {
+        let i = ((4 * 64 + x) * 4) as usize;
+        [frame.rgba[i], frame.rgba[i + 1], frame.rgba[i + 2]]
+    }).collect();
+    let mixed = row.iter().filter(|p| p[0] > 40 && p[2] > 40 && p[1] < 10).count();
+    assert!(mixed >= 16, "expected a band of red-blue mixtures across the edge: {row:?}");
+    // Ends: the faces either side (+X on the left looking along (1, 0, 1) with +Y up).
+    assert!(row[0][0] > row[0][2] && row[63][2] > row[63][0], "{:?} .. {:?}", row[0], row[63]);
+    common::finish(ctx);
+}
+
+/// A 64² render of a unit sphere at the origin from (0, 0, 4) with `table`, in a faces skybox.
+fn sphere_scene(dir: &Path, source: &str, table: &str, samples: u32) -> Scene {
+    let text = format!(
+        "[output]\nsize = [64, 64]\nsamples = {samples}\n[camera]\neye = [0.0, 0.0, 4.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y = 30.0\n\
+         [environment]\nsource = {source}\n[[object]]\nmesh = \"sphere\"\n{table}\n"
+    );
+    let path = dir.join("sphere.toml");
+    std::fs::write(&path, text).unwrap();
+    Scene::load(&path).unwrap()
+}
+
+/// The view ray through pixel (x, y) of the sphere scene, and where it meets the unit sphere.
+fn ray_hit(x: u32, y: u32) -> (DVec3, Option<DVec3>) {
+    let t = (15.0f64).to_radians().tan();
+    let (u, v) = ((x as f64 + 0.5) / 32.0 - 1.0, 1.0 - (y as f64 + 0.5) / 32.0);
+    let d = DVec3::new(u * t, v * t, -1.0).normalize();
+    let o = DVec3::new(0.0, 0.0, 4.0);
+    let b = o.dot(d);
+    let disc = b * b - (o.length_squared() - 1.0);
+    (d, (disc > 0.0).then(|| o + d * (-b - disc.sqrt())))
+}
+
+/// Whether a direction's face is unambiguous: its major axis clearly beats the others.
+fn clear_face(d: DVec3) -> bool {
+    let mut a = [d.x.abs(), d.y.abs(), d.z.abs()];
+    a.sort_by(f64::total_cmp);
+    a[2] > 1.3 * a[1]
+}
+
+#[test]
+fn a_mirror_sphere_reflects_what_the_analytic_sphere_would() {
+    let dir = tempfile::tempdir().unwrap();
+    write_faces(dir.path(), 16);
+    let ctx = common::context(None);
+    let (frame, _) = ashlar::render(&ctx, &sphere_scene(dir.path(), faces_source(), "[object.environment]\nmode = \"reflect\"", 1)).unwrap();
+    let (mut checked, mut wrong) = (0, Vec::new());
+    for y in 0..64 {
+        for x in 0..64 {
+            let (d, Some(p)) = ray_hit(x, y) else { continue };
+            let n = p.normalize();
+            if d.dot(n).abs() < 0.3 {
+                continue; // near the silhouette, tessellation moves the normal most
+            }
+            let r = d - 2.0 * d.dot(n) * n;
+            if !clear_face(r) {
+                continue;
+            }
+            checked += 1;
+            let i = ((y * 64 + x) * 4) as usize;
+            let got = [frame.rgba[i], frame.rgba[i + 1], frame.rgba[i + 2]];
+            if !near(got, colour_of(r), 12) {
+                wrong.push((x, y, got, colour_of(r)));
+            }
+        }
+    }
+    assert!(checked > 1000, "{checked}");
+    assert!(wrong.len() * 100 <= checked, "{} of {checked} pixels reflect the wrong face: {:?}", wrong.len(), &wrong[..wrong.len().min(8)]);
+    common::finish(ctx);
+}
+
+fn mean_and_worst(a: &Frame, b: &Frame) -> (f64, u8) {
+    let diffs: Vec<u8> = a.rgba.iter().zip(&b.rgba).map(|(x, y)| x.abs_diff(*y)).collect();
+    (diffs.iter().map(|&d| d as f64).sum::<f64>() / diffs.len() as f64, diffs.iter().copied().max().unwrap_or(0))
+}
+
+#[test]
+fn refraction_with_ior_1_looks_straight_through_and_fresnel_has_its_limits() {
+    let dir = tempfile::tempdir().unwrap();
+    write_gradient_exr(&dir.path().join("grad.exr"), 256);
+    let src = "\"grad.exr\"";
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let render = |table: &str| renderer.render(&sphere_scene(dir.path(), src, table, 1)).unwrap().0;
+    // The sky alone: an object that shows no environment and is pushed out of view.
+    let mut sky = sphere_scene(dir.path(), src, "", 1);
+    sky.objects[0].transform = glam::Mat4::from_translation(glam::Vec3::new(0.0, 0.0, 100.0));
+    let (sky, _) = renderer.render(&sky).unwrap();
+    let glass = render("[object.environment]\nmode = \"refract\"\nior = 1.0");
+    let (mean, worst) = mean_and_worst(&sky, &glass);
+    assert!(mean < 0.3 && worst <= 6, "ior 1 must vanish into the sky: mean {mean:.3}, worst {worst}");
+
+    // Fresnel at ior 1 is all refraction at normal incidence (F0 = 0): the sphere's centre is
+    // the sky's; towards grazing angles Schlick's term turns it into the mirror.
+    let fresnel = render("[object.environment]\nmode = \"fresnel\"\nior = 1.0");
+    let mirror = render("[object.environment]\nmode = \"reflect\"");
+    assert!(near(centre(&fresnel), centre(&sky), 2), "{:?} vs {:?}", centre(&fresnel), centre(&sky));
+    let (mut grazing, mut close) = (0, 0);
+    for y in 0..64 {
+        for x in 0..64 {
+            let (d, Some(p)) = ray_hit(x, y) else { continue };
+            let c = -d.dot(p.normalize());
+            if c > 0.12 {
+                continue;
+            }
+            grazing += 1;
+            let i = ((y * 64 + x) * 4) as usize;
+            let (f, m) = (&fresnel.rgba[i..i + 3], &mirror.rgba[i..i + 3]);
+            if (0..3).all(|k| f[k].abs_diff(m[k]) <= 24) {
+                close += 1;
+            }
+        }
+    }
+    assert!(grazing > 20 && close * 10 >= grazing * 8, "grazing pixels near the mirror: {close} of {grazing}");
+    // A huge ior makes F0 about 1: fresnel is the mirror everywhere.
+    let metal = render("[object.environment]\nmode = \"fresnel\"\nior = 10000.0");
+    let (mean, worst) = mean_and_worst(&metal, &mirror);
+    assert!(mean < 0.3 && worst <= 4, "ior 1e4 fresnel vs mirror: mean {mean:.3}, worst {worst}");
+    // mix = 0 is Blinn-Phong alone, exactly as without the table.
+    let plain = render("");
+    let unmixed = render("[object.environment]\nmode = \"reflect\"\nmix = 0.0");
+    assert_eq!(plain, unmixed, "mix = 0 must show only the Blinn-Phong terms");
+    drop(renderer);
+    common::finish(ctx);
+}
+
+/// Bakes `source` (a file in tests/assets or a temp file) at `size` with every level.
+fn bake(renderer: &Renderer, source: &Path, size: u32, cpu: bool) -> ashlar::render::BakedCube {
+    let mut env = ashlar::model::Environment::new(ashlar::model::EnvironmentSource::Equirect(source.to_path_buf()));
+    env.size = Some(size);
+    env.decode(16384, 16384).unwrap();
+    renderer.bake_cube(&env, &CubeOptions { cpu_conversion: cpu, ..CubeOptions::default() }, true).unwrap()
+}
+
+#[test]
+fn gpu_conversion_agrees_with_the_cpu_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let grad = dir.path().join("grad.exr");
+    write_gradient_exr(&grad, 512);
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    for (path, tol) in [(grad, 2e-3), (common::asset("hdri/courtyard.exr"), 2e-2)] {
+        let gpu = bake(&renderer, &path, 32, false);
+        let cpu = bake(&renderer, &path, 32, true);
+        assert_eq!((gpu.made, cpu.made), (CubeMade::GpuConverted, CubeMade::CpuConverted));
+        let (a, b) = (&gpu.levels[0], &cpu.levels[0]);
+        let (mut sum, mut scale) = (0.0f64, 0.0f64);
+        for f in 0..6 {
+            for (x, y) in a.faces[f].iter().zip(&b.faces[f]) {
+                sum += (x - y).abs() as f64;
+                scale += y.abs() as f64;
+            }
+        }
+        let rel = sum / scale.max(1e-9);
+        eprintln!("{}: GPU vs CPU conversion, mean relative difference {rel:.2e}", path.display());
+        assert!(rel < tol, "{}: {rel}", path.display());
+    }
+    // A smooth field's faces hold their own directions.
+    let cube = &bake(&renderer, &dir.path().join("grad.exr"), 16, false).levels[0];
+    for face in FACES {
+        let d = direction(face, 0.5 / 16.0, 0.5 / 16.0).normalize();
+        let got = &cube.faces[face.layer()][0..3];
+        for c in 0..3 {
+            assert!((got[c] as f64 - (0.5 + 0.5 * d[c])).abs() < 0.01, "{face:?} corner texel {got:?} vs {d:?}");
+        }
+    }
+    drop(renderer);
+    common::finish(ctx);
+}
+
+#[test]
+fn converted_hdris_and_a_gradient_meet_at_their_seams_on_every_level() {
+    let dir = tempfile::tempdir().unwrap();
+    let grad = dir.path().join("grad.exr");
+    write_gradient_exr(&grad, 512);
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    for path in [common::asset("hdri/courtyard.exr"), common::asset("hdri/city.exr"), grad] {
+        let cube = bake(&renderer, &path, 128, false);
+        let ratios: Vec<f64> = cube.levels.iter().filter(|l| l.size >= 4).map(seam_ratio).collect();
+        eprintln!("{}: seam ratio by level {ratios:.3?}", path.display());
+        assert_eq!(ratios.len(), 6, "128 down to 4");
+        for (level, r) in ratios.iter().enumerate() {
+            assert!((0.5..1.5).contains(r), "{} level {level}: seam ratio {r:.3}", path.display());
+        }
+    }
+    drop(renderer);
+    common::finish(ctx);
+}
