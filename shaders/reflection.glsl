@@ -15,6 +15,12 @@ vec3 apply_environment(vec3 lit, vec3 normal, vec3 position) {
     if (mode == 0u) {
         return lit;
     }
+    if (mode == 4u) {
+        // The object-space direction from the origin: normal_matrix is inverse(model)^T, so
+        // its transpose takes world points back to object space.
+        vec3 local = (transpose(object.normal_matrix) * vec4(position, 1.0)).xyz;
+        return mix(lit, env_sample(local), material.env_params.y);
+    }
     vec3 v = normalize(frame.eye.xyz - position);
     vec3 n = normalize(normal);
     // Meshes are drawn two-sided: shade the side the eye sees.

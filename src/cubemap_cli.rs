@@ -25,7 +25,8 @@ pub enum CubeLayout {
 /// The arguments of `ashlar cubemap`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct CubemapArgs {
-    /// An equirectangular image (2:1), a cross (4:3 or 3:4), or a folder of px/nx/py/ny/pz/nz images
+    /// An equirectangular image (2:1), a cross (4:3 or 3:4), a folder of px/nx/py/ny/pz/nz
+    /// images, or `test-pattern:N` (the procedural six-colour pattern with faces of N²)
     pub input: PathBuf,
     /// The cross image, or with `--format faces` the folder to write the faces into
     #[arg(short, long, value_name = "OUT")]
@@ -48,6 +49,10 @@ const FACE_EXTS: [&str; 6] = ["png", "exr", "hdr", "jpg", "jpeg", "tga"];
 
 /// The source `input` names: a folder of faces, or an image told by its aspect.
 pub fn source_of(input: &Path) -> Result<EnvironmentSource> {
+    if let Some(n) = input.to_str().and_then(|s| s.strip_prefix("test-pattern:")) {
+        let n: u32 = n.parse().map_err(|_| Error::Usage(format!("`{}`: expected test-pattern:N with a face size N", input.display())))?;
+        return Ok(EnvironmentSource::TestPattern(n));
+    }
     if input.is_dir() {
         let faces = FACES.map(|f| {
             FACE_EXTS.iter().map(|e| input.join(format!("{}.{e}", f.stem()))).find(|p| p.is_file())

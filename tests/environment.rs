@@ -312,3 +312,34 @@ fn converted_hdris_and_a_gradient_meet_at_their_seams_on_every_level() {
     drop(renderer);
     common::finish(ctx);
 }
+
+#[test]
+fn courtyard_skybox_mirror_and_glass_spheres_match_their_goldens() {
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    for name in ["courtyard-skybox", "courtyard-mirror", "courtyard-glass"] {
+        let scene = Scene::load(&common::asset(&format!("hdri/{name}.toml"))).unwrap();
+        let (frame, _) = renderer.render(&scene).unwrap();
+        common::golden::check(name, &frame);
+    }
+    drop(renderer);
+    common::finish(ctx);
+}
+
+#[test]
+fn naga_and_glslang_environment_shaders_render_alike() {
+    // The conversion (compute), skybox and fresnel permutation, from each compiler's SPIR-V.
+    let scene = Scene::load(&common::asset("hdri/courtyard-glass.toml")).unwrap();
+    let frames: Vec<Frame> = [ashlar::ShaderCompiler::Glslang, ashlar::ShaderCompiler::Naga]
+        .into_iter()
+        .map(|c| {
+            let ctx = common::context(Some(c));
+            let (f, _) = ashlar::render(&ctx, &scene).unwrap();
+            common::finish(ctx);
+            f
+        })
+        .collect();
+    if let Err(e) = common::golden::agree(&frames[0], &frames[1]) {
+        panic!("naga vs glslang: {e}");
+    }
+}

@@ -255,3 +255,142 @@ fn nearly_collinear_convex_polygons_are_fanned_and_self_intersecting_ones_warned
     assert_eq!(t.triangles.len(), 2, "still two triangles");
     assert_eq!(t.fanned_fallbacks, [0], "reported, so the loader warns with the line");
 }
+
+// ---- Cube maps -------------------------------------------------------------------------
+
+/// An HDR equirectangular EXR whose colour is 0.5 + 0.5·d: a smooth, exactly known field.
+fn gradient_exr(path: &std::path::Path, w: u32) {
+    use ashlar::model::cubemap::equirect_direction;
+    let h = w / 2;
+    image::Rgba32FImage::from_fn(w, h, |x, y| {
+        let d = equirect_direction((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64);
+        image::Rgba([0.5 + 0.5 * d.x as f32, 0.5 + 0.5 * d.y as f32, 0.5 + 0.5 * d.z as f32, 1.0])
+    })
+    .save(path)
+    .unwrap();
+}
+
+/// A 9² skybox-only scene looking from the origin along `d`, narrow, into `dir`.
+fn sky(dir: &std::path::Path, source: &str, d: [f64; 3], extra: &str) -> Scene {
+    let up = if d[1].abs() > 0.9 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() { "[0.0, 0.0, -1.0]" } else { "[0.0, 1.0, 0.0]" };
+    let text = format!(
+        "[output]\nsize = [9, 9]\nsamples = 1\n[camera]\neye = [0.0, 0.0, 0.0]\ntarget = [{}, {}, {}]\nup = {up}\nfov_y = 4.0\n[environment]\nsource = {source}\n{extra}\n",
+        d[0], d[1], d[2]
+    );
+    std::fs::write(dir.join("sky.toml"), text).unwrap();
+    Scene::load(&dir.join("sky.toml")).unwrap()
+}
+
+fn centre_of(p: &[[f32; 4]], w: usize) -> [f32; 4] {
+    p[(w / 2) * w + w / 2]
+}
+
+#[test]
+fn cube_edges_corners_poles_and_the_longitude_seam_sample_the_field_continuously() {
+    // Exactly on face edges and corners the face chosen is only a "should" in the spec, so
+    // this judges the colour: seamless filtering makes it the field's own value there. The
+    // poles and the ±180° seam (+Z) are where an equirectangular conversion pinches or tears.
+    let dir = tempfile::tempdir().unwrap();
+    gradient_exr(&dir.path().join("g.exr"), 1024);
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let looks: [[f64; 3]; 10] = [
+        [1.0, 0.0, 1.0],
+        [-1.0, 1.0, 0.0],
+        [0.0, -1.0, -1.0],
+        [1.0, 1.0, 1.0],
+        [-1.0, -1.0, 1.0],
+        [1.0, -1.0, -1.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [1e-7, 0.3, 1.0],
+    ];
+    for d in looks {
+        for size in ["size = 64", "size = 7"] {
+            let p = float_frame(&ctx, &renderer, &sky(dir.path(), "\"g.exr\"", d, size));
+            assert_finite(&p, "skybox");
+            let n = glam::DVec3::from(d).normalize();
+            let got = centre_of(&p, 9);
+            for c in 0..3 {
+                let want = 0.5 + 0.5 * n[c];
+                assert!((got[c] as f64 - want).abs() < 0.02, "{size}, looking along {d:?}: channel {c} is {} not {want:.3}", got[c]);
+            }
+            // No tear around the centre: neighbours differ by a small step only.
+            let w = 9;
+            for y in 1..w - 1 {
+                for x in 1..w - 1 {
+                    let (a, b) = (p[y * w + x], p[y * w + x + 1]);
+                    assert!((0..3).all(|c| (a[c] - b[c]).abs() < 0.02), "{size}, {d:?}: step at ({x}, {y}) {a:?} {b:?}");
+                }
+            }
+        }
+    }
+    drop(renderer);
+    common::finish(ctx);
+}
+
+#[test]
+fn faces_of_size_1_and_a_rotation_of_360_degrees() {
+    let dir = tempfile::tempdir().unwrap();
+    let colours = [[255u8, 0, 0], [0, 255, 255], [0, 255, 0], [255, 0, 255], [0, 0, 255], [255, 255, 0]];
+    for (stem, c) in ["px", "nx", "py", "ny", "pz", "nz"].iter().zip(colours) {
+        image::RgbaImage::from_pixel(1, 1, image::Rgba([c[0], c[1], c[2], 255])).save(dir.path().join(format!("{stem}.png"))).unwrap();
+    }
+    let faces = r#"{ faces = ["px.png", "nx.png", "py.png", "ny.png", "pz.png", "nz.png"] }"#;
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    // A 1² face's only texel centre is the face's centre direction: the axis sees its colour.
+    for (d, c) in [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]].into_iter().zip([colours[0], colours[5], colours[2]]) {
+        let p = float_frame(&ctx, &renderer, &sky(dir.path(), faces, d, ""));
+        assert_finite(&p, "1x1 faces");
+        let got = centre_of(&p, 9);
+        for k in 0..3 {
+            assert!((got[k] - c[k] as f32 / 255.0).abs() < 0.01, "1x1 faces along {d:?}: {got:?}");
+        }
+    }
+    // The converted cube at size 1 too.
+    gradient_exr(&dir.path().join("g.exr"), 64);
+    let p = float_frame(&ctx, &renderer, &sky(dir.path(), "\"g.exr\"", [0.0, 0.0, -1.0], "size = 1"));
+    assert_finite(&p, "size-1 conversion");
+    // rotate_y = 360 (and 720, -360) is exactly no rotation.
+    let base = float_frame(&ctx, &renderer, &sky(dir.path(), "\"g.exr\"", [0.3, 0.2, -1.0], ""));
+    for r in ["rotate_y = 360.0", "rotate_y = 720.0", "rotate_y = -360.0"] {
+        assert_eq!(float_frame(&ctx, &renderer, &sky(dir.path(), "\"g.exr\"", [0.3, 0.2, -1.0], r)), base, "{r}");
+    }
+    drop(renderer);
+    common::finish(ctx);
+}
+
+#[test]
+fn hdr_above_1_keeps_its_value_and_nan_or_infinity_in_an_exr_is_clamped() {
+    // Texels of 10 (bright sky), NaN and +inf in one EXR: 10 survives the f16 cube and an
+    // exposure of -4 stops shows it at 10/16; NaN becomes 0, infinity the f16 maximum.
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h) = (64u32, 32u32);
+    let img = image::Rgba32FImage::from_fn(w, h, |x, _| match x * 4 / w {
+        0 => image::Rgba([10.0, 10.0, 10.0, 1.0]),
+        1 => image::Rgba([f32::NAN, 0.5, 0.5, 1.0]),
+        2 => image::Rgba([f32::INFINITY, 0.25, 0.25, 1.0]),
+        _ => image::Rgba([0.5, 0.5, 0.5, 1.0]),
+    });
+    img.save(dir.path().join("hot.exr")).unwrap();
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    // u = 0.125 (x quarter 0) looks along atan2(x, -z) = -0.75π: d = (-sin 0.75π, 0, -cos 0.75π).
+    let along = |u: f64| {
+        let lon = (u - 0.5) * std::f64::consts::TAU;
+        [lon.sin(), 0.0, -lon.cos()]
+    };
+    let exp = "exposure = -4.0\nsize = 32";
+    let p = float_frame(&ctx, &renderer, &sky(dir.path(), "\"hot.exr\"", along(0.125), exp));
+    assert!((centre_of(&p, 9)[0] - 10.0 / 16.0).abs() < 0.01, "HDR 10 at -4 stops: {:?}", centre_of(&p, 9));
+    let p = float_frame(&ctx, &renderer, &sky(dir.path(), "\"hot.exr\"", along(0.375), exp));
+    assert_finite(&p, "NaN texels");
+    assert!(centre_of(&p, 9)[0].abs() < 1e-3, "NaN clamps to 0: {:?}", centre_of(&p, 9));
+    let p = float_frame(&ctx, &renderer, &sky(dir.path(), "\"hot.exr\"", along(0.625), exp));
+    assert_finite(&p, "infinite texels");
+    assert!((centre_of(&p, 9)[0] - 65504.0 / 16.0).abs() < 8.0, "inf clamps to the f16 maximum: {:?}", centre_of(&p, 9));
+    drop(renderer);
+    common::finish(ctx);
+}

@@ -124,7 +124,7 @@ impl Environment {
             return Err(AssetError::new(path, None, "the environment's `size` must be at least 1"));
         }
         if size > max_cube {
-            return Err(AssetError::new(path, None, format!("the cube's face size {size} is above this device's limit of {max_cube}")));
+            return Err(AssetError::new(path, None, format!("the cube's face size {size} is above {max_cube}, the largest face allowed (the device's maxImageDimensionCube is checked again at render)")));
         }
         self.image = Some(image);
         Ok(())
@@ -173,6 +173,10 @@ pub enum EnvMode {
     Refract,
     /// Schlick's Fresnel mix of the reflected and refracted lookups.
     Fresnel,
+    /// Along the surface point's direction from the object's origin, in object space: the
+    /// cube map as the object's own texture (a cube-mapped cube shows each face image on its
+    /// face, as seen from outside).
+    Position,
 }
 
 impl std::str::FromStr for EnvMode {
@@ -182,7 +186,8 @@ impl std::str::FromStr for EnvMode {
             "reflect" => Ok(Self::Reflect),
             "refract" => Ok(Self::Refract),
             "fresnel" => Ok(Self::Fresnel),
-            _ => Err(format!("unknown environment mode `{s}`; expected reflect, refract or fresnel")),
+            "position" => Ok(Self::Position),
+            _ => Err(format!("unknown environment mode `{s}`; expected reflect, refract, fresnel or position")),
         }
     }
 }
@@ -308,7 +313,7 @@ fn to_f32(path: &Path, img: TexelImage) -> (RgbaF32, bool) {
 
 fn decode_source(source: &EnvironmentSource, max_cube: u32, max_2d: u32) -> Result<EnvironmentImage, AssetError> {
     let err = |p: &Path, m: String| AssetError::new(p, None, m);
-    let over = |p: &Path, n: u32| err(p, format!("the face size {n} is above this device's cube limit of {max_cube}"));
+    let over = |p: &Path, n: u32| err(p, format!("the face size {n} is above {max_cube}, the largest cube face allowed"));
     match source {
         EnvironmentSource::TestPattern(n) => {
             if *n == 0 || *n > max_cube {
@@ -321,7 +326,7 @@ fn decode_source(source: &EnvironmentSource, max_cube: u32, max_2d: u32) -> Resu
             let (w, h) = (image.width, image.height);
             if w != 2 * h {
                 let off = (w as f64 / (2.0 * h as f64) - 1.0).abs();
-                if off > 0.01 {
+                if off > 0.01 + 1e-12 {
                     return Err(err(p, format!("an equirectangular image is 2:1 (width = 2 × height); this one is {w}x{h}")));
                 }
                 log::warn!("{}: the equirectangular image is {w}x{h}, not exactly 2:1; used as it is", p.display());

@@ -44,7 +44,7 @@
 //! color_space = "srgb"            # srgb (colour maps) or linear (data maps)
 //! levels = ["l1.png", "l2.png"]   # optional: each mip level as its own image
 //! [object.environment]            # look up the scene's environment (or the MTL's refl)
-//! mode = "reflect"                # reflect, refract or fresnel
+//! mode = "reflect"                # reflect, refract, fresnel or position
 //! ior = 1.5
 //! mix = 1.0                       # 0..=1: 1 shows only the environment
 //! glossy = false                  # blur by the material's Ns

@@ -71,7 +71,7 @@ pub struct MaterialUniforms {
     pub uv: [[f32; 4]; MAX_UNITS],
     pub combine: [u32; MAX_UNITS],
     pub flags: [u32; 4],
-    /// x: 0 none, 1 reflect, 2 refract, 3 fresnel; y: 1 = glossy.
+    /// x: 0 none, 1 reflect, 2 refract, 3 fresnel, 4 position; y: 1 = glossy.
     pub env_mode: [u32; 4],
     /// x: ior, y: mix, z: the glossy level.
     pub env_params: [f32; 4],
@@ -114,6 +114,7 @@ impl MaterialUniforms {
                 EnvMode::Reflect => 1,
                 EnvMode::Refract => 2,
                 EnvMode::Fresnel => 3,
+                EnvMode::Position => 4,
             };
             self.env_mode = [mode, e.glossy as u32, 0, 0];
             self.env_params = [e.ior, e.mix, glossy_level(shininess, last_level), 0.0];
