@@ -16,17 +16,7 @@ layout(push_constant) uniform Push {
 
 const float PI = 3.14159265358979;
 
-// The direction through (s, t) of a face, as the Vulkan spec's face selection inverts.
-vec3 face_direction(uint face, float s, float t) {
-    float sc = 2.0 * s - 1.0;
-    float tc = 2.0 * t - 1.0;
-    if (face == 0u) return vec3(1.0, -tc, -sc);
-    if (face == 1u) return vec3(-1.0, -tc, sc);
-    if (face == 2u) return vec3(sc, 1.0, tc);
-    if (face == 3u) return vec3(sc, -1.0, -tc);
-    if (face == 4u) return vec3(sc, -tc, 1.0);
-    return vec3(-sc, -tc, -1.0);
-}
+#include "cube_faces.glsl"
 
 // u = 0.5 + atan2(x, -z) / 2pi, v (from the top) = 0.5 - asin(y) / pi.
 vec2 equirect_uv(vec3 d) {

@@ -10,10 +10,16 @@ float schlick(float cos_theta, float ior) {
 }
 
 // Mixes the environment into the lit colour by the material's mix (1: environment only).
+// With irradiance, the environment's diffuse light (Kd x E(n) / pi) replaces the scene's
+// constant ambient (Ka x ambient) in the lit colour first.
 vec3 apply_environment(vec3 lit, vec3 normal, vec3 position) {
     uint mode = material.env_mode.x;
-    if (mode == 0u) {
-        return lit;
+    if (material.env_mode.z == 1u) {
+        vec3 n = normalize(normal);
+        if (dot(n, frame.eye.xyz - position) < 0.0) {
+            n = -n;
+        }
+        lit += material.diffuse.rgb * env_irradiance(n) - material.ambient.rgb * frame.ambient.rgb;
     }
     if (mode == 4u) {
         // The object-space direction from the origin: normal_matrix is inverse(model)^T, so
@@ -33,7 +39,7 @@ vec3 apply_environment(vec3 lit, vec3 normal, vec3 position) {
     if (mode != 2u) {
         // Glossy: the material's Ns picks a level of the chain (see README, "Glossy reflection").
         reflected = material.env_mode.y == 1u
-            ? env_sample_lod(r, material.env_params.z)
+            ? env_sample_glossy(r, material.env_params.z)
             : env_sample(r);
     }
     vec3 refracted = vec3(0.0);

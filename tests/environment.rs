@@ -343,3 +343,80 @@ fn naga_and_glslang_environment_shaders_render_alike() {
         panic!("naga vs glslang: {e}");
     }
 }
+
+fn srgb_to_linear(v: u8) -> f64 {
+    ashlar::gpu::mips_cpu::srgb_to_linear(v as f32 / 255.0) as f64
+}
+
+#[test]
+fn irradiance_from_sh_lights_a_white_sphere_as_the_sky_would() {
+    // Sky of radiance 1 above the horizon and 0 below. A white Lambertian surface facing up
+    // reflects E/π = 1, one facing the horizon 1/2 (exactly, by symmetry), one facing down 0.
+    // Nine coefficients truncate only odd bands above 1, whose cosine-lobe factor is zero,
+    // and band 4 onwards, which is small.
+    let dir = tempfile::tempdir().unwrap();
+    image::Rgba32FImage::from_fn(256, 128, |_, y| if y < 64 { image::Rgba([1.0, 1.0, 1.0, 1.0]) } else { image::Rgba([0.0, 0.0, 0.0, 1.0]) })
+        .save(dir.path().join("sky.exr"))
+        .unwrap();
+    let table = "[object.environment]\nmix = 0.0\nirradiance = true\n[[light]]\ndirection = [0.0, -1.0, 0.0]\ncolor = [0.0, 0.0, 0.0]";
+    let ctx = common::context(None);
+    let (f, _) = ashlar::render(&ctx, &sphere_scene(dir.path(), "\"sky.exr\"", table, 1)).unwrap();
+    // For this sky E(n)/π is (1 + n.y) / 2 exactly: bands 0 and 1 only, which nine
+    // coefficients hold. Judge every pixel well inside the analytic sphere.
+    let (mut worst, mut checked) = (0.0f64, 0);
+    for y in 0..64 {
+        for x in 0..64 {
+            let (d, Some(p)) = ray_hit(x, y) else { continue };
+            let n = p.normalize();
+            if -d.dot(n) < 0.3 {
+                continue;
+            }
+            let got = srgb_to_linear(f.rgba[((y * 64 + x) * 4) as usize]);
+            worst = worst.max((got - (1.0 + n.y) / 2.0).abs());
+            checked += 1;
+        }
+    }
+    eprintln!("E/pi against (1 + n.y) / 2 over {checked} pixels: worst {worst:.4}");
+    assert!(checked > 1000 && worst < 0.03, "worst {worst} over {checked}");
+    common::finish(ctx);
+}
+
+#[test]
+fn glossy_levels_blur_with_lower_ns_and_keep_a_uniform_sky_uniform() {
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let base = Scene::load(&common::asset("hdri/courtyard-mirror.toml")).unwrap();
+    let with_ns = |ns: f32, glossy: bool| {
+        let mut s = base.clone();
+        let o = &mut s.objects[0];
+        o.mesh.materials.iter_mut().for_each(|m| m.shininess = ns);
+        o.environment.as_mut().unwrap().glossy = glossy;
+        s.environment.as_mut().unwrap().skybox = false;
+        renderer.render(&s).unwrap().0
+    };
+    // Contrast inside the sphere (its centre 40x40 pixels): sharper Ns, more contrast.
+    let contrast = |f: &Frame| {
+        let px: Vec<f64> = (40..80).flat_map(|y| (60..100).map(move |x| (x, y))).map(|(x, y)| f.rgba[((y * 160 + x) * 4 + 1) as usize] as f64).collect();
+        let mean = px.iter().sum::<f64>() / px.len() as f64;
+        (px.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / px.len() as f64).sqrt()
+    };
+    let c: Vec<f64> = [1e5, 200.0, 20.0, 1.0].into_iter().map(|ns| contrast(&with_ns(ns, true))).collect();
+    let sharp = contrast(&with_ns(1.0, false));
+    eprintln!("contrast by Ns 1e5, 200, 20, 1: {c:.1?}; sharp mirror {sharp:.1}");
+    assert!(c.windows(2).all(|w| w[0] > w[1]), "lower Ns must blur more: {c:?}");
+    assert!(c[0] > 0.6 * sharp, "Ns 1e5 is nearly a mirror: {} vs {sharp}", c[0]);
+    assert!(c[3] < 0.3 * sharp, "Ns 1 is broadly blurred: {} vs {sharp}", c[3]);
+    // A uniform sky stays uniform at every level: the lobe's weights are normalised.
+    let dir = tempfile::tempdir().unwrap();
+    image::Rgba32FImage::from_pixel(64, 32, image::Rgba([0.25, 0.25, 0.25, 1.0])).save(dir.path().join("grey.exr")).unwrap();
+    let mut s = sphere_scene(dir.path(), "\"grey.exr\"", "[object.environment]\nglossy = true", 1);
+    s.objects[0].mesh.materials.iter_mut().for_each(|m| m.shininess = 20.0);
+    let (f, _) = renderer.render(&s).unwrap();
+    let want = (ashlar::gpu::mips_cpu::linear_to_srgb(0.25) * 255.0).round() as u8;
+    for (x, y) in [(32, 32), (25, 28), (40, 38)] {
+        let got = f.rgba[((y * 64 + x) * 4) as usize];
+        assert!(got.abs_diff(want) <= 2, "({x}, {y}): {got} vs {want}");
+    }
+    drop(renderer);
+    common::finish(ctx);
+}

@@ -203,12 +203,15 @@ pub struct ObjectEnvironment {
     pub mix: f32,
     /// Pick a prefiltered mip by the material's `Ns` instead of a sharp lookup.
     pub glossy: bool,
+    /// Light the diffuse term with the environment's irradiance (9 spherical-harmonic
+    /// coefficients) instead of the scene's constant ambient.
+    pub irradiance: bool,
 }
 
 impl ObjectEnvironment {
     /// `mode` with ior 1.5 (glass), mix 1 and sharp lookups.
     pub fn new(mode: EnvMode) -> Self {
-        Self { mode, ior: 1.5, mix: 1.0, glossy: false }
+        Self { mode, ior: 1.5, mix: 1.0, glossy: false, irradiance: false }
     }
 }
 
@@ -433,7 +436,7 @@ mod tests {
         let e = err_of(EnvironmentSource::Faces(faces));
         assert!(e.contains("py.exr") && e.contains("HDR") && e.contains("8-bit"), "{e}");
         let e = err_of(EnvironmentSource::Faces(six(&d, [128; 6])));
-        assert!(e.contains("px.png") && e.contains("128") && e.contains("limit of 64"), "{e}");
+        assert!(e.contains("px.png") && e.contains("128") && e.contains("above 64"), "{e}");
         let e = err_of(EnvironmentSource::Faces(std::array::from_fn(|_| d.join("missing.png"))));
         assert!(e.contains("missing.png"), "{e}");
     }
@@ -454,7 +457,7 @@ mod tests {
         let e = err_of(EnvironmentSource::Cross(png(&d.join("square.png"), 12, 12, |_, _| [0; 4])));
         assert!(e.contains("square.png") && e.contains("12x12") && e.contains("4:3"), "{e}");
         let e = err_of(EnvironmentSource::Cross(png(&d.join("big.png"), 260, 195, |_, _| [0; 4])));
-        assert!(e.contains("big.png") && e.contains("limit of 64"), "{e}");
+        assert!(e.contains("big.png") && e.contains("above 64"), "{e}");
     }
 
     #[test]
@@ -470,7 +473,7 @@ mod tests {
         assert_eq!(e.face_size(), Some(32));
         e.decode(64, 256).unwrap();
         e.size = Some(65);
-        assert!(e.decode(64, 256).unwrap_err().to_string().contains("limit of 64"));
+        assert!(e.decode(64, 256).unwrap_err().to_string().contains("above 64"));
         e.size = Some(0);
         assert!(e.decode(64, 256).unwrap_err().to_string().contains("sky.exr"));
         // 201x100 is 0.5% off: a warning. 210x100 is not an equirectangular image.
@@ -538,7 +541,7 @@ mod tests {
         e.exposure = -2.0;
         assert_eq!(e.exposure_scale(), 0.25);
         assert_eq!("Fresnel".parse::<EnvMode>(), Ok(EnvMode::Fresnel));
-        assert!("mirror".parse::<EnvMode>().unwrap_err().contains("reflect, refract or fresnel"));
-        assert_eq!(ObjectEnvironment::default(), ObjectEnvironment { mode: EnvMode::Reflect, ior: 1.5, mix: 1.0, glossy: false });
+        assert!("mirror".parse::<EnvMode>().unwrap_err().contains("reflect, refract, fresnel or position"));
+        assert_eq!(ObjectEnvironment::default(), ObjectEnvironment { mode: EnvMode::Reflect, ior: 1.5, mix: 1.0, glossy: false, irradiance: false });
     }
 }

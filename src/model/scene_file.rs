@@ -48,6 +48,7 @@
 //! ior = 1.5
 //! mix = 1.0                       # 0..=1: 1 shows only the environment
 //! glossy = false                  # blur by the material's Ns
+//! irradiance = false              # diffuse light from the environment (9 SH coefficients)
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -117,6 +118,7 @@ struct ObjectEnvTable {
     ior: Option<Spanned<f32>>,
     mix: Option<Spanned<f32>>,
     glossy: Option<bool>,
+    irradiance: Option<bool>,
 }
 
 #[derive(Deserialize, Default)]
@@ -465,6 +467,9 @@ impl Ctx<'_> {
         }
         if let Some(g) = t.glossy {
             env.glossy = g;
+        }
+        if let Some(i) = t.irradiance {
+            env.irradiance = i;
         }
         Ok(env)
     }

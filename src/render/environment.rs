@@ -14,6 +14,7 @@ use std::sync::Arc;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
+use super::ibl::{stage_glossy, stage_irradiance, IblPipelines};
 use super::shaders;
 use super::uniforms::EnvironmentUniforms;
 use crate::gpu::compute::ComputePipeline;
@@ -275,10 +276,23 @@ impl Pass for ConvertPass {
     }
 }
 
-/// The environment's descriptor set: its cube, a trilinear sampler and its uniforms.
+/// What the materials reading an environment need beyond its cube.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EnvNeeds {
+    /// Some material is glossy: make the prefiltered chain.
+    pub glossy: bool,
+    /// Some material is lit by the environment: project it onto SH.
+    pub irradiance: bool,
+}
+
+/// The environment's descriptor set: its cube, a trilinear sampler, its uniforms and, where
+/// asked for, the glossy chain and the SH irradiance.
 pub struct GpuEnvironment {
     pub(crate) set: vk::DescriptorSet,
-    pub(crate) cube: Cube,
+    _cube: Cube,
+    pub(crate) glossy: Option<Arc<Texture>>,
+    /// The last level a glossy lookup reads (of the glossy chain when made).
+    pub(crate) last_level: f32,
     _uniform: Buffer,
     _pool: DescriptorPool,
 }
@@ -286,26 +300,66 @@ pub struct GpuEnvironment {
 impl GpuEnvironment {
     /// Makes the set for `cube` from set [`ENV_SET`] of `layout` (every pipeline that reads the
     /// environment defines it identically), rotated by `rotation` (map to world) and scaled by
-    /// `exposure_scale`.
-    pub fn new(device: &Device, layout: &PipelineLayout, samplers: &SamplerCache, cube: Cube, rotation: glam::DMat3, exposure_scale: f32) -> Result<Self> {
+    /// `exposure_scale`, staging the passes `needs` asks for.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        device: &Device,
+        layout: &PipelineLayout,
+        samplers: &Arc<SamplerCache>,
+        staging: &mut Staging,
+        ibl: impl FnOnce() -> Result<Arc<IblPipelines>, GpuError>,
+        cube: Cube,
+        needs: EnvNeeds,
+        rotation: glam::DMat3,
+        exposure_scale: f32,
+    ) -> Result<Self> {
         layout.expect_uniform(ENV_SET, 2, std::mem::size_of::<EnvironmentUniforms>())?;
         let pool = DescriptorPool::new(device, layout, &[(ENV_SET, 1)])?;
         let set = pool.allocate(layout, ENV_SET)?;
+        let size = std::mem::size_of::<EnvironmentUniforms>() as u64;
+        let usage = vk::BufferUsageFlags::UNIFORM_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER;
+        let mut uniform = Buffer::new(device, "ashlar environment uniforms", size, usage, MemoryLocation::CpuToGpu)?;
+        let ibl = if needs.glossy || needs.irradiance { Some(ibl()?) } else { None };
+        let glossy = match (&ibl, needs.glossy) {
+            (Some(p), true) => Some(stage_glossy(device, p, samplers, staging, &cube.texture)?),
+            _ => None,
+        };
+        if let (Some(p), true) = (&ibl, needs.irradiance) {
+            stage_irradiance(device, p, samplers, staging, &cube.texture, uniform.raw())?;
+        }
+        let chain = glossy.as_ref().unwrap_or(&cube.texture);
+        let last_level = (chain.image.desc().mip_levels - 1) as f32;
         let u = EnvironmentUniforms {
+            sh: [[0.0; 4]; 9],
             // World to map: the inverse (transpose) of the rotation.
             rotation: glam::Mat4::from_mat3(rotation.transpose().as_mat3()).to_cols_array_2d(),
-            params: [exposure_scale, (cube.levels() - 1) as f32, 0.0, 0.0],
+            params: [exposure_scale, last_level, needs.irradiance as u32 as f32, 0.0],
         };
-        let size = std::mem::size_of::<EnvironmentUniforms>() as u64;
-        let mut uniform = Buffer::new(device, "ashlar environment uniforms", size, vk::BufferUsageFlags::UNIFORM_BUFFER, MemoryLocation::CpuToGpu)?;
-        uniform.write(0, bytemuck::bytes_of(&u))?;
+        // The SH pass writes bytes 0..144 later, on the GPU; the host writes the rest now.
+        let tail = std::mem::offset_of!(EnvironmentUniforms, rotation);
+        uniform.write(tail, &bytemuck::bytes_of(&u)[tail..])?;
+        if !needs.irradiance {
+            uniform.write(0, &bytemuck::bytes_of(&u)[..tail])?;
+        }
         // Cube maps are filtered seamlessly across faces; the address mode does not apply.
         let info = SamplerInfo { address: [vk::SamplerAddressMode::CLAMP_TO_EDGE; 3], ..SamplerInfo::default() };
         let sampler = samplers.get(&info, "ashlar environment sampler")?;
-        write_image(device, set, 0, vk::DescriptorType::SAMPLED_IMAGE, cube.texture.image.view(), vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+        let read = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
+        write_image(device, set, 0, vk::DescriptorType::SAMPLED_IMAGE, cube.texture.image.view(), read);
         write_sampler(device, set, 1, sampler);
         write_uniform(device, set, 2, &uniform, 0, size);
+        write_image(device, set, 3, vk::DescriptorType::SAMPLED_IMAGE, chain.image.view(), read);
         device.set_name(set, "ashlar environment set");
-        Ok(Self { set, cube, _uniform: uniform, _pool: pool })
+        Ok(Self { set, _cube: cube, glossy, last_level, _uniform: uniform, _pool: pool })
+    }
+
+    /// Lines for the render report: the glossy chain and irradiance, made or not.
+    pub fn describe_extras(&self, needs: EnvNeeds) -> String {
+        let glossy = match &self.glossy {
+            Some(g) => format!("glossy chain {}² x {} levels (GGX)", g.image.desc().extent.width, g.image.desc().mip_levels),
+            None => "no glossy chain".into(),
+        };
+        let sh = if needs.irradiance { "SH irradiance (9 coefficients)" } else { "no irradiance" };
+        format!("{glossy}, {sh}")
     }
 }

@@ -3,6 +3,7 @@
 mod bake;
 mod conv;
 mod environment;
+mod ibl;
 mod pipelines;
 mod png;
 mod renderer;

@@ -11,7 +11,8 @@ use std::time::{Duration, Instant};
 
 use ash::vk;
 
-use super::environment::{stage_cube, Converter, CubeOptions, GpuEnvironment, ENV_SET};
+use super::environment::{stage_cube, Converter, CubeOptions, EnvNeeds, GpuEnvironment, ENV_SET};
+use super::ibl::IblPipelines;
 use super::pipelines::{MeshPipeline, Permutation, PipelineSet};
 use super::skybox::SkyboxPipeline;
 use super::target::{Target, COLOR_FORMAT};
@@ -63,6 +64,7 @@ pub struct Renderer<'c> {
     pipelines: PipelineSet,
     skyboxes: std::sync::Mutex<std::collections::BTreeMap<(i32, u32), Arc<SkyboxPipeline>>>,
     converter: std::sync::Mutex<Option<Arc<Converter>>>,
+    ibl: std::sync::Mutex<Option<Arc<IblPipelines>>>,
     samplers: Arc<SamplerCache>,
     options: RenderOptions,
 }
@@ -118,6 +120,7 @@ impl<'c> Renderer<'c> {
             pipelines: PipelineSet::default(),
             skyboxes: Default::default(),
             converter: Default::default(),
+            ibl: Default::default(),
             samplers: Arc::new(SamplerCache::new(ctx.device())),
             options,
         }
@@ -133,6 +136,15 @@ impl<'c> Renderer<'c> {
         let mut c = self.converter.lock().map_err(|_| GpuError::Config("converter lock poisoned".into()))?;
         if c.is_none() {
             *c = Some(Arc::new(Converter::new(self.ctx)?));
+        }
+        Ok(c.clone().expect("just made"))
+    }
+
+    /// The glossy-prefilter and SH pipelines, compiled on first use.
+    pub(crate) fn ibl(&self) -> Result<Arc<IblPipelines>, GpuError> {
+        let mut c = self.ibl.lock().map_err(|_| GpuError::Config("ibl lock poisoned".into()))?;
+        if c.is_none() {
+            *c = Some(Arc::new(IblPipelines::new(self.ctx)?));
         }
         Ok(c.clone().expect("just made"))
     }
@@ -188,29 +200,45 @@ impl<'c> Renderer<'c> {
         // The layout environment sets are made from: any pipeline that reads set 2.
         let env_layout = skybox.as_ref().map(|s| &s.layout).or_else(|| pipelines.iter().find(|(p, _)| p.env).map(|(_, p)| &p.layout));
         if let Some(layout) = env_layout {
-            let uses_scene = scene.objects.iter().any(|o| o.environment.is_some());
-            if let Some(env) = scene.environment.as_ref().filter(|e| e.skybox || uses_scene) {
-                let cube = stage_cube(device, || self.converter(), &self.samplers, staging, env, &self.cube_options())?;
-                made.push(format!("environment: {}", cube.describe()));
-                let e = GpuEnvironment::new(device, layout, &self.samplers, cube, env.rotation(), env.exposure_scale())?;
-                envs.scene = Some((e.set, (e.cube.levels() - 1) as f32));
-                environments.push(e);
-            }
+            // What the objects reading each environment ask for: the scene's, and each
+            // material's own (MTL refl), which takes precedence for its draws.
+            let mut scene_needs: Option<EnvNeeds> = None;
+            let mut material_needs: std::collections::BTreeMap<(usize, usize), EnvNeeds> = Default::default();
             for (oi, o) in scene.objects.iter().enumerate() {
                 for r in &o.mesh.ranges {
                     let m = &o.mesh.materials[r.material];
-                    let Some(me) = m.environment.as_ref().filter(|e| e.image.is_some()) else { continue };
-                    if envs.materials.contains_key(&(oi, r.material)) {
+                    let (glossy, irradiance) = o.environment.map_or((false, false), |e| (e.glossy, e.irradiance));
+                    let slot = if m.environment.as_ref().is_some_and(|e| e.image.is_some()) {
+                        material_needs.entry((oi, r.material)).or_default()
+                    } else if o.environment.is_some() {
+                        scene_needs.get_or_insert_with(EnvNeeds::default)
+                    } else {
                         continue;
-                    }
-                    let mut env = crate::model::Environment::new(me.source.clone());
-                    env.image = me.image.clone();
-                    let cube = stage_cube(device, || self.converter(), &self.samplers, staging, &env, &self.cube_options())?;
-                    made.push(format!("environment of material {}: {}", m.name, cube.describe()));
-                    let e = GpuEnvironment::new(device, layout, &self.samplers, cube, glam::DMat3::IDENTITY, 1.0)?;
-                    envs.materials.insert((oi, r.material), (e.set, (e.cube.levels() - 1) as f32));
-                    environments.push(e);
+                    };
+                    slot.glossy |= glossy;
+                    slot.irradiance |= irradiance;
                 }
+            }
+            if let Some(env) = scene.environment.as_ref().filter(|e| e.skybox || scene_needs.is_some()) {
+                let needs = scene_needs.unwrap_or_default();
+                let cube = stage_cube(device, || self.converter(), &self.samplers, staging, env, &self.cube_options())?;
+                let describe = cube.describe();
+                let e = GpuEnvironment::new(device, layout, &self.samplers, staging, || self.ibl(), cube, needs, env.rotation(), env.exposure_scale())?;
+                made.push(format!("environment: {describe}; {}", e.describe_extras(needs)));
+                envs.scene = Some((e.set, e.last_level));
+                environments.push(e);
+            }
+            for (&(oi, mi), &needs) in &material_needs {
+                let m = &scene.objects[oi].mesh.materials[mi];
+                let me = m.environment.as_ref().expect("filtered above");
+                let mut env = crate::model::Environment::new(me.source.clone());
+                env.image = me.image.clone();
+                let cube = stage_cube(device, || self.converter(), &self.samplers, staging, &env, &self.cube_options())?;
+                let describe = cube.describe();
+                let e = GpuEnvironment::new(device, layout, &self.samplers, staging, || self.ibl(), cube, needs, glam::DMat3::IDENTITY, 1.0)?;
+                made.push(format!("environment of material {} of {}: {describe}; {}", m.name, scene.objects[oi].name, e.describe_extras(needs)));
+                envs.materials.insert((oi, mi), (e.set, e.last_level));
+                environments.push(e);
             }
         }
         let frame_layout = match (pipelines.values().next(), &skybox) {

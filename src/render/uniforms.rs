@@ -71,7 +71,7 @@ pub struct MaterialUniforms {
     pub uv: [[f32; 4]; MAX_UNITS],
     pub combine: [u32; MAX_UNITS],
     pub flags: [u32; 4],
-    /// x: 0 none, 1 reflect, 2 refract, 3 fresnel, 4 position; y: 1 = glossy.
+    /// x: 0 none, 1 reflect, 2 refract, 3 fresnel, 4 position; y: 1 = glossy; z: 1 = irradiance.
     pub env_mode: [u32; 4],
     /// x: ior, y: mix, z: the glossy level.
     pub env_params: [f32; 4],
@@ -116,7 +116,7 @@ impl MaterialUniforms {
                 EnvMode::Fresnel => 3,
                 EnvMode::Position => 4,
             };
-            self.env_mode = [mode, e.glossy as u32, 0, 0];
+            self.env_mode = [mode, e.glossy as u32, e.irradiance as u32, 0];
             self.env_params = [e.ior, e.mix, glossy_level(shininess, last_level), 0.0];
         }
         self
@@ -135,9 +135,12 @@ pub fn glossy_level(shininess: f32, last_level: f32) -> f32 {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct EnvironmentUniforms {
+    /// Irradiance / π as 9 SH coefficients (RGB), written by the GPU when made; first, so the
+    /// compute pass writes the buffer from offset 0 (aligned for any storage binding).
+    pub sh: [[f32; 4]; 9],
     /// World direction to map direction.
     pub rotation: [[f32; 4]; 4],
-    /// x: exposure scale, y: the last mip level.
+    /// x: exposure scale, y: the glossy chain's last level, z: 1 when the SH were made.
     pub params: [f32; 4],
 }
 
