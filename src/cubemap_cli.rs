@@ -69,6 +69,9 @@ pub fn source_of(input: &Path) -> Result<EnvironmentSource> {
 /// Runs `ashlar cubemap`.
 pub fn run(args: &CubemapArgs) -> Result<()> {
     let mut env = Environment::new(source_of(&args.input)?);
+    if args.size.is_some() && !matches!(env.source, EnvironmentSource::Equirect(_)) {
+        return Err(Error::Usage(format!("{}: --size applies to equirectangular sources only; faces and crosses keep their own size", args.input.display())));
+    }
     env.size = args.size;
     env.decode(crate::model::MAX_SIZE, crate::model::MAX_SIZE)?;
     let hdr = env.image.as_ref().is_some_and(|i| i.hdr());

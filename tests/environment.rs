@@ -420,3 +420,42 @@ fn glossy_levels_blur_with_lower_ns_and_keep_a_uniform_sky_uniform() {
     drop(renderer);
     common::finish(ctx);
 }
+
+#[test]
+fn mtl_refl_cube_faces_make_a_mirror_of_the_material_and_nothing_unused_is_made() {
+    // The seed cube OBJ with its material's six refl faces: a mirror with no [environment],
+    // its faces mapped cube_right = +X ... cube_front = -Z.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_faces(d, 8);
+    let names = [("right", "px"), ("left", "nx"), ("top", "py"), ("bottom", "ny"), ("back", "pz"), ("front", "nz")];
+    let refl: String = names.iter().map(|(t, f)| format!("refl -type cube_{t} {f}.png\n")).collect();
+    std::fs::write(d.join("m.mtl"), format!("newmtl mirror\nKd 0 0 0\nKs 1 1 1\n{refl}")).unwrap();
+    let sphere = std::fs::read_to_string(common::asset("meshes/sphere_smooth.obj")).unwrap();
+    let body: String = sphere.lines().filter(|l| !l.starts_with("mtllib") && !l.starts_with("usemtl")).map(|l| format!("{l}\n")).collect();
+    std::fs::write(d.join("ball.obj"), format!("mtllib m.mtl\nusemtl mirror\n{body}")).unwrap();
+    let scene_text = "[output]\nsize = [64, 64]\nsamples = 1\n[camera]\neye = [0.0, 0.0, 4.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y = 30.0\n[[object]]\nmesh = \"ball.obj\"\n";
+    std::fs::write(d.join("s.toml"), scene_text).unwrap();
+    let scene = Scene::load(&d.join("s.toml")).unwrap();
+    assert!(scene.objects[0].mesh.materials.iter().any(|m| m.environment.is_some()), "the refl lines became an environment");
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let target = ashlar::Target::new(ctx.device(), 64, 64, 1).unwrap();
+    let prepared = renderer.prepare(&scene, &target).unwrap();
+    assert_eq!((prepared.environment_count(), prepared.has_skybox()), (1, false));
+    assert!(prepared.report().iter().any(|l| l.contains("environment of material mirror") && l.contains("no glossy chain") && l.contains("no irradiance")), "{:?}", prepared.report());
+    renderer.draw(&prepared, &target).unwrap();
+    let f = renderer.read(&target).unwrap();
+    // The sphere's centre reflects straight back at the camera: +Z, cube_back, blue.
+    assert!(near(centre(&f), COLOURS[Face::PosZ.layer()], 24), "{:?}", centre(&f));
+    drop(prepared);
+    // An [environment] nothing draws or reads is not made: no skybox, no object using it.
+    std::fs::write(d.join("unused.toml"), format!("{scene_text}[environment]\nsource = {}\nskybox = false\n", faces_source()).replace("ball.obj", "cube")).unwrap();
+    let unused = Scene::load(&d.join("unused.toml")).unwrap();
+    let prepared = renderer.prepare(&unused, &target).unwrap();
+    assert_eq!((prepared.environment_count(), prepared.has_skybox(), prepared.pipeline_count()), (0, false, 1), "{:?}", prepared.report());
+    drop(prepared);
+    drop(target);
+    drop(renderer);
+    common::finish(ctx);
+}

@@ -20,7 +20,6 @@ use super::uniforms::EnvironmentUniforms;
 use crate::gpu::compute::ComputePipeline;
 use crate::gpu::descriptors::{write_image, write_sampler, write_uniform, DescriptorPool, PipelineLayout};
 use crate::gpu::mips_cpu::{self, Encoding};
-use crate::gpu::shader::ShaderModule;
 use crate::gpu::{can_blit, format_supports, full_mip_count, image_barrier as transition, record_blit_chain};
 use crate::gpu::{Access, Buffer, Context, Device, GpuError, Image, ImageDesc, ImageKind, MipPath, Pass};
 use crate::gpu::{SamplerCache, SamplerInfo, Staging, Texture, TextureDesc, View};
@@ -111,9 +110,7 @@ pub struct Converter {
 impl Converter {
     /// Compiles the conversion pipeline.
     pub fn new(ctx: &Context) -> Result<Self, GpuError> {
-        let shader = shaders::find("equirect_to_cube.comp", "default")?;
-        let module = ShaderModule::new(ctx.device(), shader, ctx.shader_compiler())?;
-        Ok(Self { pipeline: ComputePipeline::new(ctx.device(), &ctx.pipeline_cache, module, "ashlar equirect to cube")? })
+        Ok(Self { pipeline: shaders::compute(ctx, "equirect_to_cube.comp", "ashlar equirect to cube")? })
     }
 }
 

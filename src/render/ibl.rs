@@ -12,7 +12,6 @@ use ash::vk;
 use super::shaders;
 use crate::gpu::compute::ComputePipeline;
 use crate::gpu::descriptors::{write_image, write_sampler, DescriptorPool};
-use crate::gpu::shader::ShaderModule;
 use crate::gpu::{full_mip_count, image_barrier as transition, Access, Context, Device, GpuError, Image, ImageDesc};
 use crate::gpu::{MipPath, Pass, SamplerCache, SamplerInfo, Staging, Texture, View};
 use crate::Result;
@@ -34,11 +33,10 @@ pub struct IblPipelines {
 impl IblPipelines {
     /// Compiles both.
     pub fn new(ctx: &Context) -> Result<Self, GpuError> {
-        let make = |file: &str, name: &str| -> Result<ComputePipeline, GpuError> {
-            let module = ShaderModule::new(ctx.device(), shaders::find(file, "default")?, ctx.shader_compiler())?;
-            ComputePipeline::new(ctx.device(), &ctx.pipeline_cache, module, name)
-        };
-        Ok(Self { prefilter: make("prefilter_cube.comp", "ashlar glossy prefilter")?, sh: make("sh_irradiance.comp", "ashlar SH irradiance")? })
+        Ok(Self {
+            prefilter: shaders::compute(ctx, "prefilter_cube.comp", "ashlar glossy prefilter")?,
+            sh: shaders::compute(ctx, "sh_irradiance.comp", "ashlar SH irradiance")?,
+        })
     }
 }
 

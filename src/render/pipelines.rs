@@ -72,26 +72,12 @@ impl MeshPipeline {
         layout.expect_uniform(FRAME_SET, 0, std::mem::size_of::<FrameUniforms>())?;
         layout.expect_uniform(MATERIAL_SET, 0, std::mem::size_of::<MaterialUniforms>())?;
         layout.expect_push_constant(std::mem::size_of::<ObjectPush>())?;
-        let streams: &[VertexStream] = if uses_uv { &[POSITION, NORMAL, UV] } else { &[POSITION, NORMAL] };
-        let pipeline = Pipeline::graphics(
-            device,
-            &ctx.pipeline_cache,
-            &GraphicsDesc {
-                vertex: &vs,
-                fragment: &fs,
-                layout: &layout,
-                streams,
-                color_format: format,
-                depth_format: DEPTH_FORMAT,
-                samples,
-                // OBJ files disagree about winding; draw both sides and let depth sort it out.
-                cull_mode: vk::CullModeFlags::NONE,
-                depth: DepthTest::OPAQUE,
-            },
-        )?;
         if env {
             layout.expect_uniform(ENV_SET, 2, std::mem::size_of::<EnvironmentUniforms>())?;
         }
+        let streams: &[VertexStream] = if uses_uv { &[POSITION, NORMAL, UV] } else { &[POSITION, NORMAL] };
+        // OBJ files disagree about winding; draw both sides and let depth sort it out.
+        let pipeline = graphics(ctx, [&vs, &fs], &layout, streams, format, samples, DepthTest::OPAQUE)?;
         let name = format!("ashlar pipeline units={units} env={env} samples={} format={format:?}", samples.as_raw());
         device.set_name(pipeline.raw, &name);
         device.set_name(layout.raw, &format!("{name} layout"));
@@ -99,6 +85,31 @@ impl MeshPipeline {
         device.set_name(fs.raw, &format!("ashlar shader mesh.frag {variant}"));
         Ok(Self { layout, pipeline, uses_uv, _modules: [vs, fs] })
     }
+}
+
+/// A two-sided graphics pipeline of `stages` (vertex, fragment) drawing into `format` at
+/// `samples` with ashlar's depth format: what the mesh permutations and the skybox share.
+pub(crate) fn graphics(
+    ctx: &Context,
+    stages: [&ShaderModule; 2],
+    layout: &PipelineLayout,
+    streams: &[VertexStream],
+    format: vk::Format,
+    samples: vk::SampleCountFlags,
+    depth: DepthTest,
+) -> Result<Pipeline, GpuError> {
+    let desc = GraphicsDesc {
+        vertex: stages[0],
+        fragment: stages[1],
+        layout,
+        streams,
+        color_format: format,
+        depth_format: DEPTH_FORMAT,
+        samples,
+        cull_mode: vk::CullModeFlags::NONE,
+        depth,
+    };
+    Pipeline::graphics(ctx.device(), &ctx.pipeline_cache, &desc)
 }
 
 /// Pipelines already made, shared by every scene a renderer prepares.

@@ -6,11 +6,11 @@ use ash::vk;
 
 use super::environment::ENV_SET;
 use super::shaders;
-use super::target::DEPTH_FORMAT;
 use super::uniforms::{EnvironmentUniforms, FrameUniforms};
 use super::upload::FRAME_SET;
 use crate::gpu::descriptors::PipelineLayout;
-use crate::gpu::pipeline::{DepthTest, GraphicsDesc, Pipeline};
+use super::pipelines::graphics;
+use crate::gpu::pipeline::{DepthTest, Pipeline};
 use crate::gpu::shader::ShaderModule;
 use crate::gpu::{Context, GpuError};
 
@@ -30,21 +30,7 @@ impl SkyboxPipeline {
         let layout = PipelineLayout::from_shaders(device, &[&vs, &fs])?;
         layout.expect_uniform(FRAME_SET, 0, std::mem::size_of::<FrameUniforms>())?;
         layout.expect_uniform(ENV_SET, 2, std::mem::size_of::<EnvironmentUniforms>())?;
-        let pipeline = Pipeline::graphics(
-            device,
-            &ctx.pipeline_cache,
-            &GraphicsDesc {
-                vertex: &vs,
-                fragment: &fs,
-                layout: &layout,
-                streams: &[],
-                color_format: format,
-                depth_format: DEPTH_FORMAT,
-                samples,
-                cull_mode: vk::CullModeFlags::NONE,
-                depth: DepthTest::BACKGROUND,
-            },
-        )?;
+        let pipeline = graphics(ctx, [&vs, &fs], &layout, &[], format, samples, DepthTest::BACKGROUND)?;
         let name = format!("ashlar skybox samples={} format={format:?}", samples.as_raw());
         device.set_name(pipeline.raw, &name);
         device.set_name(layout.raw, &format!("{name} layout"));
