@@ -459,3 +459,39 @@ fn mtl_refl_cube_faces_make_a_mirror_of_the_material_and_nothing_unused_is_made(
     drop(renderer);
     common::finish(ctx);
 }
+
+#[test]
+fn uploads_recorded_into_a_callers_command_buffer_run_the_compute_passes_too() {
+    // Conversion, glossy chain and SH projection recorded with the draw into one command
+    // buffer (as a host's would be) give the image the submitting path gives.
+    let mut scene = Scene::load(&common::asset("hdri/courtyard-glass.toml")).unwrap();
+    let mut second = scene.objects[0].clone();
+    second.transform = glam::Mat4::from_translation(glam::Vec3::new(1.2, 0.0, -1.0));
+    let e = second.environment.as_mut().unwrap();
+    (e.glossy, e.irradiance, e.mix) = (true, true, 0.5);
+    scene.objects.push(second);
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let (direct, _, made) = renderer.render_reported(&scene).unwrap();
+    assert!(made.iter().any(|l| l.contains("converted on the GPU") && l.contains("glossy chain") && l.contains("SH irradiance")), "{made:?}");
+    let [w, h] = scene.output.size;
+    let target = ashlar::Target::new(ctx.device(), w, h, scene.output.samples).unwrap();
+    let (prepared, pending) = ctx
+        .device()
+        .one_shot(|cmd| {
+            // SAFETY: `one_shot` hands a recording primary buffer of ashlar's queue family and
+            // waits for it; scene and target outlive it.
+            let (prepared, pending) = unsafe { renderer.prepare_recorded(&scene, &target, cmd) }.unwrap();
+            unsafe { renderer.record(cmd, &prepared, &target) }.unwrap();
+            Ok((prepared, pending))
+        })
+        .unwrap();
+    // SAFETY: the command buffer has completed (one_shot waited for it).
+    unsafe { pending.complete() };
+    let recorded = renderer.read(&target).unwrap();
+    assert_eq!(recorded, direct);
+    drop(prepared);
+    drop(target);
+    drop(renderer);
+    common::finish(ctx);
+}
