@@ -24,7 +24,8 @@ fn num(v: &Value) -> f64 {
 fn quick_charts_are_valid_and_the_promised_orderings_hold() {
     let dir = tempfile::tempdir().unwrap();
     let started = std::time::Instant::now();
-    let o = common::ashlar(dir.path(), &["chart", "--quick", "--out-dir", "charts"]);
+    // `cubemaps` has a test of its own below.
+    let o = common::ashlar(dir.path(), &["chart", "filters", "mips", "msaa", "compilers", "--quick", "--out-dir", "charts"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     eprintln!("ashlar chart --quick took {:.1} s", started.elapsed().as_secs_f64());
     let out = dir.path().join("charts");
@@ -88,4 +89,52 @@ fn quick_charts_are_valid_and_the_promised_orderings_hold() {
     let compilers = family(&out, "compilers");
     assert_eq!(points(&compilers, "glslang").len(), points(&compilers, "naga").len());
     assert!(points(&compilers, "naga").len() >= 4, "the built-in cube and every example scene");
+}
+
+#[test]
+fn quick_cubemaps_chart_is_valid_and_its_orderings_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let started = std::time::Instant::now();
+    let o = common::ashlar(dir.path(), &["chart", "cubemaps", "--quick", "--out-dir", "charts"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    eprintln!("ashlar chart cubemaps --quick took {:.1} s", started.elapsed().as_secs_f64());
+    let out = dir.path().join("charts");
+    let svg = std::fs::read_to_string(out.join("cubemaps.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.contains("Pareto front"));
+    let png = image::open(out.join("cubemaps.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (960, 640));
+    assert!(std::fs::read_to_string(out.join("index.html")).unwrap().contains("src=\"cubemaps.svg\""));
+    let f = family(&out, "cubemaps");
+    assert_eq!(f["quick"], true);
+    for p in f["points"].as_array().unwrap() {
+        assert!(num(&p["time_ms"]) > 0.0 && num(&p["ratio"]) > 0.0, "{p}");
+        assert!(num(&p["flip"]).is_finite() && num(&p["flip"]) > 0.0 && num(&p["rmse"]).is_finite(), "{p}");
+    }
+    let at = |method: &str, key: &str, value: &str| {
+        let p = points(&f, method).into_iter().find(|p| p["params"][key].to_string().trim_matches('"') == value);
+        p.unwrap_or_else(|| panic!("no {method} point with {key} = {value}")).clone()
+    };
+    // Each series ran the path it names.
+    for p in points(&f, "GPU conversion") {
+        assert_eq!(p["extra"]["made"], "GpuConverted", "{p}");
+    }
+    for p in points(&f, "CPU conversion") {
+        assert_eq!(p["extra"]["made"], "CpuConverted", "{p}");
+    }
+    // Larger faces are no worse, and 64² is measurably worse than 256² on a 256² sphere.
+    let gpu = |face: &str| num(&at("GPU conversion", "face", face)["flip"]);
+    assert!(gpu("256") < 0.97 * gpu("64"), "face 256 {} not below face 64 {}", gpu("256"), gpu("64"));
+    // The GPU conversion and the CPU reference conversion give the same error within 10%.
+    for face in ["64", "128"] {
+        let (g, c) = (gpu(face), num(&at("CPU conversion", "face", face)["flip"]));
+        assert!((g - c).abs() <= 0.1 * g, "face {face}: GPU {g} vs CPU {c}");
+    }
+    // A coarser sphere mesh bends the normals further from the analytic sphere's.
+    let mesh = |m: &str| num(&at("tessellation", "mesh", m)["flip"]);
+    assert!(mesh("12x6") > mesh("48x24") && mesh("48x24") > mesh("96x48"), "tessellation errors out of order");
+    // The atlas matches the cube map inside its faces and is worse at their borders.
+    let (cube, atlas) = (&points(&f, "cube map, inside")[0]["extra"], &points(&f, "2D atlas, inside")[0]["extra"]);
+    let (ci, ai) = (num(&cube["interior_flip"]), num(&atlas["interior_flip"]));
+    assert!((ci - ai).abs() <= 0.1 * ci, "interiors differ: cube map {ci}, atlas {ai}");
+    assert!(num(&atlas["border_flip"]) > 1.5 * num(&cube["border_flip"]), "atlas borders {} vs cube map {}", atlas["border_flip"], cube["border_flip"]);
 }

@@ -5,8 +5,10 @@
 //! - `texture`: mip chains (blit vs CPU) and upload throughput against memcpy.
 //! - `batch`: N scenes in one process against N processes.
 //! - `obj`: OBJ load-to-mesh time and peak memory against plain tobj, and obj2json throughput.
+//! - `cubemap`: equirectangular → cube conversion (GPU vs CPU) and cube mip chains (blit vs CPU).
 
 pub mod batch;
+pub mod cubemap;
 pub mod diff;
 pub mod obj;
 pub mod render;
@@ -39,6 +41,8 @@ pub enum BenchCommand {
     Texture(texture::TextureBenchArgs),
     /// 20 scenes in one `render --out-dir` process, against 20 processes
     Batch(batch::BatchBenchArgs),
+    /// Equirectangular to 6x512² cube, GPU against CPU, and cube mip chains, blit against CPU
+    Cubemap(cubemap::CubemapBenchArgs),
     /// One measured load in a fresh process (used by `bench obj`)
     #[command(hide = true)]
     ObjOne(obj::ObjOneArgs),
@@ -54,6 +58,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         Some(BenchCommand::Texture(a)) => texture::run(a),
         Some(BenchCommand::Diff(a)) => diff::run(a),
         Some(BenchCommand::Batch(a)) => batch::run(a),
+        Some(BenchCommand::Cubemap(a)) => cubemap::run(a),
     }
 }
 

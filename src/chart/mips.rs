@@ -68,9 +68,9 @@ fn pattern(w: u32, h: u32) -> Vec<u8> {
     (0..w * h)
         .flat_map(|i| {
             let (x, y) = (i % w, i / w);
-            let c = if (x + y) % 2 == 0 { 230 } else { 20 };
+            let c: u8 = if (x + y) % 2 == 0 { 230 } else { 20 };
             let s = if (x / 3) % 2 == 0 { 0 } else { 60 };
-            [c, (c + s).min(255), 255 - c, 255]
+            [c, c.saturating_add(s), 255 - c, 255]
         })
         .collect()
 }

@@ -1,12 +1,14 @@
 //! `ashlar chart`: speed against accuracy for every method, each family a chart.
 //!
-//! A family sweeps one kind of method (`filters`, `mips`, `msaa`, `compilers`). Every point is
-//! timed in the same run as the family's baseline (shown as a ratio to it) and measured
-//! against an independent reference (`reference.rs`): FLIP mean on the y axis, RMSE and the
-//! rest in the JSON. Each family writes `FAMILY.svg`, `FAMILY.png` and `FAMILY.json`, and the
-//! run writes an `index.html` showing every chart with its method note.
+//! A family sweeps one kind of method (`filters`, `mips`, `msaa`, `compilers`, `cubemaps`).
+//! Every point is timed in the same run as the family's baseline (shown as a ratio to it) and
+//! measured against an independent reference (`reference.rs`, or the family's own, as for
+//! `cubemaps`): FLIP mean on the y axis, RMSE and the rest in the JSON. Each family writes
+//! `FAMILY.svg`, `FAMILY.png` and `FAMILY.json`, and the run writes an `index.html` showing
+//! every chart with its method note.
 
 mod compilers;
+mod cubemaps;
 pub(crate) mod filters;
 mod mips;
 mod msaa;
@@ -26,7 +28,7 @@ use crate::{Error, Result};
 /// Options of `ashlar chart`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ChartArgs {
-    /// Families to run (filters, mips, msaa, compilers); none: all
+    /// Families to run (filters, mips, msaa, compilers, cubemaps); none: all
     pub families: Vec<String>,
     /// Where the charts, JSON and index.html go
     #[arg(long, default_value = "docs/charts")]
@@ -40,7 +42,7 @@ pub struct ChartArgs {
 }
 
 /// The families, in the order they run and show.
-pub const FAMILIES: [&str; 4] = ["filters", "mips", "msaa", "compilers"];
+pub const FAMILIES: [&str; 5] = ["filters", "mips", "msaa", "compilers", "cubemaps"];
 
 /// One measured method.
 #[derive(Clone, Debug, Serialize)]
@@ -64,7 +66,7 @@ pub struct Point {
 /// One family's chart.
 #[derive(Clone, Debug, Serialize)]
 pub struct Family {
-    /// `filters`, `mips`, `msaa` or `compilers`.
+    /// `filters`, `mips`, `msaa`, `compilers` or `cubemaps`.
     pub name: String,
     /// The chart's title.
     pub title: String,
@@ -157,6 +159,7 @@ pub fn run(args: &ChartArgs) -> Result<()> {
             "filters" => filters::run(&ctx, args.quick, &progress)?,
             "mips" => mips::run(&ctx, args.quick, &progress)?,
             "msaa" => msaa::run(&ctx, args.quick, &progress)?,
+            "cubemaps" => cubemaps::run(&ctx, args.quick, &progress)?,
             _ => compilers::run(args, args.quick, &progress)?,
         };
         write_family(&args.out_dir, &family)?;
@@ -176,6 +179,7 @@ fn steps(name: &str, ctx: &Context, quick: bool) -> u64 {
         "filters" => filters::steps(quick),
         "mips" => mips::steps(quick),
         "msaa" => msaa::steps(ctx),
+        "cubemaps" => cubemaps::steps(quick),
         _ => compilers::steps(),
     }
 }
