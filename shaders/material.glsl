@@ -11,5 +11,6 @@ layout(set = 1, binding = 0) uniform Material {
     uvec4 flags;            // x: 1 = unlit (colour = Kd, then the units)
     uvec4 env_mode;         // x: 0 none, 1 reflect, 2 refract, 3 fresnel, 4 position; y: 1 = glossy (Ns picks
                             // the level); z: 1 = irradiance lights the diffuse term
-    vec4 env_params;        // x: ior, y: mix (1 = environment only, 0 = Blinn-Phong only)
+    vec4 env_params;        // x: ior, y: mix (1 = environment only, 0 = Blinn-Phong only), z: glossy level
+    vec4 normal;            // normal map: x strength, y green sign, z 1 = object space
 } material;

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use crate::asset::mtl::{MtlMaterial, TextureMap};
 use crate::asset::obj::{self, ObjModel, ObjOptions};
-use crate::model::Mesh;
+use crate::model::{mikktspace, seed_tangents, Mesh, SeedTangents, TangentMethod};
 use crate::{Error, Result};
 
 /// The arguments of `ashlar obj2json`.
@@ -27,6 +27,14 @@ pub struct Obj2JsonArgs {
     /// Read MTL files outside the OBJ's folder
     #[arg(long)]
     pub allow_outside_assets: bool,
+    /// Always print `normals`: those the renderer uses, generated for a file without `vn`
+    /// (vertices split where they differ)
+    #[arg(long)]
+    pub normals: bool,
+    /// Add tangent frames from the texCoords as printed: `seed` adds `tangents` and
+    /// `bitangents` ([x, y, z]); `mikktspace` adds `tangents` ([x, y, z, w]) on re-split vertices
+    #[arg(long, value_name = "seed|mikktspace")]
+    pub tangents: Option<TangentMethod>,
 }
 
 /// f32 in the shortest form that reads back to the same f32: `1`, not `1.000000`.
@@ -144,9 +152,66 @@ fn material_json(out: &mut String, m: &MtlMaterial) {
     out.push_str("]}");
 }
 
+/// The tangent arrays `--tangents` adds.
+enum Frames {
+    Seed(SeedTangents),
+    Mikk(Vec<[f32; 4]>),
+}
+
+/// Computes `method`'s frames on the mesh's streams as printed (no `flip_y`) and its normals
+/// (the file's, or those the renderer generates). MikkTSpace splits vertices, so the mesh's
+/// streams and indices are replaced by its output; the triangle order, and so the groups, hold.
+fn tangent_frames(mesh: &mut Mesh, method: TangentMethod, path: &std::path::Path) -> Result<Frames> {
+    let Some(uvs) = &mesh.texcoords else {
+        return Err(Error::Usage(format!(
+            "{}: --tangents needs texture coordinates (`vt`), and the file has none",
+            path.display()
+        )));
+    };
+    let name = path.display().to_string();
+    Ok(match method {
+        TangentMethod::Seed => {
+            let s = seed_tangents(&mesh.positions, &mesh.normals, uvs, &mesh.indices);
+            s.warn_fallbacks(&name);
+            Frames::Seed(s)
+        }
+        TangentMethod::MikkTSpace => {
+            let m = mikktspace(&mesh.positions, &mesh.normals, uvs, &mesh.indices).map_err(|e| Error::Usage(format!("{name}: {e}")))?;
+            m.warn_fallbacks(&name);
+            mesh.positions = m.positions;
+            mesh.normals = m.normals;
+            mesh.texcoords = Some(m.uvs);
+            mesh.indices = m.indices;
+            Frames::Mikk(m.tangents)
+        }
+    })
+}
+
 /// The converter's text for an already-loaded model.
 pub fn convert(model: &ObjModel, js: bool, materials: bool) -> String {
-    let mesh = Mesh::from_obj(model);
+    // The file's own vertices: the renderer splits them where generated normals differ, which
+    // only `--normals` prints.
+    convert_mesh(model, Mesh::from_obj_file_vertices(model), None, js, materials)
+}
+
+/// As [`convert`], with `normals` always printed (`--normals`): the renderer's, generated as
+/// `model::normals` says for a file without `vn`, on vertices split where they differ.
+pub fn convert_with_normals(model: &ObjModel, js: bool, materials: bool) -> String {
+    let mut mesh = Mesh::from_obj(model);
+    // `convert_mesh` prints the normals a mesh has from its file; these are printed alike.
+    mesh.normals_from_file = true;
+    convert_mesh(model, mesh, None, js, materials)
+}
+
+/// As [`convert`], with `method`'s tangent frames (and the normals they were built on)
+/// added. Errors when the model has no texture coordinates.
+pub fn convert_with_tangents(model: &ObjModel, js: bool, materials: bool, method: TangentMethod) -> Result<String> {
+    let mut mesh = Mesh::from_obj(model);
+    let frames = tangent_frames(&mut mesh, method, &model.path)?;
+    Ok(convert_mesh(model, mesh, Some(frames), js, materials))
+}
+
+fn convert_mesh(model: &ObjModel, mesh: Mesh, frames: Option<Frames>, js: bool, materials: bool) -> String {
     let triangles: Vec<[u32; 3]> = mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
     let mut out = String::with_capacity(mesh.positions.len() * 40 + triangles.len() * 24);
     out.push_str(if js { "var obj = {\n" } else { "{\n" });
@@ -156,13 +221,27 @@ pub fn convert(model: &ObjModel, js: bool, materials: bool) -> String {
         }
     };
     rows(&mut out, js, "positions", &mesh.positions, num);
-    if mesh.normals_from_file {
+    // A tangent frame is T, B and N: with tangents, the normals they were built on always print.
+    if mesh.normals_from_file || frames.is_some() {
         sep(&mut out);
         rows(&mut out, js, "normals", &mesh.normals, num);
     }
     if let Some(t) = &mesh.texcoords {
         sep(&mut out);
         rows(&mut out, js, "texCoords", t, num);
+    }
+    match &frames {
+        Some(Frames::Seed(s)) => {
+            sep(&mut out);
+            rows(&mut out, js, "tangents", &s.tangents, num);
+            sep(&mut out);
+            rows(&mut out, js, "bitangents", &s.bitangents, num);
+        }
+        Some(Frames::Mikk(t)) => {
+            sep(&mut out);
+            rows(&mut out, js, "tangents", t, num);
+        }
+        None => {}
     }
     sep(&mut out);
     rows(&mut out, js, "triangles", &triangles, |o, i| write!(o, "{i}").unwrap());
@@ -198,7 +277,12 @@ pub fn convert(model: &ObjModel, js: bool, materials: bool) -> String {
 /// Loads the OBJ and writes its JSON (or JS) to the output file or stdout.
 pub fn run(args: &Obj2JsonArgs) -> Result<()> {
     let model = obj::load(&args.input, &ObjOptions { allow_outside_assets: args.allow_outside_assets })?;
-    let text = convert(&model, args.js, args.materials);
+    let text = match args.tangents {
+        Some(method) => convert_with_tangents(&model, args.js, args.materials, method)?,
+        // With tangents the renderer's normals print anyway.
+        None if args.normals => convert_with_normals(&model, args.js, args.materials),
+        None => convert(&model, args.js, args.materials),
+    };
     match &args.output {
         Some(p) => crate::asset::write_atomic(p, text.as_bytes()).map_err(|source| Error::Io { path: p.clone(), source }),
         None => {

@@ -264,7 +264,7 @@ fn gpu_conversion_agrees_with_the_cpu_reference() {
     write_gradient_exr(&grad, 512);
     let ctx = common::context(None);
     let renderer = Renderer::new(&ctx, RenderOptions::default());
-    for (path, tol) in [(grad, 2e-3), (common::asset("hdri/courtyard.exr"), 2e-2)] {
+    for (path, tol) in [(grad, 2e-3), (common::asset("hdri/courtyard.exr"), 3e-3)] {
         let gpu = bake(&renderer, &path, 32, false);
         let cpu = bake(&renderer, &path, 32, true);
         assert_eq!((gpu.made, cpu.made), (CubeMade::GpuConverted, CubeMade::CpuConverted));

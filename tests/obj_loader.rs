@@ -172,6 +172,8 @@ fn assert_covers_exactly(name: &str, m: &ObjModel) {
     let mesh = Mesh::from_obj(m);
     let tris: Vec<[u32; 3]> = mesh.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect();
     let p = |i: u32| DVec3::from(m.positions[i as usize].map(f64::from));
+    // The mesh's vertices are split where generated normals differ: its own positions.
+    let q = |i: u32| DVec3::from(mesh.positions[i as usize].map(f64::from));
     let mut at = 0usize;
     for poly in m.polygons() {
         let n_tris = poly.len() - 2;
@@ -188,7 +190,7 @@ fn assert_covers_exactly(name: &str, m: &ObjModel) {
         let delta = poly.iter().map(|&i| p(i).abs().max_element()).fold(0.0, f64::max) * f64::from(f32::EPSILON) * 0.5;
         let mut sum = 0.0;
         for t in mine {
-            let [a, b, cc] = t.map(|i| to2(p(i)));
+            let [a, b, cc] = t.map(|i| to2(q(i)));
             let signed = ((b[0] - a[0]) * (cc[1] - a[1]) - (b[1] - a[1]) * (cc[0] - a[0])) / 2.0;
             let longest = [(a, b), (b, cc), (cc, a)].iter().map(|(x, y)| (x[0] - y[0]).hypot(x[1] - y[1])).fold(0.0, f64::max);
             sum += signed;

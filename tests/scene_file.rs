@@ -147,7 +147,7 @@ fn bad_environments_name_file_and_line() {
     assert!(e.contains("scene.toml:2") && e.contains("six") && e.contains("got 5"), "{e}");
     let obj = "[environment]\nsource = { test_pattern = 8 }\n[[object]]\nmesh = \"sphere\"\n[object.environment]\n";
     let e = err(&format!("{obj}mode = \"mirror\"\n"));
-    assert!(e.contains("scene.toml:6") && e.contains("mirror") && e.contains("reflect, refract or fresnel"), "{e}");
+    assert!(e.contains("scene.toml:6") && e.contains("mirror") && e.contains("reflect, refract, fresnel or position"), "{e}");
     let e = err(&format!("{obj}mix = 2.0\n"));
     assert!(e.contains("scene.toml:6") && e.contains("mix") && e.contains("0..=1"), "{e}");
     let e = err(&format!("{obj}ior = 0.0\n"));

@@ -1,4 +1,5 @@
-//! The OBJ+MTL loader, triangulation and obj2json on arbitrary bytes: none may panic.
+//! The OBJ+MTL loader, triangulation (with generated normals) and obj2json on arbitrary bytes:
+//! none may panic.
 //! Input: OBJ bytes, optionally followed by a NUL and the bytes every MTL (and texture) read
 //! returns, so one input drives both parsers.
 #![no_main]
@@ -17,5 +18,7 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(model) = obj::parse(Path::new("fuzz/input.obj"), obj_bytes, &ObjOptions::default(), &read) {
         let _ = ashlar::obj2json(&model, false, true);
         let _ = ashlar::obj2json(&model, true, false);
+        // The renderer's mesh: generated normals (smoothing groups, creases) for files without vn.
+        let _ = ashlar::model::Mesh::from_obj(&model);
     }
 });

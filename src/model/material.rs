@@ -1,6 +1,7 @@
 //! Materials as the renderer shades them: Blinn-Phong values taken from MTL.
 
 use super::environment::{EnvironmentSource, MaterialEnvironment};
+use super::normal_map::NormalMap;
 use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
 use crate::asset::mtl::{MapKind, MtlMaterial, REFL_CUBE_TYPES};
 use super::sampler::Wrap;
@@ -42,6 +43,8 @@ pub struct Material {
     /// cube maps; a cube with any of the six missing, or any of their files missing, is no
     /// environment (the MTL and OBJ loaders warned).
     pub environment: Option<MaterialEnvironment>,
+    /// A normal map (MTL `norm`, or the scene's `[object.normal_map]`), which needs UVs.
+    pub normal_map: Option<NormalMap>,
 }
 
 impl Material {
@@ -57,6 +60,7 @@ impl Material {
             units: Vec::new(),
             unlit: false,
             environment: None,
+            normal_map: None,
         }
     }
 
@@ -78,6 +82,7 @@ impl Material {
             units: Self::mtl_units(m),
             unlit: false,
             environment: Self::mtl_environment(m),
+            normal_map: Self::mtl_normal_map(m),
         }
     }
 
@@ -98,6 +103,17 @@ impl Material {
         };
         let mix = m.ks.map_or(1.0, |k| k.into_iter().fold(0.0f32, f32::max).clamp(0.0, 1.0));
         files_exist.then(|| MaterialEnvironment::new(source, mix))
+    }
+
+    /// `norm` as a tangent-space normal map against MikkTSpace tangents (what bakers write);
+    /// `-bm` scales its strength. A missing file was already warned about and is dropped.
+    fn mtl_normal_map(m: &MtlMaterial) -> Option<NormalMap> {
+        let map = m.map(MapKind::Norm).filter(|t| t.path.is_file())?;
+        let mut n = NormalMap::new(TextureSource::File(map.path.clone()));
+        if let Some(bm) = map.options.bm {
+            n.strength = bm;
+        }
+        Some(n)
     }
 
     /// `map_Kd` becomes unit 0, with its `-s`/`-o` as the UV transform and `-clamp` as wrap.

@@ -10,6 +10,7 @@ use glam::{Mat4, Vec3};
 use super::camera::Camera;
 use super::environment::{self, Environment, ObjectEnvironment};
 use super::mesh::{Bounds, Mesh};
+use super::normals::NormalMode;
 use crate::asset::obj::{self, ObjOptions};
 use crate::asset::AssetError;
 
@@ -173,6 +174,14 @@ impl Scene {
                         l.decode(max, &mut cache)?;
                     }
                 }
+                // A normal map that does not decode is dropped with a warning, as the issue
+                // asks of data maps: the material still renders, unperturbed.
+                if let Some(n) = &mut m.normal_map {
+                    if let Err(e) = n.texture.source.decode(max, &mut cache) {
+                        log::warn!("{e}; the normal map of material `{}` is ignored", m.name);
+                        m.normal_map = None;
+                    }
+                }
                 let Some(env) = &mut m.environment else { continue };
                 // Each bad source is warned about once, however many materials share it.
                 if failed.contains(&env.source) {
@@ -230,7 +239,12 @@ fn object_name(path: &Path) -> String {
 
 /// Loads an OBJ into a mesh. Missing MTL files and textures are warnings (grey), not errors.
 pub fn load_mesh(path: &Path, options: &ObjOptions) -> Result<Mesh, AssetError> {
-    let mesh = Mesh::from_obj_owned(obj::load(path, options)?);
+    load_mesh_with(path, options, NormalMode::Auto)
+}
+
+/// As [`load_mesh`], with normals made as `normals` says (see [`Mesh::from_obj_with`]).
+pub fn load_mesh_with(path: &Path, options: &ObjOptions, normals: NormalMode) -> Result<Mesh, AssetError> {
+    let mesh = Mesh::from_obj_owned_with(obj::load(path, options)?, normals);
     if mesh.triangle_count() == 0 {
         return Err(AssetError::new(path, None, "the OBJ has no faces to draw"));
     }

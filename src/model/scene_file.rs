@@ -25,6 +25,8 @@
 //! [[object]]                      # at least one, unless the environment draws a skybox
 //! mesh = "cube.obj"               # relative to the scene file, or quad, plane, cube, sphere
 //! unlit = false                   # true: Kd and the textures only
+//! normals = "auto"                # auto (vn, else `s` groups, else 30° creases), flat, smooth
+//!                                 # or { crease_angle = 45.0 } (degrees, 0..=180); see `model::normals`
 //! translate = [0.0, 0.0, 0.0]     # the model matrix is T·R·S
 //! rotate = [0.0, 45.0, 0.0]       # degrees about world X, then Y, then Z (R = Rz·Ry·Rx),
 //!                                 # or { axis = [0.0, 1.0, 0.0], degrees = 45.0 }
@@ -58,10 +60,11 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::environment::{EnvMode, Environment, EnvironmentSource, ObjectEnvironment};
+use super::normals::{NormalMode, NormalsSpec};
 use super::primitives;
 use super::transform::{Rotation, Transform};
 use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
-use super::scene::{load_mesh, CameraSpec, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y};
+use super::scene::{load_mesh_with, CameraSpec, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y};
 use crate::asset::obj::ObjOptions;
 use crate::asset::AssetRoot;
 use crate::asset::AssetError;
@@ -152,6 +155,7 @@ struct ObjectTable {
     /// Colour = Kd and the texture units, without lighting.
     #[serde(default)]
     unlit: bool,
+    normals: Option<Spanned<NormalsSpec>>,
     /// Texture units 0..N; they replace the units of every material of the mesh.
     #[serde(default)]
     texture: Vec<Spanned<TextureTable>>,
@@ -553,8 +557,12 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
     let mut objects = Vec::new();
     for o in &file.object {
         let name = o.mesh.get_ref().clone();
+        let normals = match &o.normals {
+            Some(n) => n.get_ref().mode().or_else(|e| cx.err(n.span(), e))?,
+            None => NormalMode::Auto,
+        };
         let mut mesh = match primitives::by_name(&name) {
-            Some(m) => m,
+            Some(m) => m.with_normals(normals),
             None => {
                 let mesh_path = match root.resolve(dir, &name) {
                     Ok(p) => p,
@@ -566,7 +574,7 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
                         format!("mesh file {} not found (built-ins: {})", mesh_path.display(), primitives::NAMES.join(", ")),
                     );
                 }
-                load_mesh(&mesh_path, options)?
+                load_mesh_with(&mesh_path, options, normals)?
             }
         };
         let units = o.texture.iter().map(|t| cx.unit(&root, dir, t)).collect::<Result<Vec<_>, _>>()?;

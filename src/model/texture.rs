@@ -30,8 +30,17 @@ pub enum TextureSource {
         /// Patches across.
         cols: u32,
     },
-    /// One texel of this linear RGBA colour.
+    /// One texel of this RGBA colour: linear light for a colour (sRGB) texture, which stores
+    /// it sRGB-encoded; for a data (linear) texture, the stored values themselves.
     Solid([f32; 4]),
+    /// The normal map of a grid of `cells`² hemispherical bumps, `size`² texels, each the exact
+    /// normal at its centre (see [`super::normal_map::bump_map`]); rows from the top like a file.
+    NormalBumps {
+        /// Texels per side.
+        size: u32,
+        /// Bumps per side.
+        cells: u32,
+    },
     /// Raw RGBA8 texels, rows from v = 0 (the seed's `Uint8Array`).
     Texels {
         /// Texels across.
@@ -180,7 +189,7 @@ impl TextureSource {
 
 /// Resolves a source to texels, flipped if asked: decoded images are checked against
 /// `max_dim` (the device's limit), files not yet decoded are decoded under it.
-pub fn load_source(source: &TextureSource, flip_y: bool, max_dim: u32) -> Result<TexelImage, AssetError> {
+pub fn load_source(source: &TextureSource, flip_y: bool, color_space: ColorSpace, max_dim: u32) -> Result<TexelImage, AssetError> {
     let mut img = match source {
         TextureSource::File(p) => image::load(p, max_dim)?,
         TextureSource::Image { path, image } => {
@@ -198,8 +207,17 @@ pub fn load_source(source: &TextureSource, flip_y: bool, max_dim: u32) -> Result
         }
         TextureSource::Solid(c) => {
             let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
-            let srgb = |v: f32| q(crate::gpu::mips_cpu::linear_to_srgb(v.clamp(0.0, 1.0)));
-            TexelImage { width: 1, height: 1, texels: Texels::Rgba8(vec![srgb(c[0]), srgb(c[1]), srgb(c[2]), q(c[3])]) }
+            let encode = |v: f32| match color_space {
+                ColorSpace::Srgb => q(crate::gpu::mips_cpu::linear_to_srgb(v.clamp(0.0, 1.0))),
+                ColorSpace::Linear => q(v),
+            };
+            TexelImage { width: 1, height: 1, texels: Texels::Rgba8(vec![encode(c[0]), encode(c[1]), encode(c[2]), q(c[3])]) }
+        }
+        TextureSource::NormalBumps { size, cells } => {
+            if *size == 0 || *size > max_dim || *cells == 0 {
+                return Err(AssetError::new(Path::new("normal_bumps"), None, format!("a bump map needs 1..={max_dim} texels and at least one bump a side; got {size} and {cells}")));
+            }
+            super::normal_map::bump_map(*size, *cells)
         }
         TextureSource::Texels { width, height, rgba } => {
             TexelImage { width: *width, height: *height, texels: Texels::Rgba8(rgba.clone()) }

@@ -9,6 +9,7 @@ mod png;
 mod renderer;
 mod shaders;
 mod skybox;
+mod streams;
 mod target;
 mod textures;
 mod uniforms;

@@ -8,6 +8,7 @@ use ash::vk;
 
 use super::target::DEPTH_FORMAT;
 use super::environment::ENV_SET;
+use super::streams::NormalKind;
 use super::uniforms::{EnvironmentUniforms, FrameUniforms, MaterialUniforms, ObjectPush, MAX_UNITS};
 use super::upload::{FRAME_SET, MATERIAL_SET};
 use crate::gpu::descriptors::PipelineLayout;
@@ -24,6 +25,8 @@ pub struct Permutation {
     pub units: u32,
     /// Reflects or refracts the environment.
     pub env: bool,
+    /// The normal map's frame, if any.
+    pub normal: NormalKind,
 }
 
 /// What a mesh pipeline is made for: its permutation and its target.
@@ -41,19 +44,23 @@ pub struct PipelineKey {
 pub struct MeshPipeline {
     pub(crate) layout: PipelineLayout,
     pub(crate) pipeline: Pipeline,
-    pub(crate) uses_uv: bool,
+    /// How many of the object's streams (in location order) the vertex shader reads.
+    pub(crate) stream_count: usize,
     _modules: [ShaderModule; 2],
 }
 
 const POSITION: VertexStream = VertexStream { location: 0, format: vk::Format::R32G32B32_SFLOAT, stride: 12 };
 const NORMAL: VertexStream = VertexStream { location: 1, format: vk::Format::R32G32B32_SFLOAT, stride: 12 };
 const UV: VertexStream = VertexStream { location: 2, format: vk::Format::R32G32_SFLOAT, stride: 8 };
+const TANGENT: VertexStream = VertexStream { location: 3, format: vk::Format::R32G32B32_SFLOAT, stride: 12 };
+const BITANGENT: VertexStream = VertexStream { location: 4, format: vk::Format::R32G32B32_SFLOAT, stride: 12 };
+const TANGENT_SIGN: VertexStream = VertexStream { location: 3, format: vk::Format::R32G32B32A32_SFLOAT, stride: 16 };
 
 impl MeshPipeline {
     /// Compiles `permutation`, drawing into `format` at `samples`.
     pub fn new(ctx: &Context, permutation: Permutation, format: vk::Format, samples: vk::SampleCountFlags) -> Result<Self, GpuError> {
         let device = ctx.device();
-        let Permutation { units, env } = permutation;
+        let Permutation { units, env, normal } = permutation;
         if units as usize > MAX_UNITS {
             return Err(GpuError::Unsupported(format!("{units} texture units; at most {MAX_UNITS} are supported")));
         }
@@ -64,9 +71,14 @@ impl MeshPipeline {
                 limits.max_per_stage_descriptor_sampled_images, limits.max_per_stage_descriptor_samplers
             )));
         }
-        let uses_uv = units > 0;
-        let vs = ShaderModule::new(device, shaders::find("mesh.vert", if uses_uv { "uv" } else { "plain" })?, ctx.shader_compiler())?;
-        let variant = format!("units{units}{}", if env { "_env" } else { "" });
+        let (vertex, nsuffix, streams): (&str, &str, &[VertexStream]) = match (normal, units > 0) {
+            (NormalKind::Seed, _) => ("uv_seed", "_nseed", &[POSITION, NORMAL, UV, TANGENT, BITANGENT]),
+            (NormalKind::Mikk, _) => ("uv_mikk", "_nmikk", &[POSITION, NORMAL, UV, TANGENT_SIGN]),
+            (NormalKind::None, true) => ("uv", "", &[POSITION, NORMAL, UV]),
+            (NormalKind::None, false) => ("plain", "", &[POSITION, NORMAL]),
+        };
+        let vs = ShaderModule::new(device, shaders::find("mesh.vert", vertex)?, ctx.shader_compiler())?;
+        let variant = format!("units{units}{}{nsuffix}", if env { "_env" } else { "" });
         let fs = ShaderModule::new(device, shaders::find("mesh.frag", &variant)?, ctx.shader_compiler())?;
         let layout = PipelineLayout::from_shaders(device, &[&vs, &fs])?;
         layout.expect_uniform(FRAME_SET, 0, std::mem::size_of::<FrameUniforms>())?;
@@ -75,15 +87,14 @@ impl MeshPipeline {
         if env {
             layout.expect_uniform(ENV_SET, 2, std::mem::size_of::<EnvironmentUniforms>())?;
         }
-        let streams: &[VertexStream] = if uses_uv { &[POSITION, NORMAL, UV] } else { &[POSITION, NORMAL] };
         // OBJ files disagree about winding; draw both sides and let depth sort it out.
         let pipeline = graphics(ctx, [&vs, &fs], &layout, streams, format, samples, DepthTest::OPAQUE)?;
-        let name = format!("ashlar pipeline units={units} env={env} samples={} format={format:?}", samples.as_raw());
+        let name = format!("ashlar pipeline units={units} env={env} normal={normal:?} samples={} format={format:?}", samples.as_raw());
         device.set_name(pipeline.raw, &name);
         device.set_name(layout.raw, &format!("{name} layout"));
-        device.set_name(vs.raw, &format!("ashlar shader mesh.vert {}", if uses_uv { "uv" } else { "plain" }));
+        device.set_name(vs.raw, &format!("ashlar shader mesh.vert {vertex}"));
         device.set_name(fs.raw, &format!("ashlar shader mesh.frag {variant}"));
-        Ok(Self { layout, pipeline, uses_uv, _modules: [vs, fs] })
+        Ok(Self { layout, pipeline, stream_count: streams.len(), _modules: [vs, fs] })
     }
 }
 

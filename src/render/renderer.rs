@@ -251,7 +251,17 @@ impl<'c> Renderer<'c> {
         let aspect = extent.width as f32 / extent.height as f32;
         let camera = scene.camera_for(aspect);
         gpu.set_frame(&FrameUniforms::new(&camera, aspect, scene.ambient, &scene.lights_for(&camera)))?;
-        let names: Vec<String> = pipelines.keys().map(|p| format!("units{}{}", p.units, if p.env { "+env" } else { "" })).collect();
+        let names: Vec<String> = pipelines
+            .keys()
+            .map(|p| {
+                let normal = match p.normal {
+                    super::streams::NormalKind::None => "",
+                    super::streams::NormalKind::Seed => "+normal map (seed)",
+                    super::streams::NormalKind::Mikk => "+normal map (MikkTSpace)",
+                };
+                format!("units{}{}{normal}", p.units, if p.env { "+env" } else { "" })
+            })
+            .collect();
         made.insert(0, format!("pipelines: {}{}", names.join(", "), if sky { ", skybox" } else { "" }));
         made.insert(1, format!("textures: {}", gpu.textures.len()));
         let skybox = match (skybox, envs.scene) {
@@ -335,9 +345,9 @@ impl<'c> Renderer<'c> {
                         raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, FRAME_SET, &[scene.gpu.frame_set], &[]);
                         bound = Some(d.permutation);
                     }
-                    // Each draw binds the streams its permutation reads: UVs only when textured.
-                    let n = if p.uses_uv { 3 } else { 2 };
-                    let buffers: Vec<vk::Buffer> = o.streams.iter().take(n).map(|b| b.raw()).collect();
+                    // Each draw binds the streams its permutation reads: UVs only when textured,
+                    // tangents only when normal-mapped.
+                    let buffers: Vec<vk::Buffer> = o.streams.iter().take(p.stream_count).map(|b| b.raw()).collect();
                     raw.cmd_bind_vertex_buffers(cmd, 0, &buffers, &vec![0; buffers.len()]);
                     if let Some(range) = p.layout.push_constant {
                         raw.cmd_push_constants(cmd, p.layout.raw, range.stage_flags, 0, bytemuck::bytes_of(&o.push));

@@ -20,6 +20,7 @@ pub fn label(texture: &Texture) -> String {
         }
         TextureSource::Checkerboard { size, rows, cols } => format!("checkerboard {size} {rows}x{cols}"),
         TextureSource::Solid(c) => format!("color {c:?}"),
+        TextureSource::NormalBumps { size, cells } => format!("normal bumps {size} {cells}x{cells}"),
         TextureSource::Texels { width, height, .. } => format!("texels {width}x{height}"),
     }
 }
@@ -34,7 +35,7 @@ pub fn stage(
     force_cpu_mips: bool,
 ) -> Result<Arc<GpuTexture>, Error> {
     let max = device.limits().max_image_dimension2_d;
-    let base = load_source(&texture.source, texture.flip_y, max)?;
+    let base = load_source(&texture.source, texture.flip_y, texture.color_space, max)?;
     let (format, to_bytes): (vk::Format, fn(Texels) -> Vec<u8>) = match (&base.texels, texture.color_space) {
         (Texels::Rgba32F(_), _) => (vk::Format::R32G32B32A32_SFLOAT, float_bytes),
         (Texels::Rgba8(_), ColorSpace::Srgb) => (vk::Format::R8G8B8A8_SRGB, rgba8_bytes),
@@ -43,7 +44,7 @@ pub fn stage(
     let (w, h) = (base.width, base.height);
     let mut levels = vec![to_bytes(base.texels)];
     for (i, src) in texture.levels.iter().enumerate() {
-        let l = load_source(src, texture.flip_y, max)?;
+        let l = load_source(src, texture.flip_y, texture.color_space, max)?;
         let want = ((w >> (i + 1)).max(1), (h >> (i + 1)).max(1));
         if (l.width, l.height) != want {
             let what = match src.path() {

@@ -5,7 +5,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 
 use crate::model::Combine;
-use crate::model::{Camera, EnvMode, Light, Material, ObjectEnvironment, Wrap};
+use crate::model::{Camera, EnvMode, Light, Material, NormalMap, NormalSpace, ObjectEnvironment, Wrap};
 
 /// `MAX_LIGHTS` in `shaders/frame.glsl`.
 pub const MAX_LIGHTS: usize = 4;
@@ -75,6 +75,8 @@ pub struct MaterialUniforms {
     pub env_mode: [u32; 4],
     /// x: ior, y: mix, z: the glossy level.
     pub env_params: [f32; 4],
+    /// The normal map's x strength, y green sign, z 1 = object space.
+    pub normal: [f32; 4],
 }
 
 impl From<&Material> for MaterialUniforms {
@@ -91,6 +93,7 @@ impl From<&Material> for MaterialUniforms {
             flags: [m.unlit as u32, 0, 0, 0],
             env_mode: [0; 4],
             env_params: [1.0, 0.0, 0.0, 0.0],
+            normal: [1.0, 1.0, 0.0, 0.0],
         };
         for (i, unit) in m.units.iter().take(MAX_UNITS).enumerate() {
             let [ou, ov] = [0, 1].map(|a| wrap_offset(unit.uv_offset[a], unit.sampler.wrap[a]));
@@ -106,6 +109,14 @@ impl From<&Material> for MaterialUniforms {
 }
 
 impl MaterialUniforms {
+    /// With the normal map's strength, green sign and space.
+    pub fn with_normal_map(mut self, n: Option<&NormalMap>) -> Self {
+        if let Some(n) = n {
+            self.normal = [n.strength, n.green, (n.space == NormalSpace::Object) as u32 as f32, 0.0];
+        }
+        self
+    }
+
     /// With the object's environment lookup; `last_level` is the cube's last mip level, which
     /// the glossy mapping spreads Ns over.
     pub fn with_environment(mut self, env: Option<&ObjectEnvironment>, shininess: f32, last_level: f32) -> Self {

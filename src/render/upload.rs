@@ -11,6 +11,7 @@ use gpu_allocator::MemoryLocation;
 
 use super::conv;
 use super::pipelines::{MeshPipeline, Permutation};
+use super::streams::{self, normal_kind, NormalKind};
 use super::textures;
 use super::uniforms::{FrameUniforms, MaterialUniforms, ObjectPush};
 use crate::gpu::Buffer;
@@ -20,13 +21,16 @@ use crate::gpu::Staging;
 use crate::gpu::Texture as GpuTexture;
 use crate::gpu::Device;
 use crate::model::Texture;
-use crate::model::{DrawRange, EnvMode, Material, Object, ObjectEnvironment, Scene};
+use crate::model::{DrawRange, EnvMode, Material, Object, ObjectEnvironment, SamplerDesc, Scene};
 use crate::{Error, Result};
 
 /// The descriptor set of per-frame data (camera, lights).
 pub const FRAME_SET: u32 = 0;
 /// The descriptor set of one material (uniforms and texture units).
 pub const MATERIAL_SET: u32 = 1;
+/// The normal map's texture binding in the material set (its sampler is the next one), after
+/// the eight units' (see shaders/normal_map.glsl).
+pub const NORMAL_MAP_BINDING: u32 = 17;
 
 /// One draw range with its permutation, material set and environment set.
 pub struct Draw {
@@ -68,10 +72,6 @@ pub struct GpuScene {
     _samplers: Arc<SamplerCache>,
 }
 
-fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
-    bytemuck::cast_slice(v)
-}
-
 /// The unit count of each material a draw uses.
 pub fn used_unit_counts(scene: &Scene) -> Vec<u32> {
     let mut v: Vec<u32> = used_permutations(scene).into_iter().map(|p| p.units).collect();
@@ -98,7 +98,7 @@ pub fn used_permutations(scene: &Scene) -> Vec<Permutation> {
 }
 
 fn permutation_of(o: &Object, m: &Material) -> Permutation {
-    Permutation { units: m.units.len() as u32, env: uses_environment(o, m) }
+    Permutation { units: m.units.len() as u32, env: uses_environment(o, m), normal: normal_kind(o, m) }
 }
 
 impl GpuScene {
@@ -157,6 +157,7 @@ impl GpuScene {
                 }
                 false => MaterialUniforms::from(m),
             };
+            let u = u.with_normal_map(m.normal_map.as_ref());
             let at = slot * stride as usize;
             material_bytes[at..at + size as usize].copy_from_slice(bytemuck::bytes_of(&u));
         }
@@ -190,31 +191,28 @@ impl GpuScene {
                 let sampler = samplers.get(&conv::sampler(&unit.sampler), &name)?;
                 write_unit(device, set, i as u32, textures[t].2.image.view(), sampler);
             }
+            if let (Some(n), true) = (&material.normal_map, perm.normal != NormalKind::None) {
+                let found = textures.iter().position(|(t, m, _)| t == &n.texture && *m);
+                let t = match found {
+                    Some(t) => t,
+                    None => {
+                        let name = format!("ashlar normal map {}", textures::label(&n.texture));
+                        let gpu = textures::stage(device, staging, &name, &n.texture, true, force_cpu_mips)?;
+                        textures.push((n.texture.clone(), true, gpu));
+                        textures.len() - 1
+                    }
+                };
+                let sampler = samplers.get(&conv::sampler(&SamplerDesc::default()), "ashlar normal-map sampler")?;
+                write_image(device, set, NORMAL_MAP_BINDING, vk::DescriptorType::SAMPLED_IMAGE, textures[t].2.image.view(), vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+                write_sampler(device, set, NORMAL_MAP_BINDING + 1, sampler);
+            }
             let env = if perm.env { env_of(oi, mi).map(|e| e.0) } else { None };
             sets.insert((oi, mi), (set, perm, env));
         }
         let mut objects = Vec::new();
         for (oi, o) in scene.objects.iter().enumerate() {
             let m = &o.mesh;
-            let vertex = vk::BufferUsageFlags::VERTEX_BUFFER;
-            let mut streams = vec![
-                staging.buffer(&format!("ashlar positions {}", o.name), bytes_of(&m.positions), vertex)?,
-                staging.buffer(&format!("ashlar normals {}", o.name), bytes_of(&m.normals), vertex)?,
-            ];
-            let textured = m.ranges.iter().any(|r| !m.materials[r.material].units.is_empty());
-            if textured {
-                let zeros;
-                let uv: &[[f32; 2]] = match &m.texcoords {
-                    Some(t) => t,
-                    None => {
-                        log::warn!("`{}` has textured materials but no texture coordinates; using (0, 0)", o.name);
-                        zeros = vec![[0.0f32; 2]; m.positions.len()];
-                        &zeros
-                    }
-                };
-                streams.push(staging.buffer(&format!("ashlar texcoords {}", o.name), bytes_of(uv), vertex)?);
-            }
-            let indices = staging.buffer(&format!("ashlar indices {}", o.name), bytes_of(&m.indices), vk::BufferUsageFlags::INDEX_BUFFER)?;
+            let (streams, indices) = streams::stage(staging, o)?;
             let draws = m
                 .ranges
                 .iter()

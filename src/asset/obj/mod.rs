@@ -6,6 +6,7 @@
 
 mod lines;
 mod pass;
+mod smoothing;
 
 use std::io::{BufRead, BufReader, Cursor};
 use std::path::{Path, PathBuf};
@@ -60,6 +61,9 @@ pub struct ObjModel {
     pub arities: Vec<u32>,
     /// 1-based line of each polygon's `f` statement, for triangulation warnings.
     pub polygon_lines: Vec<u32>,
+    /// Smoothing group of each polygon (`s`; 0 is off), present when the file has an `s`
+    /// statement. Used for generated normals only (see [`crate::model::NormalMode`]).
+    pub smoothing: Option<Vec<u32>>,
     /// Object, group and material ranges of polygons, in file order.
     pub groups: Vec<ObjGroup>,
     /// Materials of all `mtllib` files; the first definition of a name wins.
@@ -227,6 +231,7 @@ fn read(
         corners: r.corners,
         arities: r.arities,
         polygon_lines: r.polygon_lines,
+        smoothing: r.smoothing.into_groups(),
         groups,
         materials,
         warnings,

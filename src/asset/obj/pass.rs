@@ -1,6 +1,6 @@
 //! The pass over an OBJ file that runs before tobj: it validates every statement with its line
 //! number, resolves relative indices, unwelds face corners, records objects, groups, material
-//! ranges and `mtllib`s, and hands tobj only the `v`, `vt` and `vn` lines, as a stream.
+//! ranges, smoothing groups and `mtllib`s, and hands tobj only the `v`, `vt` and `vn` lines.
 //!
 //! tobj reindexes vertices per model in order of first use, which loses the file's own
 //! numbering. So the stream tobj reads ends with one synthetic face that visits every index in
@@ -17,6 +17,7 @@ use std::path::PathBuf;
 use rustc_hash::FxHashMap;
 
 use super::lines::{rest_text, words, LogicalLines};
+use super::smoothing::Smoothing;
 use crate::asset::AssetError;
 
 /// "No index": a corner without `vt` or `vn`.
@@ -49,6 +50,8 @@ pub struct PassResult {
     pub counts: [u32; 3],
     pub any_vt: bool,
     pub any_vn: bool,
+    /// `s` statements, and each polygon's group once there has been one.
+    pub smoothing: Smoothing,
     pub warnings: Vec<String>,
     /// Time spent in this pass (on its own thread, alongside tobj).
     pub time: std::time::Duration,
@@ -240,8 +243,8 @@ impl<R: BufRead> Pass<R> {
                     self.result.mtllibs.push((name, n));
                 }
             }
-            // Points and lines draw no triangles; smoothing groups and free-form geometry are
-            // not used.
+            (1, Some(b's'), _) => self.result.smoothing.statement(&line[kw_len..], n, self.result.arities.len()),
+            // Points and lines draw no triangles; free-form geometry is not used.
             _ => {}
         }
         Ok(())
@@ -397,6 +400,7 @@ impl<R: BufRead> Pass<R> {
         }
         r.arities.push(corners.len() as u32);
         r.polygon_lines.push(n as u32);
+        r.smoothing.polygon();
         r.groups.last_mut().expect("open_group made one").count += 1;
     }
 
@@ -454,6 +458,7 @@ impl<R: BufRead> Pass<R> {
                 r.warnings.push(format!("{}:{l}: some corners have no normal; it is generated from the faces at that position", self.path.display()));
             }
         }
+        r.warnings.extend(r.smoothing.warning(&self.path));
         if let Some((l, what)) = self.dangling {
             r.warnings.push(format!("{}:{l}: faces reference a {what} but none is defined before them; ignored", self.path.display()));
         }

@@ -1,0 +1,92 @@
+//! An object's vertex streams, in location order, and its index buffer: positions and normals
+//! always; UVs when a draw is textured or normal-mapped; and the tangent frame when a material
+//! has a normal map, computed here by the method the map was baked against:
+//! - the seed's formula: T and B as two streams (locations 3 and 4), on the mesh's vertices;
+//! - MikkTSpace: one vec4 stream (location 3, w the handedness sign) on vertices re-split
+//!   where corners disagree, with a new index list in the same triangle order (so the draw
+//!   ranges still hold).
+
+use ash::vk;
+
+use crate::gpu::{Buffer, Staging};
+use crate::model::tangents::{mikktspace, seed_tangents, TangentMethod};
+use crate::model::{Material, Object};
+use crate::{Error, Result};
+
+/// Which frame a draw's normal map reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum NormalKind {
+    /// No normal map.
+    None,
+    /// The seed's T and B.
+    Seed,
+    /// MikkTSpace's T and sign.
+    Mikk,
+}
+
+/// The tangent method of an object: that of its first normal-mapped material (a mesh holds
+/// one frame); `None` without normal maps or without UVs.
+pub fn object_tangents(o: &Object) -> Option<TangentMethod> {
+    o.mesh.texcoords.as_ref()?;
+    o.mesh.ranges.iter().find_map(|r| o.mesh.materials[r.material].normal_map.as_ref().map(|n| n.tangents))
+}
+
+/// The normal map kind a draw of `m` on `o` uses.
+pub fn normal_kind(o: &Object, m: &Material) -> NormalKind {
+    match (m.normal_map.is_some(), object_tangents(o)) {
+        (true, Some(TangentMethod::Seed)) => NormalKind::Seed,
+        (true, Some(TangentMethod::MikkTSpace)) => NormalKind::Mikk,
+        _ => NormalKind::None,
+    }
+}
+
+fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
+    bytemuck::cast_slice(v)
+}
+
+/// Stages `o`'s streams and indices.
+pub fn stage(staging: &mut Staging, o: &Object) -> Result<(Vec<Buffer>, Buffer)> {
+    let m = &o.mesh;
+    let vertex = vk::BufferUsageFlags::VERTEX_BUFFER;
+    let name = |what: &str| format!("ashlar {what} {}", o.name);
+    let uses_uv = m.ranges.iter().any(|r| {
+        let mat = &m.materials[r.material];
+        !mat.units.is_empty() || mat.normal_map.is_some()
+    });
+    if m.ranges.iter().any(|r| m.materials[r.material].normal_map.is_some()) && m.texcoords.is_none() {
+        log::warn!("`{}` has a normal map but no texture coordinates; the map is not applied", o.name);
+    }
+    if let (Some(TangentMethod::MikkTSpace), Some(uv)) = (object_tangents(o), &m.texcoords) {
+        let mk = mikktspace(&m.positions, &m.normals, uv, &m.indices).map_err(|e| Error::Usage(format!("`{}`: MikkTSpace: {e}", o.name)))?;
+        mk.warn_fallbacks(&o.name);
+        let streams = vec![
+            staging.buffer(&name("positions"), bytes_of(&mk.positions), vertex)?,
+            staging.buffer(&name("normals"), bytes_of(&mk.normals), vertex)?,
+            staging.buffer(&name("texcoords"), bytes_of(&mk.uvs), vertex)?,
+            staging.buffer(&name("tangents"), bytes_of(&mk.tangents), vertex)?,
+        ];
+        let indices = staging.buffer(&name("indices"), bytes_of(&mk.indices), vk::BufferUsageFlags::INDEX_BUFFER)?;
+        return Ok((streams, indices));
+    }
+    let mut streams = vec![staging.buffer(&name("positions"), bytes_of(&m.positions), vertex)?, staging.buffer(&name("normals"), bytes_of(&m.normals), vertex)?];
+    if uses_uv {
+        let zeros;
+        let uv: &[[f32; 2]] = match &m.texcoords {
+            Some(t) => t,
+            None => {
+                log::warn!("`{}` has textured materials but no texture coordinates; using (0, 0)", o.name);
+                zeros = vec![[0.0f32; 2]; m.positions.len()];
+                &zeros
+            }
+        };
+        streams.push(staging.buffer(&name("texcoords"), bytes_of(uv), vertex)?);
+        if object_tangents(o) == Some(TangentMethod::Seed) {
+            let t = seed_tangents(&m.positions, &m.normals, uv, &m.indices);
+            t.warn_fallbacks(&o.name);
+            streams.push(staging.buffer(&name("tangents"), bytes_of(&t.tangents), vertex)?);
+            streams.push(staging.buffer(&name("bitangents"), bytes_of(&t.bitangents), vertex)?);
+        }
+    }
+    let indices = staging.buffer(&name("indices"), bytes_of(&m.indices), vk::BufferUsageFlags::INDEX_BUFFER)?;
+    Ok((streams, indices))
+}
