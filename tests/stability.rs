@@ -9,6 +9,7 @@ use ashlar::gpu::{vk, Image, ImageDesc, Readback};
 use ashlar::model::{CameraSpec, MinFilter, Scene, TextureSource, Wrap, MIN_FILTERS};
 use ashlar::reference::{plane_reference, plane_scene};
 use ashlar::{Context, Frame, HostTarget, RenderOptions, Renderer, Target};
+use common::normal_maps as nm;
 use glam::{Mat4, Vec3};
 
 const BACKGROUND: [f32; 3] = [0.5, 0.6, 0.8];
@@ -391,6 +392,63 @@ fn hdr_above_1_keeps_its_value_and_nan_or_infinity_in_an_exr_is_clamped() {
     let p = float_frame(&ctx, &renderer, &sky(dir.path(), "\"hot.exr\"", along(0.625), exp));
     assert_finite(&p, "infinite texels");
     assert!((centre_of(&p, 9)[0] - 65504.0 / 16.0).abs() < 8.0, "inf clamps to the f16 maximum: {:?}", centre_of(&p, 9));
+    drop(renderer);
+    common::finish(ctx);
+}
+
+// ---- Normal maps ---------------------------------------------------------------------
+
+#[test]
+fn a_flat_normal_map_changes_nothing_and_turned_uvs_keep_the_light_on_its_side() {
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let (plain, _) = renderer.render(&nm::quad_scene(None, 0)).unwrap();
+    for method in [ashlar::model::TangentMethod::Seed, ashlar::model::TangentMethod::MikkTSpace] {
+        // (0.5, 0.5, 1) stored: the unperturbed normal (to within 8-bit rounding).
+        let mut flat = ashlar::model::NormalMap::new(TextureSource::Solid([0.5, 0.5, 1.0, 1.0]));
+        flat.tangents = method;
+        let (f, _) = renderer.render(&nm::quad_scene(Some(flat), 0)).unwrap();
+        let d = nm::mean_diff(&f, &plain);
+        assert!(d < 0.5, "{method:?}: a flat normal map must render like none: mean diff {d}");
+        // The bump grid is symmetric under quarter turns of the UV square, so with the
+        // tangent frame following the UVs, every turn renders the same image.
+        let (base, _) = renderer.render(&nm::quad_scene(Some(nm::bumps(method)), 0)).unwrap();
+        for turns in [1, 2, 3] {
+            let (f, _) = renderer.render(&nm::quad_scene(Some(nm::bumps(method)), turns)).unwrap();
+            let d = nm::mean_diff(&f, &base);
+            eprintln!("{method:?}: UVs turned {}°: mean diff {d:.3}", 90 * turns);
+            assert!(d < 1.5, "{method:?}, {} degrees: mean diff {d}", 90 * turns);
+        }
+    }
+    drop(renderer);
+    common::finish(ctx);
+}
+
+#[test]
+fn mirrored_uvs_inside_one_mesh_keep_each_half_lit_from_the_light_side() {
+    // The quad as two halves meeting at x = 0, the right half's u mirrored (0.5 back to 0): a
+    // handedness flip inside one mesh. The bump grid is symmetric, so with the frame's
+    // handedness right the image equals the unmirrored one; ignoring it would light the right
+    // half's bumps from the wrong side.
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    for method in [ashlar::model::TangentMethod::Seed, ashlar::model::TangentMethod::MikkTSpace] {
+        let (base, _) = renderer.render(&nm::quad_scene(Some(nm::bumps(method)), 0)).unwrap();
+        let mut s = nm::quad_scene(Some(nm::bumps(method)), 0);
+        let m = &mut s.objects[0].mesh;
+        let s7 = 0.7f32;
+        m.positions = vec![[-s7, -s7, 0.0], [0.0, -s7, 0.0], [0.0, s7, 0.0], [-s7, s7, 0.0], [0.0, -s7, 0.0], [s7, -s7, 0.0], [s7, s7, 0.0], [0.0, s7, 0.0]];
+        m.normals = vec![[0.0, 0.0, 1.0]; 8];
+        m.texcoords = Some(vec![[0.0, 0.0], [0.5, 0.0], [0.5, 1.0], [0.0, 1.0], [0.5, 0.0], [0.0, 0.0], [0.0, 1.0], [0.5, 1.0]]);
+        m.indices = vec![0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7];
+        m.ranges[0].count = 12;
+        m.groups[0].count = 4;
+        let p = float_frame(&ctx, &renderer, &s);
+        assert_finite(&p, "mirrored UVs");
+        let (mirrored, _) = renderer.render(&s).unwrap();
+        let d = nm::mean_diff(&mirrored, &base);
+        assert!(d < 1.5, "{method:?}: the mirrored half must shade like the unmirrored quad: mean diff {d}");
+    }
     drop(renderer);
     common::finish(ctx);
 }

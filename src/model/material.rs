@@ -45,6 +45,10 @@ pub struct Material {
     pub environment: Option<MaterialEnvironment>,
     /// A normal map (MTL `norm`, or the scene's `[object.normal_map]`), which needs UVs.
     pub normal_map: Option<NormalMap>,
+    /// MTL `bump` / `map_Bump`, a height field. Many exporters write a normal map there: when
+    /// its texels look like one, loading moves it to `normal_map` (see
+    /// [`crate::Scene::decode_textures`]); otherwise it is not rendered yet, with a warning.
+    pub bump: Option<Texture>,
 }
 
 impl Material {
@@ -61,6 +65,7 @@ impl Material {
             unlit: false,
             environment: None,
             normal_map: None,
+            bump: None,
         }
     }
 
@@ -83,6 +88,7 @@ impl Material {
             unlit: false,
             environment: Self::mtl_environment(m),
             normal_map: Self::mtl_normal_map(m),
+            bump: Self::mtl_bump(m),
         }
     }
 
@@ -114,6 +120,20 @@ impl Material {
             n.strength = bm;
         }
         Some(n)
+    }
+
+    /// `bump`/`map_Bump`, kept as linear data for the check at load. The maps ashlar reads but
+    /// does not render yet are named in a warning, so nothing is dropped silently.
+    fn mtl_bump(m: &MtlMaterial) -> Option<Texture> {
+        for kind in [MapKind::Ka, MapKind::Ks, MapKind::Ns, MapKind::Ke, MapKind::D, MapKind::Disp] {
+            if let Some(t) = m.map(kind) {
+                log::warn!("material `{}`: {} {} is not rendered yet and is ignored", m.name, kind.key(), t.file);
+            }
+        }
+        let map = m.map(MapKind::Bump).filter(|t| t.path.is_file())?;
+        let mut t = Texture::new(TextureSource::File(map.path.clone()));
+        t.color_space = ColorSpace::Linear;
+        Some(t)
     }
 
     /// `map_Kd` becomes unit 0, with its `-s`/`-o` as the UV transform and `-clamp` as wrap.

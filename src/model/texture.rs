@@ -157,6 +157,7 @@ impl PartialEq for TextureSource {
             (Checkerboard { size: a, rows: b, cols: c }, Checkerboard { size: x, rows: y, cols: z }) => (a, b, c) == (x, y, z),
             (Solid(a), Solid(b)) => a == b,
             (Texels { width: a, height: b, rgba: c }, Texels { width: x, height: y, rgba: z }) => (a, b, c) == (x, y, z),
+            (NormalBumps { size: a, cells: b }, NormalBumps { size: x, cells: y }) => (a, b) == (x, y),
             _ => false,
         }
     }

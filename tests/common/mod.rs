@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod golden;
+pub mod normal_maps;
 
 use std::path::PathBuf;
 use std::sync::{Arc, Once};

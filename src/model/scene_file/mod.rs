@@ -51,6 +51,12 @@
 //! mix = 1.0                       # 0..=1: 1 shows only the environment
 //! glossy = false                  # blur by the material's Ns
 //! irradiance = false              # diffuse light from the environment (9 SH coefficients)
+//! [object.normal_map]             # on every material of the mesh; see `maps.rs`
+//! source = "normal.png"           # or { normal_bumps = { size = 256, cells = 4 } }, or { color = [...] }
+//! y = "+y"                        # +y (OpenGL, Blender, glTF) or -y (DirectX)
+//! strength = 1.0
+//! tangents = "mikktspace"         # or "seed" (the seed's formula)
+//! space = "tangent"               # or "object"
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -68,6 +74,8 @@ use super::scene::{load_mesh_with, CameraSpec, Light, Object, Output, Scene, DEF
 use crate::asset::obj::ObjOptions;
 use crate::asset::AssetRoot;
 use crate::asset::AssetError;
+
+mod maps;
 
 /// The largest image side accepted from a scene file; the device limit is checked at render.
 pub const MAX_SIZE: u32 = 16384;
@@ -163,6 +171,7 @@ struct ObjectTable {
     rotate: Option<Spanned<RotateSpec>>,
     scale: Option<Spanned<ScaleSpec>>,
     environment: Option<Spanned<ObjectEnvTable>>,
+    normal_map: Option<Spanned<maps::NormalMapTable>>,
 }
 
 #[derive(Deserialize)]
@@ -199,6 +208,7 @@ struct SourceTable {
     checkerboard: Option<CheckerTable>,
     /// Linear RGBA.
     color: Option<[f32; 4]>,
+    normal_bumps: Option<maps::BumpsTable>,
 }
 
 #[derive(Deserialize)]
@@ -275,19 +285,23 @@ impl Ctx<'_> {
                 }
                 Ok(TextureSource::File(resolved))
             }
-            SourceSpec::Table(SourceTable { checkerboard: Some(c), color: None }) => {
+            SourceSpec::Table(SourceTable { checkerboard: None, color: None, normal_bumps: Some(b) }) => self.bumps(span, b),
+            SourceSpec::Table(SourceTable { checkerboard: Some(c), color: None, normal_bumps: None }) => {
                 if c.size == 0 || c.size > MAX_SIZE || c.rows == 0 || c.cols == 0 {
                     return self.err(span.clone(), "`checkerboard` needs size in 1..=16384 and rows, cols >= 1");
                 }
                 Ok(TextureSource::Checkerboard { size: c.size, rows: c.rows, cols: c.cols })
             }
-            SourceSpec::Table(SourceTable { checkerboard: None, color: Some(c) }) => {
+            SourceSpec::Table(SourceTable { checkerboard: None, color: Some(c), normal_bumps: None }) => {
                 if c.iter().any(|x| !x.is_finite()) {
                     return self.err(span.clone(), "`color` must be four finite numbers");
                 }
                 Ok(TextureSource::Solid(*c))
             }
-            SourceSpec::Table(_) => self.err(span.clone(), "texture `source` must be a file name, { checkerboard = {...} } or { color = [r, g, b, a] }"),
+            SourceSpec::Table(_) => self.err(
+                span.clone(),
+                "texture `source` must be a file name, { checkerboard = {...} }, { color = [r, g, b, a] } or { normal_bumps = {...} }",
+            ),
         }
     }
 
@@ -578,11 +592,15 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
             }
         };
         let units = o.texture.iter().map(|t| cx.unit(&root, dir, t)).collect::<Result<Vec<_>, _>>()?;
+        let normal_map = o.normal_map.as_ref().map(|t| cx.normal_map(&root, dir, t)).transpose()?;
         for m in &mut mesh.materials {
             if !o.texture.is_empty() {
                 m.units = units.clone();
             }
             m.unlit |= o.unlit;
+            if normal_map.is_some() {
+                m.normal_map = normal_map.clone();
+            }
         }
         let transform = cx.transform(o)?;
         let object_env = match &o.environment {

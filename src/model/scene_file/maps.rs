@@ -1,0 +1,72 @@
+//! `[object.normal_map]` and the procedural `normal_bumps` source: the scene file's keys for
+//! the maps that perturb shading (the seed's "Normal Mapping").
+
+use std::path::Path;
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::{Ctx, SourceSpec, MAX_SIZE};
+use crate::asset::AssetError;
+use crate::asset::AssetRoot;
+use crate::model::normal_map::{NormalMap, NormalSpace};
+use crate::model::tangents::TangentMethod;
+use crate::model::TextureSource;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct NormalMapTable {
+    source: SourceSpec,
+    y: Option<Spanned<String>>,
+    strength: Option<Spanned<f32>>,
+    tangents: Option<Spanned<String>>,
+    space: Option<Spanned<String>>,
+    flip_y: Option<bool>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct BumpsTable {
+    size: u32,
+    cells: u32,
+}
+
+impl Ctx<'_> {
+    /// `{ normal_bumps = { size, cells } }`: the procedural bump grid.
+    pub(super) fn bumps(&self, span: &std::ops::Range<usize>, b: &BumpsTable) -> Result<TextureSource, AssetError> {
+        if b.size == 0 || b.size > MAX_SIZE || b.cells == 0 || b.cells > b.size {
+            return self.err(span.clone(), format!("`normal_bumps` needs size in 1..={MAX_SIZE} and cells in 1..=size"));
+        }
+        Ok(TextureSource::NormalBumps { size: b.size, cells: b.cells })
+    }
+
+    /// The object's normal map, applied to every material of its mesh.
+    pub(super) fn normal_map(&self, root: &AssetRoot, dir: &Path, t: &Spanned<NormalMapTable>) -> Result<NormalMap, AssetError> {
+        let span = t.span();
+        let t = t.get_ref();
+        let mut n = NormalMap::new(self.source(root, dir, &span, &t.source)?);
+        if let Some(f) = t.flip_y {
+            n.texture.flip_y = f;
+        }
+        if let Some(y) = &t.y {
+            n.green = match y.get_ref().as_str() {
+                "+y" | "y" => 1.0,
+                "-y" => -1.0,
+                other => return self.err(y.span(), format!("normal-map `y` is \"+y\" (OpenGL) or \"-y\" (DirectX), not `{other}`")),
+            };
+        }
+        if let Some(s) = &t.strength {
+            if !s.get_ref().is_finite() || *s.get_ref() < 0.0 {
+                return self.err(s.span(), format!("normal-map `strength` must be a finite number >= 0, got {}", s.get_ref()));
+            }
+            n.strength = *s.get_ref();
+        }
+        if let Some(m) = &t.tangents {
+            n.tangents = m.get_ref().parse::<TangentMethod>().or_else(|e| self.err(m.span(), e))?;
+        }
+        if let Some(sp) = &t.space {
+            n.space = sp.get_ref().parse::<NormalSpace>().or_else(|e| self.err(sp.span(), e))?;
+        }
+        Ok(n)
+    }
+}
