@@ -10,6 +10,7 @@ use ashlar::model::cubemap::{direction, equirect_direction, face_of, seam_ratio,
 use ashlar::model::Scene;
 use ashlar::render::{CubeMade, CubeOptions};
 use ashlar::{Frame, RenderOptions, Renderer};
+use common::envmaps::write_gradient_exr;
 use glam::DVec3;
 
 /// One saturated colour per face, in layer order (+X red, −X cyan, +Y green, −Y magenta,
@@ -35,16 +36,6 @@ fn write_equirect_faces(path: &Path, w: u32) {
     let img = image::RgbaImage::from_fn(w, h, |x, y| {
         let c = colour_of(equirect_direction((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64));
         image::Rgba([c[0], c[1], c[2], 255])
-    });
-    img.save(path).unwrap();
-}
-
-/// A smooth HDR equirectangular EXR: colour 0.5 + 0.5·d, so every direction has its own.
-pub fn write_gradient_exr(path: &Path, w: u32) {
-    let h = w / 2;
-    let img = image::Rgba32FImage::from_fn(w, h, |x, y| {
-        let d = equirect_direction((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64);
-        image::Rgba([0.5 + 0.5 * d.x as f32, 0.5 + 0.5 * d.y as f32, 0.5 + 0.5 * d.z as f32, 1.0])
     });
     img.save(path).unwrap();
 }

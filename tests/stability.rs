@@ -259,18 +259,6 @@ fn nearly_collinear_convex_polygons_are_fanned_and_self_intersecting_ones_warned
 
 // ---- Cube maps -------------------------------------------------------------------------
 
-/// An HDR equirectangular EXR whose colour is 0.5 + 0.5·d: a smooth, exactly known field.
-fn gradient_exr(path: &std::path::Path, w: u32) {
-    use ashlar::model::cubemap::equirect_direction;
-    let h = w / 2;
-    image::Rgba32FImage::from_fn(w, h, |x, y| {
-        let d = equirect_direction((x as f64 + 0.5) / w as f64, (y as f64 + 0.5) / h as f64);
-        image::Rgba([0.5 + 0.5 * d.x as f32, 0.5 + 0.5 * d.y as f32, 0.5 + 0.5 * d.z as f32, 1.0])
-    })
-    .save(path)
-    .unwrap();
-}
-
 /// A 9² skybox-only scene looking from the origin along `d`, narrow, into `dir`.
 fn sky(dir: &std::path::Path, source: &str, d: [f64; 3], extra: &str) -> Scene {
     let up = if d[1].abs() > 0.9 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() { "[0.0, 0.0, -1.0]" } else { "[0.0, 1.0, 0.0]" };
@@ -292,7 +280,7 @@ fn cube_edges_corners_poles_and_the_longitude_seam_sample_the_field_continuously
     // this judges the colour: seamless filtering makes it the field's own value there. The
     // poles and the ±180° seam (+Z) are where an equirectangular conversion pinches or tears.
     let dir = tempfile::tempdir().unwrap();
-    gradient_exr(&dir.path().join("g.exr"), 1024);
+    common::envmaps::write_gradient_exr(&dir.path().join("g.exr"), 1024);
     let ctx = common::context(None);
     let renderer = Renderer::new(&ctx, RenderOptions::default());
     let looks: [[f64; 3]; 10] = [
@@ -351,7 +339,7 @@ fn faces_of_size_1_and_a_rotation_of_360_degrees() {
         }
     }
     // The converted cube at size 1 too.
-    gradient_exr(&dir.path().join("g.exr"), 64);
+    common::envmaps::write_gradient_exr(&dir.path().join("g.exr"), 64);
     let p = float_frame(&ctx, &renderer, &sky(dir.path(), "\"g.exr\"", [0.0, 0.0, -1.0], "size = 1"));
     assert_finite(&p, "size-1 conversion");
     // rotate_y = 360 (and 720, -360) is exactly no rotation.
