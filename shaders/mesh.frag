@@ -2,7 +2,7 @@
 // Permutations (build.rs): UNITS = 0..8 texture units, compiled for exactly the number a
 // material uses; ENV = 1 adds the environment map (set 2) for reflective or refractive
 // objects, so a scene without one binds no cube map; NORMAL_MAP = 1 (seed frame) or 2
-// (MikkTSpace) adds the normal map and the tangent streams.
+// (MikkTSpace) adds the normal map and the tangent streams, 3 a derivative bump map.
 #include "frame.glsl"
 #include "material.glsl"
 #include "blinn_phong.glsl"

@@ -6,6 +6,22 @@
 layout(set = 1, binding = 17) uniform texture2D normal_tex;
 layout(set = 1, binding = 18) uniform sampler normal_samp;
 
+#if NORMAL_MAP == 3
+// Bump mapping from screen-space derivatives (Mikkelsen 2010): the height's gradient across
+// the pixel, against the surface's own, tilts the normal. The height texture sits in the
+// normal map's bindings; material.normal.x is the world height of a stored 1.0.
+vec3 mapped_normal(vec3 normal, vec2 uv) {
+    float h = texture(sampler2D(normal_tex, normal_samp), uv).r * material.normal.x;
+    vec3 sigma_s = dFdx(v_world);
+    vec3 sigma_t = dFdy(v_world);
+    vec3 n = normalize(normal);
+    vec3 r1 = cross(sigma_t, n);
+    vec3 r2 = cross(n, sigma_s);
+    float det = dot(sigma_s, r1);
+    vec3 grad = sign(det) * (dFdx(h) * r1 + dFdy(h) * r2);
+    return normalize(abs(det) * n - grad);
+}
+#else
 vec3 mapped_normal(vec3 normal, vec2 uv) {
     vec3 t = texture(sampler2D(normal_tex, normal_samp), uv).rgb * 2.0 - 1.0;
     t.y *= material.normal.y;
@@ -25,3 +41,4 @@ vec3 mapped_normal(vec3 normal, vec2 uv) {
     return normalize(t.x * v_tangent.xyz + t.y * B + t.z * normal);
 #endif
 }
+#endif

@@ -43,3 +43,47 @@ fn bumps_shade_as_their_exact_normals_with_both_tangent_frames() {
     drop(renderer);
     common::finish(ctx);
 }
+
+#[test]
+fn bump_maps_by_derivatives_and_by_a_generated_normal_map_follow_the_exact_normals() {
+    // The same grid as heights (stored h / 0.4), on the quad whose cells are 0.35 world units:
+    // derivatives need the world height of 1.0 (0.4 × 0.35); the normal-map method the height
+    // per texel of 256 (0.4 × 0.35 / (1.4 / 256)).
+    use ashlar::model::{BumpMap, BumpMethod, TextureSource};
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let l = -Vec3::from(LIGHT).normalize().as_dvec3();
+    for (method, scale, tol) in [(BumpMethod::Derivatives, 0.14f32, 0.08), (BumpMethod::NormalMap, 25.6, 0.04)] {
+        let mut s = quad_scene(None, 0);
+        s.objects[0].mesh.materials[0].bump_map = Some(BumpMap::new(TextureSource::HeightBumps { size: 256, cells: 4 }, scale, method));
+        let (f, _, made) = renderer.render_reported(&s).unwrap();
+        let (mut sum, mut n) = (0.0, 0);
+        for y in 0..N {
+            for x in 0..N {
+                let Some((u, v)) = quad_uv(x, y) else { continue };
+                let nn = bump_normal(u, v, 4);
+                let want = 0.1 + (nn[0] * l.x + nn[1] * l.y + nn[2] * l.z).max(0.0);
+                sum += (lin(f.rgba[((y * N + x) * 4) as usize]) - want.min(1.0)).abs();
+                n += 1;
+            }
+        }
+        let mean = sum / n as f64;
+        eprintln!("{method:?}: mean |shaded - analytic| = {mean:.4}; made {made:?}");
+        assert!(mean < tol, "{method:?}: {mean}");
+        // Against no bump at all the error is far larger: the test can fail.
+        let (flat, _) = renderer.render(&quad_scene(None, 0)).unwrap();
+        let mut flat_err = 0.0;
+        for y in 0..N {
+            for x in 0..N {
+                let Some((u, v)) = quad_uv(x, y) else { continue };
+                let nn = bump_normal(u, v, 4);
+                let want = 0.1 + (nn[0] * l.x + nn[1] * l.y + nn[2] * l.z).max(0.0);
+                flat_err += (lin(flat.rgba[((y * N + x) * 4) as usize]) - want.min(1.0)).abs();
+            }
+        }
+        eprintln!("no bump: {:.4}", flat_err / n as f64);
+        assert!(flat_err / n as f64 > 1.5 * mean, "no bump: {}", flat_err / n as f64);
+    }
+    drop(renderer);
+    common::finish(ctx);
+}

@@ -1,6 +1,7 @@
 //! Materials as the renderer shades them: Blinn-Phong values taken from MTL.
 
 use super::environment::{EnvironmentSource, MaterialEnvironment};
+use super::bump_map::{BumpMap, BumpMethod};
 use super::normal_map::NormalMap;
 use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
 use crate::asset::mtl::{MapKind, MtlMaterial, REFL_CUBE_TYPES};
@@ -45,10 +46,11 @@ pub struct Material {
     pub environment: Option<MaterialEnvironment>,
     /// A normal map (MTL `norm`, or the scene's `[object.normal_map]`), which needs UVs.
     pub normal_map: Option<NormalMap>,
-    /// MTL `bump` / `map_Bump`, a height field. Many exporters write a normal map there: when
-    /// its texels look like one, loading moves it to `normal_map` (see
-    /// [`crate::Scene::decode_textures`]); otherwise it is not rendered yet, with a warning.
-    pub bump: Option<Texture>,
+    /// A height field (MTL `bump` / `map_Bump` with `-bm`, or the scene's `[object.bump_map]`).
+    /// Many exporters write a normal map into `map_Bump`: when its texels look like one,
+    /// loading moves it to `normal_map` (see [`crate::Scene::decode_textures`]). A normal map
+    /// wins over a bump map on the same material.
+    pub bump_map: Option<BumpMap>,
 }
 
 impl Material {
@@ -65,7 +67,7 @@ impl Material {
             unlit: false,
             environment: None,
             normal_map: None,
-            bump: None,
+            bump_map: None,
         }
     }
 
@@ -88,7 +90,7 @@ impl Material {
             unlit: false,
             environment: Self::mtl_environment(m),
             normal_map: Self::mtl_normal_map(m),
-            bump: Self::mtl_bump(m),
+            bump_map: Self::mtl_bump(m),
         }
     }
 
@@ -122,18 +124,16 @@ impl Material {
         Some(n)
     }
 
-    /// `bump`/`map_Bump`, kept as linear data for the check at load. The maps ashlar reads but
-    /// does not render yet are named in a warning, so nothing is dropped silently.
-    fn mtl_bump(m: &MtlMaterial) -> Option<Texture> {
+    /// `bump`/`map_Bump` as a derivative bump map scaled by `-bm` (1 without). The maps ashlar
+    /// reads but does not render yet are named in a warning, so nothing is dropped silently.
+    fn mtl_bump(m: &MtlMaterial) -> Option<BumpMap> {
         for kind in [MapKind::Ka, MapKind::Ks, MapKind::Ns, MapKind::Ke, MapKind::D, MapKind::Disp] {
             if let Some(t) = m.map(kind) {
                 log::warn!("material `{}`: {} {} is not rendered yet and is ignored", m.name, kind.key(), t.file);
             }
         }
         let map = m.map(MapKind::Bump).filter(|t| t.path.is_file())?;
-        let mut t = Texture::new(TextureSource::File(map.path.clone()));
-        t.color_space = ColorSpace::Linear;
-        Some(t)
+        Some(BumpMap::new(TextureSource::File(map.path.clone()), map.options.bm.unwrap_or(1.0), BumpMethod::Derivatives))
     }
 
     /// `map_Kd` becomes unit 0, with its `-s`/`-o` as the UV transform and `-clamp` as wrap.

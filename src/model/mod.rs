@@ -1,6 +1,7 @@
 //! Layer 3: the CPU model of a scene: meshes, materials, texture units and samplers, placed
 //! objects, camera, lights and the environment (cube map).
 
+pub mod bump_map;
 mod camera;
 pub mod cubemap;
 pub mod environment;
@@ -17,6 +18,7 @@ mod texture;
 mod transform;
 mod triangulate;
 
+pub use bump_map::{BumpMap, BumpMethod};
 pub use camera::Camera;
 pub use environment::{test_pattern, EnvMode, Environment, EnvironmentImage, EnvironmentSource, MaterialEnvironment, ObjectEnvironment};
 pub use material::Material;

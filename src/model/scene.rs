@@ -182,7 +182,7 @@ impl Scene {
                         m.normal_map = None;
                     }
                 }
-                if let Some(b) = m.bump.take() {
+                if let Some(b) = m.bump_map.take() {
                     promote_bump(m, b, max, &mut cache);
                 }
                 let Some(env) = &mut m.environment else { continue };
@@ -236,31 +236,34 @@ impl Scene {
     }
 }
 
-/// A `bump` map whose texels look like a tangent-space normal map (mean blue above 0.7, mean
+/// A bump map whose texels look like a tangent-space normal map (mean blue above 0.7, mean
 /// red and green within 0.1 of 0.5) is used as one, as many exporters mean it; a real height
-/// field is not rendered yet (bump mapping is to come) and is named in a warning.
-fn promote_bump(m: &mut super::Material, mut bump: super::Texture, max: u32, cache: &mut std::collections::HashMap<std::path::PathBuf, std::sync::Arc<crate::asset::image::TexelImage>>) {
-    let what = bump.source.path().map(|p| p.display().to_string()).unwrap_or_default();
-    if let Err(e) = bump.source.decode(max, cache) {
+/// field stays a bump map. One that does not decode is dropped with a warning.
+fn promote_bump(m: &mut super::Material, mut bump: super::BumpMap, max: u32, cache: &mut std::collections::HashMap<std::path::PathBuf, std::sync::Arc<crate::asset::image::TexelImage>>) {
+    let what = bump.texture.source.path().map(|p| p.display().to_string()).unwrap_or_default();
+    if let Err(e) = bump.texture.source.decode(max, cache) {
         log::warn!("{e}; the bump map of material `{}` is ignored", m.name);
         return;
     }
-    let super::TextureSource::Image { image, .. } = &bump.source else { return };
-    let mean = |c: usize| -> f64 {
-        match &image.texels {
-            crate::asset::image::Texels::Rgba8(t) => t.chunks_exact(4).map(|p| p[c] as f64 / 255.0).sum::<f64>() / (t.len() / 4).max(1) as f64,
-            crate::asset::image::Texels::Rgba32F(t) => t.chunks_exact(4).map(|p| p[c] as f64).sum::<f64>() / (t.len() / 4).max(1) as f64,
+    if let super::TextureSource::Image { image, .. } = &bump.texture.source {
+        let mean = |c: usize| -> f64 {
+            match &image.texels {
+                crate::asset::image::Texels::Rgba8(t) => t.chunks_exact(4).map(|p| p[c] as f64 / 255.0).sum::<f64>() / (t.len() / 4).max(1) as f64,
+                crate::asset::image::Texels::Rgba32F(t) => t.chunks_exact(4).map(|p| p[c] as f64).sum::<f64>() / (t.len() / 4).max(1) as f64,
+            }
+        };
+        let (r, g, b) = (mean(0), mean(1), mean(2));
+        if b > 0.7 && (r - 0.5).abs() < 0.1 && (g - 0.5).abs() < 0.1 {
+            if m.normal_map.is_none() {
+                log::info!("material `{}`: its bump map {what} holds a tangent-space normal map (mean rgb {r:.2} {g:.2} {b:.2}); used as one", m.name);
+                let mut n = super::NormalMap::new(bump.texture.source.clone());
+                n.texture = bump.texture;
+                m.normal_map = Some(n);
+            }
+            return;
         }
-    };
-    let (r, g, b) = (mean(0), mean(1), mean(2));
-    if b > 0.7 && (r - 0.5).abs() < 0.1 && (g - 0.5).abs() < 0.1 && m.normal_map.is_none() {
-        log::info!("material `{}`: its bump map {what} holds a tangent-space normal map (mean rgb {r:.2} {g:.2} {b:.2}); used as one", m.name);
-        let mut n = super::NormalMap::new(bump.source.clone());
-        n.texture = bump;
-        m.normal_map = Some(n);
-    } else {
-        log::warn!("material `{}`: bump map {what} is a height field, which is not rendered yet; ignored", m.name);
     }
+    m.bump_map = Some(bump);
 }
 
 fn object_name(path: &Path) -> String {

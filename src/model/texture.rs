@@ -41,6 +41,13 @@ pub enum TextureSource {
         /// Bumps per side.
         cells: u32,
     },
+    /// The heights of the same bump grid (see [`super::bump_map::height_bumps`]).
+    HeightBumps {
+        /// Texels per side.
+        size: u32,
+        /// Bumps per side.
+        cells: u32,
+    },
     /// Raw RGBA8 texels, rows from v = 0 (the seed's `Uint8Array`).
     Texels {
         /// Texels across.
@@ -158,6 +165,7 @@ impl PartialEq for TextureSource {
             (Solid(a), Solid(b)) => a == b,
             (Texels { width: a, height: b, rgba: c }, Texels { width: x, height: y, rgba: z }) => (a, b, c) == (x, y, z),
             (NormalBumps { size: a, cells: b }, NormalBumps { size: x, cells: y }) => (a, b) == (x, y),
+            (HeightBumps { size: a, cells: b }, HeightBumps { size: x, cells: y }) => (a, b) == (x, y),
             _ => false,
         }
     }
@@ -214,11 +222,14 @@ pub fn load_source(source: &TextureSource, flip_y: bool, color_space: ColorSpace
             };
             TexelImage { width: 1, height: 1, texels: Texels::Rgba8(vec![encode(c[0]), encode(c[1]), encode(c[2]), q(c[3])]) }
         }
-        TextureSource::NormalBumps { size, cells } => {
+        TextureSource::NormalBumps { size, cells } | TextureSource::HeightBumps { size, cells } => {
             if *size == 0 || *size > max_dim || *cells == 0 {
-                return Err(AssetError::new(Path::new("normal_bumps"), None, format!("a bump map needs 1..={max_dim} texels and at least one bump a side; got {size} and {cells}")));
+                return Err(AssetError::new(Path::new("bumps"), None, format!("a bump map needs 1..={max_dim} texels and at least one bump a side; got {size} and {cells}")));
             }
-            super::normal_map::bump_map(*size, *cells)
+            match source {
+                TextureSource::NormalBumps { .. } => super::normal_map::bump_map(*size, *cells),
+                _ => super::bump_map::height_bumps(*size, *cells),
+            }
         }
         TextureSource::Texels { width, height, rgba } => {
             TexelImage { width: *width, height: *height, texels: Texels::Rgba8(rgba.clone()) }

@@ -3,6 +3,7 @@
 mod bake;
 mod conv;
 mod environment;
+mod height_normal;
 mod ibl;
 mod pipelines;
 mod png;

@@ -74,6 +74,7 @@ impl MeshPipeline {
         let (vertex, nsuffix, streams): (&str, &str, &[VertexStream]) = match (normal, units > 0) {
             (NormalKind::Seed, _) => ("uv_seed", "_nseed", &[POSITION, NORMAL, UV, TANGENT, BITANGENT]),
             (NormalKind::Mikk, _) => ("uv_mikk", "_nmikk", &[POSITION, NORMAL, UV, TANGENT_SIGN]),
+            (NormalKind::Bump, _) => ("uv", "_bump", &[POSITION, NORMAL, UV]),
             (NormalKind::None, true) => ("uv", "", &[POSITION, NORMAL, UV]),
             (NormalKind::None, false) => ("plain", "", &[POSITION, NORMAL]),
         };

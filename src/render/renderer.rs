@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 use ash::vk;
 
 use super::environment::{stage_cube, Converter, CubeOptions, EnvNeeds, GpuEnvironment, ENV_SET};
+use super::height_normal::HeightToNormal;
 use super::ibl::IblPipelines;
 use super::pipelines::{MeshPipeline, Permutation, PipelineSet};
 use super::skybox::SkyboxPipeline;
@@ -65,6 +66,7 @@ pub struct Renderer<'c> {
     skyboxes: std::sync::Mutex<std::collections::BTreeMap<(i32, u32), Arc<SkyboxPipeline>>>,
     converter: std::sync::Mutex<Option<Arc<Converter>>>,
     ibl: std::sync::Mutex<Option<Arc<IblPipelines>>>,
+    height_to_normal: std::sync::Mutex<Option<Arc<HeightToNormal>>>,
     samplers: Arc<SamplerCache>,
     options: RenderOptions,
 }
@@ -121,6 +123,7 @@ impl<'c> Renderer<'c> {
             skyboxes: Default::default(),
             converter: Default::default(),
             ibl: Default::default(),
+            height_to_normal: Default::default(),
             samplers: Arc::new(SamplerCache::new(ctx.device())),
             options,
         }
@@ -145,6 +148,15 @@ impl<'c> Renderer<'c> {
         let mut c = self.ibl.lock().map_err(|_| GpuError::Config("ibl lock poisoned".into()))?;
         if c.is_none() {
             *c = Some(Arc::new(IblPipelines::new(self.ctx)?));
+        }
+        Ok(c.clone().expect("just made"))
+    }
+
+    /// The height-to-normal-map pipeline, compiled on first use.
+    fn height_to_normal(&self) -> Result<Arc<HeightToNormal>, GpuError> {
+        let mut c = self.height_to_normal.lock().map_err(|_| GpuError::Config("height-to-normal lock poisoned".into()))?;
+        if c.is_none() {
+            *c = Some(Arc::new(HeightToNormal::new(self.ctx)?));
         }
         Ok(c.clone().expect("just made"))
     }
@@ -246,7 +258,7 @@ impl<'c> Renderer<'c> {
             (None, Some(s)) => &s.layout,
             (None, None) => return Err(crate::Error::Usage("the scene draws nothing: no objects and no skybox".into())),
         };
-        let mut gpu = GpuScene::upload(device, frame_layout, &pipelines, &self.samplers, scene, &envs, self.options.force_cpu_mips, staging)?;
+        let mut gpu = GpuScene::upload(device, frame_layout, &pipelines, &self.samplers, scene, &envs, self.options.force_cpu_mips, staging, &|| self.height_to_normal())?;
         let extent = target.extent();
         let aspect = extent.width as f32 / extent.height as f32;
         let camera = scene.camera_for(aspect);
@@ -258,6 +270,7 @@ impl<'c> Renderer<'c> {
                     super::streams::NormalKind::None => "",
                     super::streams::NormalKind::Seed => "+normal map (seed)",
                     super::streams::NormalKind::Mikk => "+normal map (MikkTSpace)",
+                    super::streams::NormalKind::Bump => "+bump (derivatives)",
                 };
                 format!("units{}{}{normal}", p.units, if p.env { "+env" } else { "" })
             })

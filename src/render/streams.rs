@@ -10,7 +10,7 @@ use ash::vk;
 
 use crate::gpu::{Buffer, Staging};
 use crate::model::tangents::{mikktspace, seed_tangents, TangentMethod};
-use crate::model::{Material, Object};
+use crate::model::{BumpMethod, Material, Object};
 use crate::{Error, Result};
 
 /// Which frame a draw's normal map reads.
@@ -22,20 +22,32 @@ pub enum NormalKind {
     Seed,
     /// MikkTSpace's T and sign.
     Mikk,
+    /// A derivative bump map: UVs and heights, no tangents.
+    Bump,
 }
 
 /// The tangent method of an object: that of its first normal-mapped material (a mesh holds
 /// one frame); `None` without normal maps or without UVs.
 pub fn object_tangents(o: &Object) -> Option<TangentMethod> {
     o.mesh.texcoords.as_ref()?;
-    o.mesh.ranges.iter().find_map(|r| o.mesh.materials[r.material].normal_map.as_ref().map(|n| n.tangents))
+    o.mesh.ranges.iter().find_map(|r| {
+        let m = &o.mesh.materials[r.material];
+        match (&m.normal_map, &m.bump_map) {
+            (Some(n), _) => Some(n.tangents),
+            // A height field made into a normal map shades against MikkTSpace tangents.
+            (None, Some(b)) if b.method == BumpMethod::NormalMap => Some(TangentMethod::MikkTSpace),
+            _ => None,
+        }
+    })
 }
 
 /// The normal map kind a draw of `m` on `o` uses.
 pub fn normal_kind(o: &Object, m: &Material) -> NormalKind {
-    match (m.normal_map.is_some(), object_tangents(o)) {
+    let mapped = m.normal_map.is_some() || m.bump_map.as_ref().is_some_and(|b| b.method == BumpMethod::NormalMap);
+    match (mapped, object_tangents(o)) {
         (true, Some(TangentMethod::Seed)) => NormalKind::Seed,
         (true, Some(TangentMethod::MikkTSpace)) => NormalKind::Mikk,
+        (false, _) if m.bump_map.is_some() && o.mesh.texcoords.is_some() => NormalKind::Bump,
         _ => NormalKind::None,
     }
 }
@@ -51,10 +63,10 @@ pub fn stage(staging: &mut Staging, o: &Object) -> Result<(Vec<Buffer>, Buffer)>
     let name = |what: &str| format!("ashlar {what} {}", o.name);
     let uses_uv = m.ranges.iter().any(|r| {
         let mat = &m.materials[r.material];
-        !mat.units.is_empty() || mat.normal_map.is_some()
+        !mat.units.is_empty() || mat.normal_map.is_some() || mat.bump_map.is_some()
     });
-    if m.ranges.iter().any(|r| m.materials[r.material].normal_map.is_some()) && m.texcoords.is_none() {
-        log::warn!("`{}` has a normal map but no texture coordinates; the map is not applied", o.name);
+    if m.ranges.iter().any(|r| m.materials[r.material].normal_map.is_some() || m.materials[r.material].bump_map.is_some()) && m.texcoords.is_none() {
+        log::warn!("`{}` has a normal or bump map but no texture coordinates; the map is not applied", o.name);
     }
     if let (Some(TangentMethod::MikkTSpace), Some(uv)) = (object_tangents(o), &m.texcoords) {
         let mk = mikktspace(&m.positions, &m.normals, uv, &m.indices).map_err(|e| Error::Usage(format!("`{}`: MikkTSpace: {e}", o.name)))?;

@@ -21,6 +21,7 @@ pub fn label(texture: &Texture) -> String {
         TextureSource::Checkerboard { size, rows, cols } => format!("checkerboard {size} {rows}x{cols}"),
         TextureSource::Solid(c) => format!("color {c:?}"),
         TextureSource::NormalBumps { size, cells } => format!("normal bumps {size} {cells}x{cells}"),
+        TextureSource::HeightBumps { size, cells } => format!("height bumps {size} {cells}x{cells}"),
         TextureSource::Texels { width, height, .. } => format!("texels {width}x{height}"),
     }
 }

@@ -5,7 +5,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 
 use crate::model::Combine;
-use crate::model::{Camera, EnvMode, Light, Material, NormalMap, NormalSpace, ObjectEnvironment, Wrap};
+use crate::model::{BumpMap, BumpMethod, Camera, EnvMode, Light, Material, NormalMap, NormalSpace, ObjectEnvironment, Wrap};
 
 /// `MAX_LIGHTS` in `shaders/frame.glsl`.
 pub const MAX_LIGHTS: usize = 4;
@@ -109,10 +109,13 @@ impl From<&Material> for MaterialUniforms {
 }
 
 impl MaterialUniforms {
-    /// With the normal map's strength, green sign and space.
-    pub fn with_normal_map(mut self, n: Option<&NormalMap>) -> Self {
-        if let Some(n) = n {
-            self.normal = [n.strength, n.green, (n.space == NormalSpace::Object) as u32 as f32, 0.0];
+    /// With the normal map's strength, green sign and space; or a bump map's: its scale for
+    /// derivative bumps (a normal map made from heights has strength 1, +y, tangent space).
+    pub fn with_normal_map(mut self, n: Option<&NormalMap>, b: Option<&BumpMap>) -> Self {
+        match (n, b) {
+            (Some(n), _) => self.normal = [n.strength, n.green, (n.space == NormalSpace::Object) as u32 as f32, 0.0],
+            (None, Some(b)) if b.method == BumpMethod::Derivatives => self.normal = [b.scale, 1.0, 0.0, 0.0],
+            _ => {}
         }
         self
     }

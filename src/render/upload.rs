@@ -11,6 +11,7 @@ use gpu_allocator::MemoryLocation;
 
 use super::conv;
 use super::pipelines::{MeshPipeline, Permutation};
+use super::height_normal::{self, HeightToNormal};
 use super::streams::{self, normal_kind, NormalKind};
 use super::textures;
 use super::uniforms::{FrameUniforms, MaterialUniforms, ObjectPush};
@@ -115,6 +116,7 @@ impl GpuScene {
         envs: &EnvSets,
         force_cpu_mips: bool,
         staging: &mut Staging,
+        height_to_normal: &dyn Fn() -> Result<Arc<HeightToNormal>, crate::gpu::GpuError>,
     ) -> Result<Self> {
         // Every (object, material) pair that a draw range uses gets one uniform slot and set.
         let mut slots: BTreeMap<(usize, usize), usize> = BTreeMap::new();
@@ -157,7 +159,7 @@ impl GpuScene {
                 }
                 false => MaterialUniforms::from(m),
             };
-            let u = u.with_normal_map(m.normal_map.as_ref());
+            let u = u.with_normal_map(m.normal_map.as_ref(), m.bump_map.as_ref());
             let at = slot * stride as usize;
             material_bytes[at..at + size as usize].copy_from_slice(bytemuck::bytes_of(&u));
         }
@@ -167,6 +169,7 @@ impl GpuScene {
         };
 
         let mut textures: Vec<(Texture, bool, Arc<GpuTexture>)> = Vec::new();
+        let mut generated: Vec<((Texture, u32), Arc<GpuTexture>)> = Vec::new();
         let mut sets = BTreeMap::new();
         for (&(oi, mi), &slot) in &slots {
             let material = &scene.objects[oi].mesh.materials[mi];
@@ -191,19 +194,41 @@ impl GpuScene {
                 let sampler = samplers.get(&conv::sampler(&unit.sampler), &name)?;
                 write_unit(device, set, i as u32, textures[t].2.image.view(), sampler);
             }
-            if let (Some(n), true) = (&material.normal_map, perm.normal != NormalKind::None) {
-                let found = textures.iter().position(|(t, m, _)| t == &n.texture && *m);
-                let t = match found {
-                    Some(t) => t,
+            // The texture in the normal map's bindings: the normal map, the normal map made
+            // from a height field on the GPU, or the heights themselves (derivative bumps).
+            let source = match (&material.normal_map, &material.bump_map, perm.normal) {
+                (_, _, NormalKind::None) => None,
+                (Some(n), _, _) => Some((&n.texture, None)),
+                (None, Some(b), NormalKind::Bump) => Some((&b.texture, None)),
+                (None, Some(b), _) => Some((&b.texture, Some(b.scale))),
+                (None, None, _) => None,
+            };
+            if let Some((texture, to_normals)) = source {
+                let found = textures.iter().position(|(t, m, _)| t == texture && *m == to_normals.is_none());
+                let mut gpu = match found {
+                    Some(t) => textures[t].2.clone(),
                     None => {
-                        let name = format!("ashlar normal map {}", textures::label(&n.texture));
-                        let gpu = textures::stage(device, staging, &name, &n.texture, true, force_cpu_mips)?;
-                        textures.push((n.texture.clone(), true, gpu));
-                        textures.len() - 1
+                        let name = format!("ashlar normal map {}", textures::label(texture));
+                        let mips = to_normals.is_none();
+                        let gpu = textures::stage(device, staging, &name, texture, mips, force_cpu_mips)?;
+                        textures.push((texture.clone(), mips, gpu.clone()));
+                        gpu
                     }
                 };
+                if let Some(scale) = to_normals {
+                    let key = (texture.clone(), scale.to_bits());
+                    gpu = match generated.iter().find(|(k, _)| *k == key) {
+                        Some((_, g)) => g.clone(),
+                        None => {
+                            let name = format!("ashlar normals from {}", textures::label(texture));
+                            let g = height_normal::stage(device, height_to_normal()?, samplers, staging, &name, gpu, scale)?;
+                            generated.push((key, g.clone()));
+                            g
+                        }
+                    };
+                }
                 let sampler = samplers.get(&conv::sampler(&SamplerDesc::default()), "ashlar normal-map sampler")?;
-                write_image(device, set, NORMAL_MAP_BINDING, vk::DescriptorType::SAMPLED_IMAGE, textures[t].2.image.view(), vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+                write_image(device, set, NORMAL_MAP_BINDING, vk::DescriptorType::SAMPLED_IMAGE, gpu.image.view(), vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
                 write_sampler(device, set, NORMAL_MAP_BINDING + 1, sampler);
             }
             let env = if perm.env { env_of(oi, mi).map(|e| e.0) } else { None };
@@ -223,6 +248,7 @@ impl GpuScene {
                 .collect();
             objects.push(GpuObject { streams, indices, draws, push: ObjectPush::new(o.transform) });
         }
+        textures.extend(generated.into_iter().map(|((t, _), g)| (t, true, g)));
         Ok(Self { objects, frame_set, frame, _materials: materials, textures, _pools: pools, _samplers: samplers.clone() })
     }
 

@@ -1,5 +1,5 @@
-//! `[object.normal_map]` and the procedural `normal_bumps` source: the scene file's keys for
-//! the maps that perturb shading (the seed's "Normal Mapping").
+//! `[object.normal_map]`, `[object.bump_map]` and the procedural `normal_bumps` and
+//! `height_bumps` sources: the scene file's keys for the maps that perturb shading.
 
 use std::path::Path;
 
@@ -9,6 +9,7 @@ use toml::Spanned;
 use super::{Ctx, SourceSpec, MAX_SIZE};
 use crate::asset::AssetError;
 use crate::asset::AssetRoot;
+use crate::model::bump_map::{BumpMap, BumpMethod};
 use crate::model::normal_map::{NormalMap, NormalSpace};
 use crate::model::tangents::TangentMethod;
 use crate::model::TextureSource;
@@ -26,6 +27,15 @@ pub(super) struct NormalMapTable {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
+pub(super) struct BumpMapTable {
+    source: SourceSpec,
+    scale: Option<Spanned<f32>>,
+    method: Option<Spanned<String>>,
+    flip_y: Option<bool>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 pub(super) struct BumpsTable {
     size: u32,
     cells: u32,
@@ -38,6 +48,36 @@ impl Ctx<'_> {
             return self.err(span.clone(), format!("`normal_bumps` needs size in 1..={MAX_SIZE} and cells in 1..=size"));
         }
         Ok(TextureSource::NormalBumps { size: b.size, cells: b.cells })
+    }
+
+    /// `{ height_bumps = { size, cells } }`: the bump grid's heights.
+    pub(super) fn height_bumps(&self, span: &std::ops::Range<usize>, b: &BumpsTable) -> Result<TextureSource, AssetError> {
+        match self.bumps(span, b)? {
+            TextureSource::NormalBumps { size, cells } => Ok(TextureSource::HeightBumps { size, cells }),
+            other => Ok(other),
+        }
+    }
+
+    /// The object's bump map, applied to every material of its mesh.
+    pub(super) fn bump_map(&self, root: &AssetRoot, dir: &Path, t: &Spanned<BumpMapTable>) -> Result<BumpMap, AssetError> {
+        let span = t.span();
+        let t = t.get_ref();
+        let mut method = BumpMethod::Derivatives;
+        if let Some(m) = &t.method {
+            method = m.get_ref().parse::<BumpMethod>().or_else(|e| self.err(m.span(), e))?;
+        }
+        let mut scale = 1.0;
+        if let Some(s) = &t.scale {
+            if !s.get_ref().is_finite() {
+                return self.err(s.span(), format!("bump `scale` must be a finite number, got {}", s.get_ref()));
+            }
+            scale = *s.get_ref();
+        }
+        let mut b = BumpMap::new(self.source(root, dir, &span, &t.source)?, scale, method);
+        if let Some(f) = t.flip_y {
+            b.texture.flip_y = f;
+        }
+        Ok(b)
     }
 
     /// The object's normal map, applied to every material of its mesh.

@@ -57,6 +57,10 @@
 //! strength = 1.0
 //! tangents = "mikktspace"         # or "seed" (the seed's formula)
 //! space = "tangent"               # or "object"
+//! [object.bump_map]               # a height field (red channel); see `model::bump_map`
+//! source = "heights.png"          # or { height_bumps = { size = 256, cells = 4 } }
+//! scale = 1.0                     # derivatives: world height of 1.0; normal_map: per texel
+//! method = "derivatives"          # or "normal_map" (made on the GPU at load)
 //! ```
 
 use std::path::Path;
@@ -135,6 +139,7 @@ struct ObjectTable {
     scale: Option<Spanned<ScaleSpec>>,
     environment: Option<Spanned<env::ObjectEnvTable>>,
     normal_map: Option<Spanned<maps::NormalMapTable>>,
+    bump_map: Option<Spanned<maps::BumpMapTable>>,
 }
 
 #[derive(Deserialize)]
@@ -172,6 +177,7 @@ struct SourceTable {
     /// Linear RGBA.
     color: Option<[f32; 4]>,
     normal_bumps: Option<maps::BumpsTable>,
+    height_bumps: Option<maps::BumpsTable>,
 }
 
 #[derive(Deserialize)]
@@ -248,14 +254,15 @@ impl Ctx<'_> {
                 }
                 Ok(TextureSource::File(resolved))
             }
-            SourceSpec::Table(SourceTable { checkerboard: None, color: None, normal_bumps: Some(b) }) => self.bumps(span, b),
-            SourceSpec::Table(SourceTable { checkerboard: Some(c), color: None, normal_bumps: None }) => {
+            SourceSpec::Table(SourceTable { checkerboard: None, color: None, normal_bumps: Some(b), height_bumps: None }) => self.bumps(span, b),
+            SourceSpec::Table(SourceTable { checkerboard: None, color: None, normal_bumps: None, height_bumps: Some(b) }) => self.height_bumps(span, b),
+            SourceSpec::Table(SourceTable { checkerboard: Some(c), color: None, normal_bumps: None, height_bumps: None }) => {
                 if c.size == 0 || c.size > MAX_SIZE || c.rows == 0 || c.cols == 0 {
                     return self.err(span.clone(), "`checkerboard` needs size in 1..=16384 and rows, cols >= 1");
                 }
                 Ok(TextureSource::Checkerboard { size: c.size, rows: c.rows, cols: c.cols })
             }
-            SourceSpec::Table(SourceTable { checkerboard: None, color: Some(c), normal_bumps: None }) => {
+            SourceSpec::Table(SourceTable { checkerboard: None, color: Some(c), normal_bumps: None, height_bumps: None }) => {
                 if c.iter().any(|x| !x.is_finite()) {
                     return self.err(span.clone(), "`color` must be four finite numbers");
                 }
@@ -263,7 +270,7 @@ impl Ctx<'_> {
             }
             SourceSpec::Table(_) => self.err(
                 span.clone(),
-                "texture `source` must be a file name, { checkerboard = {...} }, { color = [r, g, b, a] } or { normal_bumps = {...} }",
+                "texture `source` must be a file name, { checkerboard = {...} }, { color = [r, g, b, a] }, { normal_bumps = {...} } or { height_bumps = {...} }",
             ),
         }
     }
@@ -470,6 +477,7 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
         };
         let units = o.texture.iter().map(|t| cx.unit(&root, dir, t)).collect::<Result<Vec<_>, _>>()?;
         let normal_map = o.normal_map.as_ref().map(|t| cx.normal_map(&root, dir, t)).transpose()?;
+        let bump_map = o.bump_map.as_ref().map(|t| cx.bump_map(&root, dir, t)).transpose()?;
         for m in &mut mesh.materials {
             if !o.texture.is_empty() {
                 m.units = units.clone();
@@ -477,6 +485,9 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
             m.unlit |= o.unlit;
             if normal_map.is_some() {
                 m.normal_map = normal_map.clone();
+            }
+            if bump_map.is_some() {
+                m.bump_map = bump_map.clone();
             }
         }
         let transform = cx.transform(o)?;

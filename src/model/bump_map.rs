@@ -1,0 +1,69 @@
+//! Bump maps: height fields that perturb the shading normal (the seed's "Bump Mapping vs
+//! Normal Mapping"), by one of two methods:
+//! - `normal_map`: the height field becomes a tangent-space normal map on the GPU when the
+//!   scene is prepared (central differences in texel units, times `scale`), then shades as a
+//!   normal map against MikkTSpace tangents;
+//! - `derivatives`: per pixel, from screen-space derivatives of the height and the position
+//!   (Mikkelsen 2010, "Bump Mapping Unparametrized Surfaces on the GPU"); no tangents needed,
+//!   and `scale` is the world height of a stored 1.0.
+
+use super::texture::{ColorSpace, Texture, TextureSource};
+use crate::asset::image::{TexelImage, Texels};
+
+/// How a height field perturbs the normal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BumpMethod {
+    /// Converted to a tangent-space normal map at load, on the GPU.
+    NormalMap,
+    /// Screen-space derivatives per pixel; needs no tangents.
+    Derivatives,
+}
+
+impl std::str::FromStr for BumpMethod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "normal_map" => Ok(Self::NormalMap),
+            "derivatives" => Ok(Self::Derivatives),
+            "parallax_occlusion" => Err("bump `method = \"parallax_occlusion\"` is not implemented yet; use normal_map or derivatives".into()),
+            _ => Err(format!("unknown bump `method` `{s}`; expected normal_map or derivatives")),
+        }
+    }
+}
+
+/// A height field on a material: the red channel, read as linear data.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BumpMap {
+    /// The heights (red channel, 0..1 as stored).
+    pub texture: Texture,
+    /// `derivatives`: the world height of a stored 1.0; `normal_map`: the height difference
+    /// per texel that a stored 1.0 means (MTL `-bm`).
+    pub scale: f32,
+    /// Which method.
+    pub method: BumpMethod,
+}
+
+impl BumpMap {
+    /// `source` as linear heights, flipped like a file, with `scale` and `method`.
+    pub fn new(source: TextureSource, scale: f32, method: BumpMethod) -> Self {
+        let procedural = matches!(source, TextureSource::HeightBumps { .. });
+        let mut texture = Texture::new(source);
+        texture.color_space = ColorSpace::Linear;
+        texture.flip_y |= procedural;
+        Self { texture, scale, method }
+    }
+}
+
+/// The bump grid of [`super::normal_map::bump_height`] as heights, stored as h / 0.4 (a bump's
+/// top is 1), `size`² grey texels, rows from the top like a file.
+pub fn height_bumps(size: u32, cells: u32) -> TexelImage {
+    let mut rgba = Vec::with_capacity((size * size * 4) as usize);
+    for y in 0..size {
+        for x in 0..size {
+            let (u, v) = ((x as f64 + 0.5) / size as f64, 1.0 - (y as f64 + 0.5) / size as f64);
+            let h = (super::normal_map::bump_height(u, v, cells) / 0.4 * 255.0).round() as u8;
+            rgba.extend([h, h, h, 255]);
+        }
+    }
+    TexelImage { width: size, height: size, texels: Texels::Rgba8(rgba) }
+}
