@@ -6,12 +6,14 @@
 //! - `batch`: N scenes in one process against N processes.
 //! - `obj`: OBJ load-to-mesh time and peak memory against plain tobj, and obj2json throughput.
 //! - `cubemap`: equirectangular → cube conversion (GPU vs CPU) and cube mip chains (blit vs CPU).
+//! - `tangents`: MikkTSpace tangent frames against the seed's formula on a 2M-triangle grid.
 
 pub mod batch;
 pub mod cubemap;
 pub mod diff;
 pub mod obj;
 pub mod render;
+pub mod tangents;
 pub mod texture;
 
 use std::path::{Path, PathBuf};
@@ -43,6 +45,8 @@ pub enum BenchCommand {
     Batch(batch::BatchBenchArgs),
     /// Equirectangular to 6x512² cube, GPU against CPU, and cube mip chains, blit against CPU
     Cubemap(cubemap::CubemapBenchArgs),
+    /// Tangent frames on a generated 2M-triangle grid, MikkTSpace against the seed's formula
+    Tangents(tangents::TangentsBenchArgs),
     /// One measured load in a fresh process (used by `bench obj`)
     #[command(hide = true)]
     ObjOne(obj::ObjOneArgs),
@@ -59,6 +63,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         Some(BenchCommand::Diff(a)) => diff::run(a),
         Some(BenchCommand::Batch(a)) => batch::run(a),
         Some(BenchCommand::Cubemap(a)) => cubemap::run(a),
+        Some(BenchCommand::Tangents(a)) => tangents::run(a),
     }
 }
 
