@@ -486,3 +486,33 @@ fn uploads_recorded_into_a_callers_command_buffer_run_the_compute_passes_too() {
     drop(renderer);
     common::finish(ctx);
 }
+
+#[test]
+fn mtl_illum_3_to_7_mirror_the_scene_environment_and_0_to_2_do_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_faces(d, 8);
+    let sphere = std::fs::read_to_string(common::asset("meshes/sphere_smooth.obj")).unwrap();
+    let body: String = sphere.lines().filter(|l| !l.starts_with("mtllib") && !l.starts_with("usemtl")).map(|l| format!("{l}\n")).collect();
+    std::fs::write(d.join("ball.obj"), format!("mtllib m.mtl\nusemtl shiny\n{body}")).unwrap();
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let mut centres = Vec::new();
+    for illum in [2, 3, 7] {
+        std::fs::write(d.join("m.mtl"), format!("newmtl shiny\nKd 0 0 0\nKa 0 0 0\nKs 1 1 1\nillum {illum}\n")).unwrap();
+        let text = format!(
+            "[output]\nsize = [64, 64]\nsamples = 1\n[camera]\neye = [0.0, 0.0, 4.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y = 30.0\n\
+             [environment]\nsource = {}\nskybox = false\n[[object]]\nmesh = \"ball.obj\"\n",
+            faces_source()
+        );
+        std::fs::write(d.join("s.toml"), text).unwrap();
+        let (f, _) = renderer.render(&Scene::load(&d.join("s.toml")).unwrap()).unwrap();
+        centres.push(centre(&f));
+    }
+    // Straight back at the camera is +Z: blue, for illum 3 and 7; illum 2 is Blinn-Phong only
+    // (black Kd and Ka, and a headlight's highlight is white, not blue).
+    assert!(near(centres[1], COLOURS[Face::PosZ.layer()], 24) && near(centres[2], COLOURS[Face::PosZ.layer()], 24), "{centres:?}");
+    assert!(!near(centres[0], COLOURS[Face::PosZ.layer()], 60), "{centres:?}");
+    drop(renderer);
+    common::finish(ctx);
+}

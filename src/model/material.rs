@@ -51,6 +51,10 @@ pub struct Material {
     /// loading moves it to `normal_map` (see [`crate::Scene::decode_textures`]). A normal map
     /// wins over a bump map on the same material.
     pub bump_map: Option<BumpMap>,
+    /// MTL `illum` 3 to 7 ("reflection on"): with the scene's `[environment]` (or the
+    /// material's own `refl`), the material mirrors it, weighted by the largest component of
+    /// Ks. `illum` 0 to 2 all light with Blinn-Phong (exporters write 0 without meaning unlit).
+    pub reflects: bool,
 }
 
 impl Material {
@@ -68,6 +72,7 @@ impl Material {
             environment: None,
             normal_map: None,
             bump_map: None,
+            reflects: false,
         }
     }
 
@@ -91,6 +96,7 @@ impl Material {
             environment: Self::mtl_environment(m),
             normal_map: Self::mtl_normal_map(m),
             bump_map: Self::mtl_bump(m),
+            reflects: m.illum.is_some_and(|i| (3..=7).contains(&i)),
         }
     }
 

@@ -222,7 +222,7 @@ impl<'c> Renderer<'c> {
                     let (glossy, irradiance) = o.environment.map_or((false, false), |e| (e.glossy, e.irradiance));
                     let slot = if m.environment.as_ref().is_some_and(|e| e.image.is_some()) {
                         material_needs.entry((oi, r.material)).or_default()
-                    } else if o.environment.is_some() {
+                    } else if o.environment.is_some() || m.reflects {
                         scene_needs.get_or_insert_with(EnvNeeds::default)
                     } else {
                         continue;

@@ -82,8 +82,8 @@ pub fn used_unit_counts(scene: &Scene) -> Vec<u32> {
 
 /// Whether object `o`'s material `m` looks up an environment: its own `[object.environment]`,
 /// or the material's MTL `refl`.
-pub fn uses_environment(o: &Object, m: &Material) -> bool {
-    o.environment.is_some() || m.environment.as_ref().is_some_and(|e| e.image.is_some())
+pub fn uses_environment(o: &Object, m: &Material, scene_env: bool) -> bool {
+    o.environment.is_some() || m.environment.as_ref().is_some_and(|e| e.image.is_some()) || (m.reflects && scene_env)
 }
 
 /// The permutation of each (object, material) a draw uses: which pipelines the scene needs.
@@ -91,15 +91,15 @@ pub fn used_permutations(scene: &Scene) -> Vec<Permutation> {
     let mut v: Vec<Permutation> = scene
         .objects
         .iter()
-        .flat_map(|o| o.mesh.ranges.iter().map(move |r| permutation_of(o, &o.mesh.materials[r.material])))
+        .flat_map(|o| o.mesh.ranges.iter().map(move |r| permutation_of(o, &o.mesh.materials[r.material], scene.environment.is_some())))
         .collect();
     v.sort_unstable();
     v.dedup();
     v
 }
 
-fn permutation_of(o: &Object, m: &Material) -> Permutation {
-    Permutation { units: m.units.len() as u32, env: uses_environment(o, m), normal: normal_kind(o, m) }
+fn permutation_of(o: &Object, m: &Material, scene_env: bool) -> Permutation {
+    Permutation { units: m.units.len() as u32, env: uses_environment(o, m, scene_env), normal: normal_kind(o, m) }
 }
 
 impl GpuScene {
@@ -126,7 +126,8 @@ impl GpuScene {
                 slots.entry((oi, r.material)).or_insert(next);
             }
         }
-        let perm_of = |oi: usize, mi: usize| permutation_of(&scene.objects[oi], &scene.objects[oi].mesh.materials[mi]);
+        let scene_env = scene.environment.is_some();
+        let perm_of = |oi: usize, mi: usize| permutation_of(&scene.objects[oi], &scene.objects[oi].mesh.materials[mi], scene_env);
         let mut pools = vec![DescriptorPool::new(device, frame_layout, &[(FRAME_SET, 1)])?];
         let mut pool_of = BTreeMap::new();
         for (perm, p) in pipelines {
@@ -150,7 +151,7 @@ impl GpuScene {
         for (&(oi, mi), &slot) in &slots {
             let o = &scene.objects[oi];
             let m = &o.mesh.materials[mi];
-            let u = match uses_environment(o, m) {
+            let u = match uses_environment(o, m, scene_env) {
                 true => {
                     let Some((_, last)) = env_of(oi, mi) else {
                         return Err(Error::Usage(format!("`{}` looks up an environment, but the scene has no [environment]", o.name)));
@@ -264,7 +265,8 @@ fn environment_of(o: &Object, m: &Material) -> ObjectEnvironment {
     match (&o.environment, &m.environment) {
         (Some(e), _) => *e,
         (None, Some(me)) => ObjectEnvironment { mode: EnvMode::Reflect, mix: me.mix, ..ObjectEnvironment::default() },
-        (None, None) => ObjectEnvironment::default(),
+        // MTL illum 3-7: the scene's environment, mirrored by Ks.
+        (None, None) => ObjectEnvironment { mode: EnvMode::Reflect, mix: m.specular.into_iter().fold(0.0f32, f32::max).clamp(0.0, 1.0), ..ObjectEnvironment::default() },
     }
 }
 
