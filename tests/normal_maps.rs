@@ -57,32 +57,28 @@ fn bump_maps_by_derivatives_and_by_a_generated_normal_map_follow_the_exact_norma
         let mut s = quad_scene(None, 0);
         s.objects[0].mesh.materials[0].bump_map = Some(BumpMap::new(TextureSource::HeightBumps { size: 256, cells: 4 }, scale, method));
         let (f, _, made) = renderer.render_reported(&s).unwrap();
-        let (mut sum, mut n) = (0.0, 0);
-        for y in 0..N {
-            for x in 0..N {
-                let Some((u, v)) = quad_uv(x, y) else { continue };
-                let nn = bump_normal(u, v, 4);
-                let want = 0.1 + (nn[0] * l.x + nn[1] * l.y + nn[2] * l.z).max(0.0);
-                sum += (lin(f.rgba[((y * N + x) * 4) as usize]) - want.min(1.0)).abs();
-                n += 1;
+        // Mean |shaded − analytic| over the quad, in linear light.
+        let error = |f: &ashlar::Frame| {
+            let (mut sum, mut n) = (0.0, 0);
+            for y in 0..N {
+                for x in 0..N {
+                    let Some((u, v)) = quad_uv(x, y) else { continue };
+                    let nn = bump_normal(u, v, 4);
+                    let want = 0.1 + (nn[0] * l.x + nn[1] * l.y + nn[2] * l.z).max(0.0);
+                    sum += (lin(f.rgba[((y * N + x) * 4) as usize]) - want.min(1.0)).abs();
+                    n += 1;
+                }
             }
-        }
-        let mean = sum / n as f64;
+            sum / n as f64
+        };
+        let mean = error(&f);
         eprintln!("{method:?}: mean |shaded - analytic| = {mean:.4}; made {made:?}");
         assert!(mean < tol, "{method:?}: {mean}");
         // Against no bump at all the error is far larger: the test can fail.
         let (flat, _) = renderer.render(&quad_scene(None, 0)).unwrap();
-        let mut flat_err = 0.0;
-        for y in 0..N {
-            for x in 0..N {
-                let Some((u, v)) = quad_uv(x, y) else { continue };
-                let nn = bump_normal(u, v, 4);
-                let want = 0.1 + (nn[0] * l.x + nn[1] * l.y + nn[2] * l.z).max(0.0);
-                flat_err += (lin(flat.rgba[((y * N + x) * 4) as usize]) - want.min(1.0)).abs();
-            }
-        }
-        eprintln!("no bump: {:.4}", flat_err / n as f64);
-        assert!(flat_err / n as f64 > 1.5 * mean, "no bump: {}", flat_err / n as f64);
+        let flat_err = error(&flat);
+        eprintln!("no bump: {flat_err:.4}");
+        assert!(flat_err > 1.5 * mean, "no bump: {flat_err}");
     }
     drop(renderer);
     common::finish(ctx);

@@ -40,14 +40,29 @@ impl Renderer<'_> {
             _ => (Encoding::Srgb8, 4),
         };
         let count = if all_levels { cube.levels() } else { 1 };
-        let mut levels = Vec::new();
+        // Every face of every level copied in one submit, not one submit and wait per face.
+        let mut reads = Vec::new();
         for level in 0..count {
-            let size = (cube.size() >> level).max(1);
-            let mut faces: [Vec<f32>; 6] = Default::default();
-            for (layer, face) in faces.iter_mut().enumerate() {
-                *face = mips_cpu::decode(&Readback::read(device, image, level, layer as u32, texel)?, enc);
+            for layer in 0..6 {
+                reads.push(Readback::layer(device, image, level, layer, texel)?);
             }
-            levels.push(CubeFaces { size, faces });
+        }
+        device.one_shot(|cmd| {
+            for r in &reads {
+                // SAFETY: `one_shot` hands a recording buffer of this device and waits for it
+                // while `image` and the readbacks are borrowed.
+                unsafe { r.record(device, cmd, image) };
+            }
+            Ok(())
+        })?;
+        let mut levels = Vec::new();
+        for (level, faces) in reads.chunks(6).enumerate() {
+            let size = (cube.size() >> level).max(1);
+            let mut out: [Vec<f32>; 6] = Default::default();
+            for (face, r) in out.iter_mut().zip(faces) {
+                *face = mips_cpu::decode(&r.bytes()?, enc);
+            }
+            levels.push(CubeFaces { size, faces: out });
         }
         Ok(BakedCube { levels, hdr: cube.hdr, made: cube.made, time })
     }

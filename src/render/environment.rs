@@ -273,6 +273,12 @@ impl Pass for ConvertPass {
     }
 }
 
+/// The trilinear sampler every cube is read through (the skybox, meshes, and the passes that
+/// prefilter it). Cube maps are filtered seamlessly across faces; the address mode is moot.
+pub fn cube_sampler(samplers: &SamplerCache) -> Result<vk::Sampler, GpuError> {
+    samplers.get(&SamplerInfo { address: [vk::SamplerAddressMode::CLAMP_TO_EDGE; 3], ..SamplerInfo::default() }, "ashlar environment sampler")
+}
+
 /// What the materials reading an environment need beyond its cube.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct EnvNeeds {
@@ -338,9 +344,7 @@ impl GpuEnvironment {
         if !needs.irradiance {
             uniform.write(0, &bytemuck::bytes_of(&u)[..tail])?;
         }
-        // Cube maps are filtered seamlessly across faces; the address mode does not apply.
-        let info = SamplerInfo { address: [vk::SamplerAddressMode::CLAMP_TO_EDGE; 3], ..SamplerInfo::default() };
-        let sampler = samplers.get(&info, "ashlar environment sampler")?;
+        let sampler = cube_sampler(samplers)?;
         let read = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
         write_image(device, set, 0, vk::DescriptorType::SAMPLED_IMAGE, cube.texture.image.view(), read);
         write_sampler(device, set, 1, sampler);

@@ -9,11 +9,12 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::environment::cube_sampler;
 use super::shaders;
 use crate::gpu::compute::ComputePipeline;
 use crate::gpu::descriptors::{write_image, write_sampler, DescriptorPool};
 use crate::gpu::{full_mip_count, image_barrier as transition, Access, Context, Device, GpuError, Image, ImageDesc};
-use crate::gpu::{MipPath, Pass, SamplerCache, SamplerInfo, Staging, Texture, View};
+use crate::gpu::{MipPath, Pass, SamplerCache, Staging, Texture, View};
 use crate::Result;
 
 /// The largest face of the glossy chain: its sharpest level is already a lobe, so it needs
@@ -38,11 +39,6 @@ impl IblPipelines {
             sh: shaders::compute(ctx, "sh_irradiance.comp", "ashlar SH irradiance")?,
         })
     }
-}
-
-/// A trilinear sampler for reading a cube across its levels.
-fn cube_sampler(samplers: &SamplerCache) -> Result<vk::Sampler, GpuError> {
-    samplers.get(&SamplerInfo { address: [vk::SamplerAddressMode::CLAMP_TO_EDGE; 3], ..SamplerInfo::default() }, "ashlar environment sampler")
 }
 
 /// Stages the glossy chain of `source` (a cube in `SHADER_SAMPLED` by the time the pass runs).

@@ -136,29 +136,17 @@ impl<'c> Renderer<'c> {
 
     /// The equirectangular conversion pipeline, compiled on first use.
     pub(crate) fn converter(&self) -> Result<Arc<Converter>, GpuError> {
-        let mut c = self.converter.lock().map_err(|_| GpuError::Config("converter lock poisoned".into()))?;
-        if c.is_none() {
-            *c = Some(Arc::new(Converter::new(self.ctx)?));
-        }
-        Ok(c.clone().expect("just made"))
+        lazy(&self.converter, || Converter::new(self.ctx))
     }
 
     /// The glossy-prefilter and SH pipelines, compiled on first use.
     pub(crate) fn ibl(&self) -> Result<Arc<IblPipelines>, GpuError> {
-        let mut c = self.ibl.lock().map_err(|_| GpuError::Config("ibl lock poisoned".into()))?;
-        if c.is_none() {
-            *c = Some(Arc::new(IblPipelines::new(self.ctx)?));
-        }
-        Ok(c.clone().expect("just made"))
+        lazy(&self.ibl, || IblPipelines::new(self.ctx))
     }
 
     /// The height-to-normal-map pipeline, compiled on first use.
     fn height_to_normal(&self) -> Result<Arc<HeightToNormal>, GpuError> {
-        let mut c = self.height_to_normal.lock().map_err(|_| GpuError::Config("height-to-normal lock poisoned".into()))?;
-        if c.is_none() {
-            *c = Some(Arc::new(HeightToNormal::new(self.ctx)?));
-        }
-        Ok(c.clone().expect("just made"))
+        lazy(&self.height_to_normal, || HeightToNormal::new(self.ctx))
     }
 
     fn skybox(&self, format: vk::Format, samples: vk::SampleCountFlags) -> Result<Arc<SkyboxPipeline>, GpuError> {
@@ -430,6 +418,18 @@ impl<'c> Renderer<'c> {
         timings.readback = t.elapsed();
         Ok((frame, timings, prepared.report()))
     }
+}
+
+/// The value in `slot`, made by `make` the first time: the compute pipelines a renderer
+/// compiles only when some scene needs them.
+fn lazy<T>(slot: &std::sync::Mutex<Option<Arc<T>>>, make: impl FnOnce() -> Result<T, GpuError>) -> Result<Arc<T>, GpuError> {
+    let mut c = slot.lock().map_err(|_| GpuError::Config("renderer pipeline lock poisoned".into()))?;
+    if let Some(p) = &*c {
+        return Ok(p.clone());
+    }
+    let p = Arc::new(make()?);
+    *c = Some(p.clone());
+    Ok(p)
 }
 
 /// Refuses a target of another format or sample count than the scene was prepared for.

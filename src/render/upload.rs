@@ -179,21 +179,21 @@ impl GpuScene {
             let set = pools[pool_of[&perm]].allocate(&pipeline.layout, MATERIAL_SET)?;
             device.set_name(set, &format!("ashlar material {} of {}", material.name, scene.objects[oi].name));
             write_uniform(device, set, 0, materials.as_ref().expect("slots exist"), slot as u64 * stride, size);
+            // Each distinct (texture, mips) is staged once, whichever unit or map uses it.
+            let mut texture_of = |texture: &Texture, mips: bool, what: &str| -> Result<Arc<GpuTexture>> {
+                if let Some((_, _, g)) = textures.iter().find(|(t, m, _)| t == texture && *m == mips) {
+                    return Ok(g.clone());
+                }
+                let name = format!("ashlar {what} {}", textures::label(texture));
+                let gpu = textures::stage(device, staging, &name, texture, mips, force_cpu_mips)?;
+                textures.push((texture.clone(), mips, gpu.clone()));
+                Ok(gpu)
+            };
             for (i, unit) in material.units.iter().enumerate() {
-                let mips = unit.sampler.min.uses_mips();
-                let found = textures.iter().position(|(t, m, _)| t == &unit.texture && *m == mips);
-                let t = match found {
-                    Some(t) => t,
-                    None => {
-                        let name = format!("ashlar texture {} unit {i}", textures::label(&unit.texture));
-                        let gpu = textures::stage(device, staging, &name, &unit.texture, mips, force_cpu_mips)?;
-                        textures.push((unit.texture.clone(), mips, gpu));
-                        textures.len() - 1
-                    }
-                };
+                let gpu = texture_of(&unit.texture, unit.sampler.min.uses_mips(), &format!("texture unit {i}"))?;
                 let name = format!("ashlar sampler {:?}/{} unit {i}", unit.sampler.mag, unit.sampler.min.name());
                 let sampler = samplers.get(&conv::sampler(&unit.sampler), &name)?;
-                write_unit(device, set, i as u32, textures[t].2.image.view(), sampler);
+                write_unit(device, set, i as u32, gpu.image.view(), sampler);
             }
             // The texture in the normal map's bindings: the normal map, the normal map made
             // from a height field on the GPU, or the heights themselves (derivative bumps).
@@ -205,17 +205,8 @@ impl GpuScene {
                 (None, None, _) => None,
             };
             if let Some((texture, to_normals)) = source {
-                let found = textures.iter().position(|(t, m, _)| t == texture && *m == to_normals.is_none());
-                let mut gpu = match found {
-                    Some(t) => textures[t].2.clone(),
-                    None => {
-                        let name = format!("ashlar normal map {}", textures::label(texture));
-                        let mips = to_normals.is_none();
-                        let gpu = textures::stage(device, staging, &name, texture, mips, force_cpu_mips)?;
-                        textures.push((texture.clone(), mips, gpu.clone()));
-                        gpu
-                    }
-                };
+                // Heights made into normals need no chain of their own: the result gets one.
+                let mut gpu = texture_of(texture, to_normals.is_none(), "normal map")?;
                 if let Some(scale) = to_normals {
                     let key = (texture.clone(), scale.to_bits());
                     gpu = match generated.iter().find(|(k, _)| *k == key) {
