@@ -14,6 +14,8 @@ layout(set = 0, binding = 0) uniform Frame {
     Light lights[MAX_LIGHTS];
     uvec4 counts;    // x: number of lights in use
     mat4 sky;        // columns 0..2: NDC (x, y, 1) to the world-space view ray (skybox)
+    vec4 viewport;   // xy: target size in pixels; z: adaptive tessellation's target edge
+                     // length in pixels; w: its largest level (the device's limit)
 } frame;
 
 // Per-draw transform, as push constants (128 bytes, the guaranteed minimum).

@@ -13,4 +13,9 @@ layout(set = 1, binding = 0) uniform Material {
                             // the level); z: 1 = irradiance lights the diffuse term
     vec4 env_params;        // x: ior, y: mix (1 = environment only, 0 = Blinn-Phong only), z: glossy level
     vec4 normal;            // normal map: x strength, y green sign, z 1 = object space
+    vec4 displacement;      // x: world height of a stored 1.0 (scale), y: bias, z: the level
+                            // textureLod reads, w: 1 = displaced
+    vec4 emission;          // rgb: Ke
+    uvec4 role[2];          // per unit: 0 the colour (combine), 1 Ka, 2 Ks, 3 Ns, 4 Ke, 5 d
+    uvec4 channel[2];       // per unit, for scalar roles (Ns, d): 0 r, 1 g, 2 b, 3 a, 4 luminance
 } material;

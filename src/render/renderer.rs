@@ -250,7 +250,9 @@ impl<'c> Renderer<'c> {
         let extent = target.extent();
         let aspect = extent.width as f32 / extent.height as f32;
         let camera = scene.camera_for(aspect);
-        gpu.set_frame(&FrameUniforms::new(&camera, aspect, scene.ambient, &scene.lights_for(&camera)))?;
+        let max_level = device.limits().max_tessellation_generation_level as f32;
+        let frame = FrameUniforms::new(&camera, aspect, scene.ambient, &scene.lights_for(&camera));
+        gpu.set_frame(&frame.with_viewport(extent.width, extent.height, TESS_EDGE_PIXELS, max_level))?;
         let names: Vec<String> = pipelines
             .keys()
             .map(|p| {
@@ -422,6 +424,9 @@ impl<'c> Renderer<'c> {
 
 /// The value in `slot`, made by `make` the first time: the compute pipelines a renderer
 /// compiles only when some scene needs them.
+/// The screen-space length, in pixels, adaptive tessellation aims each edge at.
+pub const TESS_EDGE_PIXELS: f32 = 8.0;
+
 fn lazy<T>(slot: &std::sync::Mutex<Option<Arc<T>>>, make: impl FnOnce() -> Result<T, GpuError>) -> Result<Arc<T>, GpuError> {
     let mut c = slot.lock().map_err(|_| GpuError::Config("renderer pipeline lock poisoned".into()))?;
     if let Some(p) = &*c {

@@ -28,6 +28,9 @@ pub struct FrameUniforms {
     pub counts: [u32; 4],
     /// Columns 0..2 take NDC (x, y, 1) to the world-space view ray, for the skybox.
     pub sky: [[f32; 4]; 4],
+    /// xy: the target's size in pixels; z: adaptive tessellation's target edge length in
+    /// pixels; w: its largest level.
+    pub viewport: [f32; 4],
 }
 
 impl FrameUniforms {
@@ -43,6 +46,13 @@ impl FrameUniforms {
         u.counts[0] = lights.len().min(MAX_LIGHTS) as u32;
         u.sky = sky_rays(camera, aspect).to_cols_array_2d();
         u
+    }
+
+    /// With the target's size in pixels, and adaptive tessellation's target edge length in
+    /// pixels and largest level.
+    pub fn with_viewport(mut self, width: u32, height: u32, edge_pixels: f32, max_level: f32) -> Self {
+        self.viewport = [width as f32, height as f32, edge_pixels, max_level];
+        self
     }
 }
 
@@ -77,6 +87,14 @@ pub struct MaterialUniforms {
     pub env_params: [f32; 4],
     /// The normal map's x strength, y green sign, z 1 = object space.
     pub normal: [f32; 4],
+    /// Displacement: x scale, y bias, z the level the vertex stage reads, w 1 = displaced.
+    pub displacement: [f32; 4],
+    /// rgb: Ke.
+    pub emission: [f32; 4],
+    /// Per unit: 0 the colour, 1 Ka, 2 Ks, 3 Ns, 4 Ke, 5 d.
+    pub role: [u32; MAX_UNITS],
+    /// Per unit, for scalar roles: 0 r, 1 g, 2 b, 3 a, 4 luminance.
+    pub channel: [u32; MAX_UNITS],
 }
 
 impl From<&Material> for MaterialUniforms {
@@ -94,6 +112,10 @@ impl From<&Material> for MaterialUniforms {
             env_mode: [0; 4],
             env_params: [1.0, 0.0, 0.0, 0.0],
             normal: [1.0, 1.0, 0.0, 0.0],
+            displacement: [0.0; 4],
+            emission: [0.0; 4],
+            role: [0; MAX_UNITS],
+            channel: [0; MAX_UNITS],
         };
         for (i, unit) in m.units.iter().take(MAX_UNITS).enumerate() {
             let [ou, ov] = [0, 1].map(|a| wrap_offset(unit.uv_offset[a], unit.sampler.wrap[a]));
