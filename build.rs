@@ -9,8 +9,13 @@
 //! Naga's GLSL front end has no `#include`, no combined samplers, no specialization constants and
 //! no tessellation or geometry stages. Hence:
 //! - `#include "x.glsl"` is expanded here, with a line map so that errors name the right file;
-//! - permutations are `#define` sets (see [`VARIANTS`]);
-//! - stages naga cannot read are listed in [`GLSLANG_ONLY`] with the reason.
+//! - permutations are `#define` sets (see [`variants`]);
+//! - stages naga cannot read are listed in [`GLSLANG_ONLY`] with the reason. Their reflection is
+//!   read from glslang's SPIR-V instead (`shaders/reflect_spirv.rs`, with `rspirv`), in the same
+//!   form; that reader is also run on every other shader and checked against naga's.
+
+#[path = "shaders/reflect_spirv.rs"]
+mod reflect_spirv;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -18,96 +23,71 @@ use std::path::{Path, PathBuf};
 
 /// Shader permutations: (file, variant name, defines). A file not listed here gets one variant,
 /// `default`, with no defines.
-type Variant = (&'static str, &'static str, &'static [(&'static str, &'static str)]);
-const VARIANTS: &[Variant] = &[
-    ("mesh.vert", "plain", &[("HAS_UV", "0"), ("TANGENTS", "0")]),
-    ("mesh.vert", "uv", &[("HAS_UV", "1"), ("TANGENTS", "0")]),
-    ("mesh.vert", "uv_seed", &[("HAS_UV", "1"), ("TANGENTS", "1")]),
-    ("mesh.vert", "uv_mikk", &[("HAS_UV", "1"), ("TANGENTS", "2")]),
-    ("mesh.frag", "units0", &[("UNITS", "0"), ("ENV", "0"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units1", &[("UNITS", "1"), ("ENV", "0"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units2", &[("UNITS", "2"), ("ENV", "0"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units3", &[("UNITS", "3"), ("ENV", "0"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units4", &[("UNITS", "4"), ("ENV", "0"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units5", &[("UNITS", "5"), ("ENV", "0"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units6", &[("UNITS", "6"), ("ENV", "0"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units7", &[("UNITS", "7"), ("ENV", "0"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units8", &[("UNITS", "8"), ("ENV", "0"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units0_env", &[("UNITS", "0"), ("ENV", "1"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units1_env", &[("UNITS", "1"), ("ENV", "1"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units2_env", &[("UNITS", "2"), ("ENV", "1"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units3_env", &[("UNITS", "3"), ("ENV", "1"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units4_env", &[("UNITS", "4"), ("ENV", "1"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units5_env", &[("UNITS", "5"), ("ENV", "1"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units6_env", &[("UNITS", "6"), ("ENV", "1"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units7_env", &[("UNITS", "7"), ("ENV", "1"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units8_env", &[("UNITS", "8"), ("ENV", "1"), ("NORMAL_MAP", "0")]),
-    ("mesh.frag", "units0_nseed", &[("UNITS", "0"), ("ENV", "0"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units1_nseed", &[("UNITS", "1"), ("ENV", "0"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units2_nseed", &[("UNITS", "2"), ("ENV", "0"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units3_nseed", &[("UNITS", "3"), ("ENV", "0"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units4_nseed", &[("UNITS", "4"), ("ENV", "0"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units5_nseed", &[("UNITS", "5"), ("ENV", "0"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units6_nseed", &[("UNITS", "6"), ("ENV", "0"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units7_nseed", &[("UNITS", "7"), ("ENV", "0"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units8_nseed", &[("UNITS", "8"), ("ENV", "0"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units0_env_nseed", &[("UNITS", "0"), ("ENV", "1"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units1_env_nseed", &[("UNITS", "1"), ("ENV", "1"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units2_env_nseed", &[("UNITS", "2"), ("ENV", "1"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units3_env_nseed", &[("UNITS", "3"), ("ENV", "1"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units4_env_nseed", &[("UNITS", "4"), ("ENV", "1"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units5_env_nseed", &[("UNITS", "5"), ("ENV", "1"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units6_env_nseed", &[("UNITS", "6"), ("ENV", "1"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units7_env_nseed", &[("UNITS", "7"), ("ENV", "1"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units8_env_nseed", &[("UNITS", "8"), ("ENV", "1"), ("NORMAL_MAP", "1")]),
-    ("mesh.frag", "units0_nmikk", &[("UNITS", "0"), ("ENV", "0"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units1_nmikk", &[("UNITS", "1"), ("ENV", "0"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units2_nmikk", &[("UNITS", "2"), ("ENV", "0"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units3_nmikk", &[("UNITS", "3"), ("ENV", "0"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units4_nmikk", &[("UNITS", "4"), ("ENV", "0"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units5_nmikk", &[("UNITS", "5"), ("ENV", "0"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units6_nmikk", &[("UNITS", "6"), ("ENV", "0"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units7_nmikk", &[("UNITS", "7"), ("ENV", "0"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units8_nmikk", &[("UNITS", "8"), ("ENV", "0"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units0_env_nmikk", &[("UNITS", "0"), ("ENV", "1"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units1_env_nmikk", &[("UNITS", "1"), ("ENV", "1"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units2_env_nmikk", &[("UNITS", "2"), ("ENV", "1"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units3_env_nmikk", &[("UNITS", "3"), ("ENV", "1"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units4_env_nmikk", &[("UNITS", "4"), ("ENV", "1"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units5_env_nmikk", &[("UNITS", "5"), ("ENV", "1"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units6_env_nmikk", &[("UNITS", "6"), ("ENV", "1"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units7_env_nmikk", &[("UNITS", "7"), ("ENV", "1"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units8_env_nmikk", &[("UNITS", "8"), ("ENV", "1"), ("NORMAL_MAP", "2")]),
-    ("mesh.frag", "units0_bump", &[("UNITS", "0"), ("ENV", "0"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units1_bump", &[("UNITS", "1"), ("ENV", "0"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units2_bump", &[("UNITS", "2"), ("ENV", "0"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units3_bump", &[("UNITS", "3"), ("ENV", "0"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units4_bump", &[("UNITS", "4"), ("ENV", "0"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units5_bump", &[("UNITS", "5"), ("ENV", "0"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units6_bump", &[("UNITS", "6"), ("ENV", "0"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units7_bump", &[("UNITS", "7"), ("ENV", "0"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units8_bump", &[("UNITS", "8"), ("ENV", "0"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units0_env_bump", &[("UNITS", "0"), ("ENV", "1"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units1_env_bump", &[("UNITS", "1"), ("ENV", "1"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units2_env_bump", &[("UNITS", "2"), ("ENV", "1"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units3_env_bump", &[("UNITS", "3"), ("ENV", "1"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units4_env_bump", &[("UNITS", "4"), ("ENV", "1"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units5_env_bump", &[("UNITS", "5"), ("ENV", "1"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units6_env_bump", &[("UNITS", "6"), ("ENV", "1"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units7_env_bump", &[("UNITS", "7"), ("ENV", "1"), ("NORMAL_MAP", "3")]),
-    ("mesh.frag", "units8_env_bump", &[("UNITS", "8"), ("ENV", "1"), ("NORMAL_MAP", "3")]),
+type Variant = (&'static str, String, Vec<(&'static str, String)>);
+
+/// The vertex shader's streams: `plain` positions and normals; `uv` adds texture coordinates;
+/// `uv_seed` / `uv_mikk` the tangent frames; `uv_base` passes the undisplaced position on for
+/// derivative bumps; `uv_disp` displaces along a welded direction by a height texture.
+const MESH_VERT: &[(&str, &str, &str, &str)] = &[
+    ("plain", "0", "0", "0"),
+    ("uv", "1", "0", "0"),
+    ("uv_seed", "1", "1", "0"),
+    ("uv_mikk", "1", "2", "0"),
+    ("uv_base", "1", "0", "1"),
+    ("uv_disp", "1", "0", "2"),
 ];
+
+/// The fragment shader's normal perturbations: (suffix, NORMAL_MAP): none, the seed's frame,
+/// MikkTSpace's, derivative bumps, parallax occlusion, and the height field's normal over a
+/// displaced surface.
+const MESH_FRAG_NORMALS: &[(&str, &str)] = &[("", "0"), ("_nseed", "1"), ("_nmikk", "2"), ("_bump", "3"), ("_pom", "4"), ("_disp", "5")];
+
+/// Every permutation: mesh.frag is the product of unit count (0..=8), environment lookup,
+/// normal perturbation and alpha test, named `units{N}[_env][_nseed|_nmikk|_bump|_pom|_disp][_cutout]`.
+fn variants() -> Vec<Variant> {
+    let mut v: Vec<Variant> = MESH_VERT
+        .iter()
+        .map(|&(name, uv, tangents, displace)| {
+            ("mesh.vert", name.to_string(), vec![("HAS_UV", uv.to_string()), ("TANGENTS", tangents.to_string()), ("DISPLACE", displace.to_string())])
+        })
+        .collect();
+    for (normal_suffix, normal) in MESH_FRAG_NORMALS {
+        for env in [false, true] {
+            for cutout in [false, true] {
+                for units in 0..=8 {
+                    let name = format!(
+                        "units{units}{}{normal_suffix}{}",
+                        if env { "_env" } else { "" },
+                        if cutout { "_cutout" } else { "" }
+                    );
+                    let defines = vec![
+                        ("UNITS", units.to_string()),
+                        ("ENV", (env as u32).to_string()),
+                        ("NORMAL_MAP", normal.to_string()),
+                        ("ALPHA_TEST", (cutout as u32).to_string()),
+                    ];
+                    v.push(("mesh.frag", name, defines));
+                }
+            }
+        }
+    }
+    v
+}
 
 /// Files compiled by glslang alone, with the reason. Naga's GLSL front end reads vertex, fragment
 /// and compute shaders only; a tessellation or geometry shader missing from this list fails the
 /// build, so the gap is always written down.
-const GLSLANG_ONLY: &[(&str, &str)] = &[];
+const GLSLANG_ONLY: &[(&str, &str)] = &[
+    ("tessellate.tesc", "tessellation control: naga's GLSL front end reads vertex, fragment and compute only"),
+    ("tessellate.tese", "tessellation evaluation: naga's GLSL front end reads vertex, fragment and compute only"),
+];
 
 fn main() {
     let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
     let shader_dir = root.join("shaders");
     println!("cargo:rerun-if-changed=shaders");
     println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=shaders/reflect_spirv.rs");
 
     let mut files: Vec<PathBuf> = std::fs::read_dir(&shader_dir)
         .expect("read shaders/")
@@ -123,7 +103,7 @@ fn main() {
         let file = path.file_name().unwrap().to_string_lossy().into_owned();
         println!("cargo:rerun-if-changed={}", path.display());
         for (variant, defines) in variants_of(&file) {
-            match compile(&root, path, &file, variant, &defines) {
+            match compile(&root, path, &file, &variant, &defines) {
                 Ok(entry) => generated.push_str(&entry),
                 Err(e) => failures.push(e),
             }
@@ -166,16 +146,14 @@ fn stage_of(path: &Path) -> Option<Stage> {
     })
 }
 
-fn variants_of(file: &str) -> Vec<(&'static str, Vec<(String, String)>)> {
-    let listed: Vec<_> = VARIANTS
-        .iter()
+fn variants_of(file: &str) -> Vec<(String, Vec<(String, String)>)> {
+    let listed: Vec<_> = variants()
+        .into_iter()
         .filter(|(f, _, _)| *f == file)
-        .map(|(_, name, defs)| {
-            (*name, defs.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect())
-        })
+        .map(|(_, name, defs)| (name, defs.into_iter().map(|(k, v)| (k.to_string(), v)).collect()))
         .collect();
     if listed.is_empty() {
-        vec![("default", Vec::new())]
+        vec![("default".to_string(), Vec::new())]
     } else {
         listed
     }
@@ -251,10 +229,22 @@ fn compile(
         (Ok(g), Ok(n)) => (g, n),
         (g, n) => return Err([g.err(), n.err()].into_iter().flatten().collect::<Vec<_>>().join("\n")),
     };
+    // glslang's words are reflected for every shader: the only reflection of a glslang-only
+    // stage, and elsewhere a check of this reader (and of the two compilers) against naga's.
+    let from_spirv = reflect_spirv::reflect(&glslang_words)
+        .map_err(|e| format!("{}: reflecting glslang's SPIR-V: {e}", src.locate(root, 1)))?;
     let Some((naga_words, reflection)) = naga else {
-        return Ok(entry(file, variant, stage, &glslang_words, None, "Reflection::EMPTY".into()));
+        let reason = glslang_only.map(|(_, why)| *why);
+        return Ok(entry(file, variant, stage, &glslang_words, None, reason, from_spirv.literal()));
     };
-    Ok(entry(file, variant, stage, &glslang_words, Some(&naga_words), reflection))
+    let disagree = from_spirv.disagreements(&reflection);
+    if !disagree.is_empty() {
+        return Err(format!(
+            "shaders/{file} ({variant}): glslang's SPIR-V and naga disagree on the interface:\n  {}",
+            disagree.join("\n  ")
+        ));
+    }
+    Ok(entry(file, variant, stage, &glslang_words, Some(&naga_words), None, reflection.literal()))
 }
 
 fn entry(
@@ -263,6 +253,7 @@ fn entry(
     stage: Stage,
     glslang: &[u32],
     naga: Option<&[u32]>,
+    glslang_only: Option<&str>,
     reflection: String,
 ) -> String {
     let stage = match stage {
@@ -286,7 +277,7 @@ fn entry(
     };
     format!(
         "EmbeddedShader {{\n    file: {file:?},\n    variant: {variant:?},\n    stage: ShaderStage::{stage},\n    \
-         glslang: {},\n    naga: {},\n    reflection: {reflection},\n}},\n",
+         glslang: {},\n    naga: {},\n    glslang_only: {glslang_only:?},\n    reflection: {reflection},\n}},\n",
         words(glslang),
         naga.map(|w| format!("Some({})", words(w))).unwrap_or_else(|| "None".into()),
     )
@@ -353,7 +344,7 @@ fn compile_naga(
     src: &Expanded,
     stage: Stage,
     defines: &[(String, String)],
-) -> Result<(Vec<u32>, String), String> {
+) -> Result<(Vec<u32>, reflect_spirv::Interface), String> {
     use naga::back::spv;
     let naga_stage = match stage {
         Stage::Vertex => naga::ShaderStage::Vertex,
@@ -408,8 +399,8 @@ fn error_chain(e: &dyn std::error::Error) -> String {
     s
 }
 
-/// Emits a `Reflection` literal: descriptor bindings, the push-constant block and vertex inputs.
-fn reflect(module: &naga::Module, stage: naga::ShaderStage) -> String {
+/// Naga's reflection: descriptor bindings, the push-constant block and vertex inputs.
+fn reflect(module: &naga::Module, stage: naga::ShaderStage) -> reflect_spirv::Interface {
     use naga::{AddressSpace, ImageClass, TypeInner};
     let mut bindings = BTreeMap::new();
     let mut push_constant = 0u32;
@@ -444,10 +435,7 @@ fn reflect(module: &naga::Module, stage: naga::ShaderStage) -> String {
             }
             _ => continue,
         };
-        bindings.insert(
-            (rb.group, rb.binding),
-            format!("Binding {{ set: {}, binding: {}, name: {name:?}, kind: {kind} }}", rb.group, rb.binding),
-        );
+        bindings.insert((rb.group, rb.binding), (name, kind));
     }
     let mut inputs = Vec::new();
     if stage == naga::ShaderStage::Vertex {
@@ -459,17 +447,10 @@ fn reflect(module: &naga::Module, stage: naga::ShaderStage) -> String {
                     TypeInner::Vector { size, scalar } => format!("{:?}{}", scalar.kind, size as u8),
                     _ => "Unknown".into(),
                 };
-                inputs.push(format!(
-                    "VertexInput {{ location: {location}, name: {:?}, format: AttribFormat::{format} }}",
-                    arg.name.clone().unwrap_or_default()
-                ));
+                inputs.push((*location, arg.name.clone().unwrap_or_default(), format));
             }
         }
     }
     inputs.sort();
-    format!(
-        "Reflection {{ bindings: &[{}], push_constant_size: {push_constant}, vertex_inputs: &[{}] }}",
-        bindings.into_values().collect::<Vec<_>>().join(", "),
-        inputs.join(", ")
-    )
+    reflect_spirv::Interface { bindings, push_constant_size: push_constant, vertex_inputs: inputs }
 }

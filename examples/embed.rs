@@ -113,7 +113,9 @@ impl HostInstance {
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(enabled.dynamic_rendering)
             .synchronization2(enabled.synchronization2);
-        let core = vk::PhysicalDeviceFeatures::default().sampler_anisotropy(enabled.sampler_anisotropy);
+        let core = vk::PhysicalDeviceFeatures::default()
+            .sampler_anisotropy(enabled.sampler_anisotropy)
+            .tessellation_shader(enabled.tessellation_shader);
         let info = vk::DeviceCreateInfo::default().queue_create_infos(&queues).enabled_features(&core).push_next(&mut f13);
         // SAFETY: `pd` is of this instance and `info` points at live locals.
         unsafe { self.instance.create_device(pd, &info, None) }.map_err(|e| format!("vkCreateDevice: {e}"))

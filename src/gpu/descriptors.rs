@@ -8,7 +8,7 @@ use ash::vk;
 
 use super::buffer::Buffer;
 use super::error::{GpuError, VkCheck};
-use super::shader::{Binding, BindingKind, ShaderModule};
+use super::shader::{Binding, BindingKind, Reflection, ShaderModule, ShaderStage};
 use super::Device;
 
 pub struct PipelineLayout {
@@ -22,42 +22,23 @@ pub struct PipelineLayout {
 }
 
 impl PipelineLayout {
+    /// The layout of a pipeline made of `modules`, any stages (vertex, tessellation, fragment,
+    /// compute); see [`merge_stages`] for what must agree between them.
     pub fn from_shaders(device: &Device, modules: &[&ShaderModule]) -> Result<Self, GpuError> {
-        let mut merged: BTreeMap<(u32, u32), (Binding, vk::ShaderStageFlags)> = BTreeMap::new();
-        let mut push_size = 0u32;
-        let mut push_stages = vk::ShaderStageFlags::empty();
-        for m in modules {
-            let stage = m.stage.flags();
-            for b in m.reflection.bindings {
-                let entry = merged.entry((b.set, b.binding)).or_insert((*b, vk::ShaderStageFlags::empty()));
-                if entry.0.kind != b.kind {
-                    return Err(GpuError::Interface(format!(
-                        "set {} binding {} is {:?} in one stage and {:?} in another",
-                        b.set, b.binding, entry.0.kind, b.kind
-                    )));
-                }
-                entry.1 |= stage;
-            }
-            if m.reflection.push_constant_size > 0 {
-                if push_size != 0 && push_size != m.reflection.push_constant_size {
-                    return Err(GpuError::Interface("stages declare different push-constant blocks".into()));
-                }
-                push_size = m.reflection.push_constant_size;
-                push_stages |= stage;
-            }
-        }
+        let stages: Vec<_> = modules.iter().map(|m| (m.stage, &m.reflection)).collect();
+        let Merged { bindings, push_size, push_stages } = merge_stages(&stages)?;
         if push_size > device.limits().max_push_constants_size {
             return Err(GpuError::Config(format!(
                 "push constants of {push_size} bytes exceed the device's {}",
                 device.limits().max_push_constants_size
             )));
         }
-        let set_count = merged.keys().map(|(s, _)| s + 1).max().unwrap_or(0);
+        let set_count = bindings.iter().map(|(b, _)| b.set + 1).max().unwrap_or(0);
         let mut layout = Self {
             device: device.clone(),
             raw: vk::PipelineLayout::null(),
             set_layouts: Vec::new(),
-            bindings: merged.into_values().collect(),
+            bindings,
             push_constant: (push_size > 0)
                 .then(|| vk::PushConstantRange::default().stage_flags(push_stages).offset(0).size(push_size)),
         };
@@ -111,6 +92,60 @@ impl PipelineLayout {
             ))),
         }
     }
+}
+
+/// What the stages of one pipeline use together: each (set, binding) once, with every stage
+/// that uses it, and the push-constant block's size and stages.
+pub(crate) struct Merged {
+    pub bindings: Vec<(Binding, vk::ShaderStageFlags)>,
+    pub push_size: u32,
+    pub push_stages: vk::ShaderStageFlags,
+}
+
+/// Merges the stages' reflections. A (set, binding) several stages use must be the same kind of
+/// descriptor in each, a uniform block the same size (the count is one everywhere: build.rs
+/// rejects descriptor arrays); push-constant blocks must be the same size; and no stage may come
+/// twice. Tessellation stages' reflections are read from glslang's SPIR-V, the others' from
+/// naga: this is where the two are checked against each other.
+pub(crate) fn merge_stages(stages: &[(ShaderStage, &Reflection)]) -> Result<Merged, GpuError> {
+    let mut merged: BTreeMap<(u32, u32), (Binding, vk::ShaderStageFlags, ShaderStage)> = BTreeMap::new();
+    let mut push: Option<(u32, ShaderStage)> = None;
+    let mut push_stages = vk::ShaderStageFlags::empty();
+    let mut seen = vk::ShaderStageFlags::empty();
+    for &(stage, reflection) in stages {
+        let flag = stage.flags();
+        if seen.contains(flag) {
+            return Err(GpuError::Interface(format!("the {stage:?} stage is given twice")));
+        }
+        seen |= flag;
+        for b in reflection.bindings {
+            let entry = merged.entry((b.set, b.binding)).or_insert((*b, vk::ShaderStageFlags::empty(), stage));
+            if entry.0.kind != b.kind {
+                return Err(GpuError::Interface(format!(
+                    "set {} binding {} is `{}` {:?} in the {:?} stage but `{}` {:?} in the {stage:?} stage",
+                    b.set, b.binding, entry.0.name, entry.0.kind, entry.2, b.name, b.kind
+                )));
+            }
+            entry.1 |= flag;
+        }
+        let size = reflection.push_constant_size;
+        if size > 0 {
+            match push {
+                Some((first, first_stage)) if first != size => {
+                    return Err(GpuError::Interface(format!(
+                        "the push-constant block is {first} bytes in the {first_stage:?} stage but {size} in the {stage:?} stage"
+                    )))
+                }
+                _ => push = Some((size, stage)),
+            }
+            push_stages |= flag;
+        }
+    }
+    Ok(Merged {
+        bindings: merged.into_values().map(|(b, flags, _)| (b, flags)).collect(),
+        push_size: push.map_or(0, |p| p.0),
+        push_stages,
+    })
 }
 
 impl Drop for PipelineLayout {
@@ -173,13 +208,15 @@ impl Drop for DescriptorPool {
 
 /// Points (set, binding) at `range` bytes of `buffer` from `offset`.
 pub fn write_uniform(device: &Device, set: vk::DescriptorSet, binding: u32, buffer: &Buffer, offset: u64, range: u64) {
-    let info = [vk::DescriptorBufferInfo { buffer: buffer.raw, offset, range }];
-    let write = vk::WriteDescriptorSet::default()
-        .dst_set(set)
-        .dst_binding(binding)
-        .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
-        .buffer_info(&info);
-    // SAFETY: the set was just allocated and is not in use by any pending command buffer.
+    write_buffer(device, set, binding, vk::DescriptorType::UNIFORM_BUFFER, buffer.raw, offset, range);
+}
+
+/// Points (set, binding), a uniform or storage buffer binding (`kind`), at `range` bytes of
+/// `buffer` from `offset`. The set must be in no pending command buffer.
+pub fn write_buffer(device: &Device, set: vk::DescriptorSet, binding: u32, kind: vk::DescriptorType, buffer: vk::Buffer, offset: u64, range: u64) {
+    let info = [vk::DescriptorBufferInfo { buffer, offset, range }];
+    let write = vk::WriteDescriptorSet::default().dst_set(set).dst_binding(binding).descriptor_type(kind).buffer_info(&info);
+    // SAFETY: the caller's set is in no pending command buffer; `buffer` is live.
     unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
 }
 
@@ -199,4 +236,46 @@ pub fn write_sampler(device: &Device, set: vk::DescriptorSet, binding: u32, samp
     let write = vk::WriteDescriptorSet::default().dst_set(set).dst_binding(binding).descriptor_type(vk::DescriptorType::SAMPLER).image_info(&info);
     // SAFETY: as for `write_image`; the sampler cache outlives every set.
     unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FRAME: Binding = Binding { set: 0, binding: 0, name: "frame", kind: BindingKind::UniformBuffer { size: 320 } };
+    const HEIGHTS: Binding = Binding { set: 1, binding: 17, name: "normal_tex", kind: BindingKind::SampledImage(super::super::shader::ImageDim::D2) };
+
+    fn reflection(bindings: &'static [Binding], push_constant_size: u32) -> Reflection {
+        Reflection { bindings, push_constant_size, vertex_inputs: &[] }
+    }
+
+    #[test]
+    fn stages_sharing_a_binding_share_one_descriptor() {
+        let (vs, tes, fs) = (reflection(&[FRAME], 128), reflection(&[FRAME, HEIGHTS], 128), reflection(&[HEIGHTS], 0));
+        let m = merge_stages(&[(ShaderStage::Vertex, &vs), (ShaderStage::TessEval, &tes), (ShaderStage::Fragment, &fs)]).unwrap();
+        use vk::ShaderStageFlags as S;
+        assert_eq!(m.bindings, vec![(FRAME, S::VERTEX | S::TESSELLATION_EVALUATION), (HEIGHTS, S::TESSELLATION_EVALUATION | S::FRAGMENT)]);
+        assert_eq!((m.push_size, m.push_stages), (128, S::VERTEX | S::TESSELLATION_EVALUATION));
+    }
+
+    #[test]
+    fn stages_that_disagree_are_refused_by_name() {
+        static SMALLER: [Binding; 1] = [Binding { kind: BindingKind::UniformBuffer { size: 304 }, ..FRAME }];
+        static SAMPLER: [Binding; 1] = [Binding { name: "normal_samp", kind: BindingKind::Sampler, ..HEIGHTS }];
+        let vs = reflection(&[FRAME], 128);
+        let cases: [(Reflection, &str); 3] = [
+            (reflection(&SMALLER, 128), "set 0 binding 0 is `frame` UniformBuffer { size: 320 } in the Vertex stage but `frame` UniformBuffer { size: 304 } in the TessControl stage"),
+            (reflection(&[FRAME], 64), "push-constant block is 128 bytes in the Vertex stage but 64 in the TessControl stage"),
+            (reflection(&[HEIGHTS], 0), ""),
+        ];
+        for (tcs, want) in &cases[..2] {
+            let e = merge_stages(&[(ShaderStage::Vertex, &vs), (ShaderStage::TessControl, tcs)]).err().expect(want).to_string();
+            assert!(e.contains(want), "{e}");
+        }
+        let (tes, fs) = (&cases[2].0, reflection(&SAMPLER, 0));
+        let e = merge_stages(&[(ShaderStage::TessEval, tes), (ShaderStage::Fragment, &fs)]).err().expect("kinds differ").to_string();
+        assert!(e.contains("set 1 binding 17") && e.contains("Sampler") && e.contains("TessEval"), "{e}");
+        let e = merge_stages(&[(ShaderStage::Vertex, &vs), (ShaderStage::Vertex, &vs)]).err().expect("twice").to_string();
+        assert!(e.contains("Vertex stage is given twice"), "{e}");
+    }
 }

@@ -202,6 +202,12 @@ impl Device {
         self.enabled
     }
 
+    /// Whether tessellation stages may be used: `tessellationShader` was enabled (by ashlar
+    /// when the device has it, or by the host that made the device).
+    pub fn supports_tessellation(&self) -> bool {
+        self.enabled.tessellation_shader
+    }
+
     /// The queue family ashlar submits to.
     pub fn queue_family(&self) -> u32 {
         self.queue_family

@@ -43,6 +43,19 @@ pub enum GpuError {
     /// A configuration or internal-state problem.
     #[error("{0}")]
     Config(String),
+    /// The chosen compiler has no SPIR-V of this shader (naga cannot read tessellation
+    /// stages): a renderer can fall back to a technique that needs no such stage.
+    #[error("shaders/{file} ({variant}) has no {compiler} build: {reason}")]
+    NoShaderBuild {
+        /// The shader's file in `shaders/`.
+        file: &'static str,
+        /// Its permutation.
+        variant: &'static str,
+        /// The compiler asked for.
+        compiler: super::ShaderCompiler,
+        /// Why that compiler has none (build.rs's `GLSLANG_ONLY`).
+        reason: &'static str,
+    },
 }
 
 impl GpuError {

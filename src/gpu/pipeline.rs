@@ -10,7 +10,7 @@ use ash::vk;
 
 use super::descriptors::PipelineLayout;
 use super::error::{GpuError, VkCheck};
-use super::shader::ShaderModule;
+use super::shader::{ShaderModule, ShaderStage};
 use super::Device;
 
 pub struct PipelineCache {
@@ -91,6 +91,20 @@ pub struct GraphicsDesc<'a> {
     pub cull_mode: vk::CullModeFlags,
     /// The depth test; [`DepthTest::OPAQUE`] for meshes.
     pub depth: DepthTest,
+    /// Blends over the target with straight alpha (colour `src·α + dst·(1 − α)`, alpha
+    /// `α + dst·(1 − α)`, so the result's alpha is its coverage) rather than replacing it.
+    pub blend: bool,
+    /// Tessellation stages between the vertex and fragment stages; `None` draws triangle lists.
+    pub tessellation: Option<Tessellation<'a>>,
+}
+
+/// The tessellation part of a [`GraphicsDesc`]: the pipeline then draws patch lists of
+/// `patch_control_points` vertices each.
+#[derive(Clone, Copy)]
+pub struct Tessellation<'a> {
+    pub control: &'a ShaderModule,
+    pub evaluation: &'a ShaderModule,
+    pub patch_control_points: u32,
 }
 
 /// How a pipeline tests and writes depth.
@@ -105,6 +119,9 @@ impl DepthTest {
     pub const OPAQUE: DepthTest = DepthTest { compare: vk::CompareOp::LESS, write: true };
     /// Drawn where nothing nearer than the far plane was: a background after opaque geometry.
     pub const BACKGROUND: DepthTest = DepthTest { compare: vk::CompareOp::LESS_OR_EQUAL, write: false };
+    /// Tested against opaque geometry but not written: blended surfaces drawn back to front,
+    /// so a nearer one does not hide a farther one drawn after it.
+    pub const TRANSLUCENT: DepthTest = DepthTest { compare: vk::CompareOp::LESS, write: false };
 }
 
 pub struct Pipeline {
@@ -115,16 +132,18 @@ pub struct Pipeline {
 impl Pipeline {
     pub fn graphics(device: &Device, cache: &PipelineCache, desc: &GraphicsDesc) -> Result<Self, GpuError> {
         check_vertex_inputs(desc)?;
-        let stages = [
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::VERTEX)
-                .module(desc.vertex.raw)
-                .name(c"main"),
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::FRAGMENT)
-                .module(desc.fragment.raw)
-                .name(c"main"),
-        ];
+        if let Some(t) = &desc.tessellation {
+            check_tessellation(device, desc.layout, t)?;
+        }
+        let stage = |flags, module: &ShaderModule| {
+            vk::PipelineShaderStageCreateInfo::default().stage(flags).module(module.raw).name(c"main")
+        };
+        let mut stages = vec![stage(vk::ShaderStageFlags::VERTEX, desc.vertex)];
+        if let Some(t) = &desc.tessellation {
+            stages.push(stage(vk::ShaderStageFlags::TESSELLATION_CONTROL, t.control));
+            stages.push(stage(vk::ShaderStageFlags::TESSELLATION_EVALUATION, t.evaluation));
+        }
+        stages.push(stage(vk::ShaderStageFlags::FRAGMENT, desc.fragment));
         let bindings: Vec<_> = desc
             .streams
             .iter()
@@ -138,7 +157,18 @@ impl Pipeline {
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
             .vertex_attribute_descriptions(&attributes);
-        let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let topology = match desc.tessellation {
+            Some(_) => vk::PrimitiveTopology::PATCH_LIST,
+            None => vk::PrimitiveTopology::TRIANGLE_LIST,
+        };
+        let assembly = vk::PipelineInputAssemblyStateCreateInfo::default().topology(topology);
+        // Lower-left is OpenGL's domain origin, under which an evaluation shader's `ccw` with
+        // p = u·p0 + v·p1 + w·p2 keeps the patch's own winding (Vulkan's default flips it; the
+        // tessellation tests draw a patch with back faces culled to hold this).
+        let mut domain = vk::PipelineTessellationDomainOriginStateCreateInfo::default()
+            .domain_origin(vk::TessellationDomainOrigin::LOWER_LEFT);
+        let points = desc.tessellation.map_or(0, |t| t.patch_control_points);
+        let tessellation = vk::PipelineTessellationStateCreateInfo::default().patch_control_points(points).push_next(&mut domain);
         let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
         let raster = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
@@ -150,7 +180,18 @@ impl Pipeline {
             .depth_test_enable(true)
             .depth_write_enable(desc.depth.write)
             .depth_compare_op(desc.depth.compare);
-        let blend_attachments = [vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let mut attachment = vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA);
+        if desc.blend {
+            attachment = attachment
+                .blend_enable(true)
+                .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
+                .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+                .color_blend_op(vk::BlendOp::ADD)
+                .src_alpha_blend_factor(vk::BlendFactor::ONE)
+                .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+                .alpha_blend_op(vk::BlendOp::ADD);
+        }
+        let blend_attachments = [attachment];
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
@@ -158,7 +199,7 @@ impl Pipeline {
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
             .color_attachment_formats(&color_formats)
             .depth_attachment_format(desc.depth_format);
-        let info = vk::GraphicsPipelineCreateInfo::default()
+        let mut info = vk::GraphicsPipelineCreateInfo::default()
             .stages(&stages)
             .vertex_input_state(&vertex_input)
             .input_assembly_state(&assembly)
@@ -170,11 +211,42 @@ impl Pipeline {
             .dynamic_state(&dynamic)
             .layout(desc.layout.raw)
             .push_next(&mut rendering);
+        if desc.tessellation.is_some() {
+            info = info.tessellation_state(&tessellation);
+        }
         // SAFETY: every pointer in `info` refers to locals and modules alive for the call.
         let raw = unsafe { device.raw.create_graphics_pipelines(cache.raw, &[info], None) }
             .map_err(|(_, e)| GpuError::Vk { call: "vkCreateGraphicsPipelines", result: e })?[0];
         Ok(Self { device: device.clone(), raw })
     }
+}
+
+/// The device must have tessellation enabled, the modules must be the stages they are given
+/// as, the patch size within the device's limit, and the layout must have been made with them
+/// (every binding they use visible to their stage).
+fn check_tessellation(device: &Device, layout: &PipelineLayout, t: &Tessellation) -> Result<(), GpuError> {
+    if !device.supports_tessellation() {
+        return Err(GpuError::Unsupported("this device has no tessellationShader feature enabled".into()));
+    }
+    for (module, want) in [(t.control, ShaderStage::TessControl), (t.evaluation, ShaderStage::TessEval)] {
+        if module.stage != want {
+            return Err(GpuError::Interface(format!("a {:?} module was given as the {want:?} stage", module.stage)));
+        }
+        for b in module.reflection.bindings {
+            let seen = layout.bindings.iter().find(|(l, _)| l.set == b.set && l.binding == b.binding);
+            if !seen.is_some_and(|(_, stages)| stages.contains(want.flags())) {
+                return Err(GpuError::Interface(format!(
+                    "set {} binding {} (`{}`) of the {want:?} stage is not in the pipeline layout for that stage",
+                    b.set, b.binding, b.name
+                )));
+            }
+        }
+    }
+    let max = device.limits().max_tessellation_patch_size;
+    if t.patch_control_points == 0 || t.patch_control_points > max {
+        return Err(GpuError::Unsupported(format!("{} control points per patch (the device allows 1..={max})", t.patch_control_points)));
+    }
+    Ok(())
 }
 
 /// The streams must feed exactly the inputs the vertex shader declares, with matching formats.

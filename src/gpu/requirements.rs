@@ -16,6 +16,9 @@ pub struct Features {
     pub synchronization2: bool,
     /// `VkPhysicalDeviceFeatures::samplerAnisotropy`: anisotropic filtering, when a unit asks.
     pub sampler_anisotropy: bool,
+    /// `VkPhysicalDeviceFeatures::tessellationShader`: adaptive displacement; without it a
+    /// displaced surface is subdivided on the CPU instead.
+    pub tessellation_shader: bool,
 }
 
 impl Features {
@@ -30,6 +33,7 @@ impl Features {
         unsafe { instance.get_physical_device_features2(physical_device, &mut f) };
         Features {
             sampler_anisotropy: f.features.sampler_anisotropy == vk::TRUE,
+            tessellation_shader: f.features.tessellation_shader == vk::TRUE,
             dynamic_rendering: f13.dynamic_rendering == vk::TRUE,
             synchronization2: f13.synchronization2 == vk::TRUE,
         }
@@ -42,6 +46,7 @@ impl Features {
             ("dynamicRendering", self.dynamic_rendering, have.dynamic_rendering),
             ("synchronization2", self.synchronization2, have.synchronization2),
             ("samplerAnisotropy", self.sampler_anisotropy, have.sampler_anisotropy),
+            ("tessellationShader", self.tessellation_shader, have.tessellation_shader),
         ] {
             if want && !got {
                 out.push(name);
@@ -56,6 +61,7 @@ impl Features {
             dynamic_rendering: self.dynamic_rendering && other.dynamic_rendering,
             synchronization2: self.synchronization2 && other.synchronization2,
             sampler_anisotropy: self.sampler_anisotropy && other.sampler_anisotropy,
+            tessellation_shader: self.tessellation_shader && other.tessellation_shader,
         }
     }
 }
@@ -74,7 +80,8 @@ pub struct DeviceRequirements {
     pub extensions: Vec<&'static CStr>,
     /// Features without which ashlar cannot run.
     pub required: Features,
-    /// Features ashlar uses when enabled (anisotropy is clamped to 1 without them).
+    /// Features ashlar uses when enabled (anisotropy is clamped to 1 without them; adaptive
+    /// displacement falls back to CPU subdivision).
     pub optional: Features,
 }
 
@@ -83,8 +90,8 @@ impl Default for DeviceRequirements {
         Self {
             api_version: vk::API_VERSION_1_3,
             extensions: Vec::new(),
-            required: Features { dynamic_rendering: true, synchronization2: true, sampler_anisotropy: false },
-            optional: Features { sampler_anisotropy: true, ..Features::default() },
+            required: Features { dynamic_rendering: true, synchronization2: true, ..Features::default() },
+            optional: Features { sampler_anisotropy: true, tessellation_shader: true, ..Features::default() },
         }
     }
 }
@@ -100,8 +107,8 @@ impl DeviceRequirements {
     /// The core features to enable, given what the device supports: the required ones and the
     /// optional ones it has.
     pub fn core_features(&self, supported: &Features) -> vk::PhysicalDeviceFeatures {
-        vk::PhysicalDeviceFeatures::default()
-            .sampler_anisotropy(self.required.sampler_anisotropy || (self.optional.sampler_anisotropy && supported.sampler_anisotropy))
+        let e = self.to_enable(supported);
+        vk::PhysicalDeviceFeatures::default().sampler_anisotropy(e.sampler_anisotropy).tessellation_shader(e.tessellation_shader)
     }
 
     /// The features ashlar will enable on a device that supports `supported`.
@@ -110,6 +117,7 @@ impl DeviceRequirements {
             dynamic_rendering: self.required.dynamic_rendering,
             synchronization2: self.required.synchronization2,
             sampler_anisotropy: self.required.sampler_anisotropy || (self.optional.sampler_anisotropy && supported.sampler_anisotropy),
+            tessellation_shader: self.required.tessellation_shader || (self.optional.tessellation_shader && supported.tessellation_shader),
         }
     }
 
@@ -144,7 +152,7 @@ mod tests {
     #[test]
     fn names_what_is_missing() {
         let r = DeviceRequirements::default();
-        let all = Features { dynamic_rendering: true, synchronization2: true, sampler_anisotropy: true };
+        let all = Features { dynamic_rendering: true, synchronization2: true, sampler_anisotropy: true, tessellation_shader: true };
         assert!(r.check(vk::API_VERSION_1_3, vk::API_VERSION_1_3, &all, &all).is_ok());
         let no_sync = Features { synchronization2: false, ..all };
         let e = r.check(vk::API_VERSION_1_3, vk::API_VERSION_1_3, &no_sync, &all).unwrap_err().to_string();
@@ -155,5 +163,14 @@ mod tests {
         let none = Features { sampler_anisotropy: false, ..all };
         assert!(!r.to_enable(&none).sampler_anisotropy);
         assert!(r.to_enable(&all).sampler_anisotropy);
+        // So is tessellation, and a host that did not enable it still passes the check.
+        let no_tess = Features { tessellation_shader: false, ..all };
+        assert!(!r.to_enable(&no_tess).tessellation_shader);
+        assert_eq!(r.core_features(&all).tessellation_shader, vk::TRUE);
+        assert_eq!(r.core_features(&no_tess).tessellation_shader, vk::FALSE);
+        assert!(r.check(vk::API_VERSION_1_3, vk::API_VERSION_1_3, &no_tess, &all).is_ok());
+        // A host claiming tessellation on a device without it is refused.
+        let e = r.check(vk::API_VERSION_1_3, vk::API_VERSION_1_3, &all, &no_tess).unwrap_err().to_string();
+        assert!(e.contains("tessellationShader claimed enabled but not supported"), "{e}");
     }
 }

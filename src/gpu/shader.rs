@@ -138,9 +138,9 @@ pub struct Reflection {
     pub vertex_inputs: &'static [VertexInput],
 }
 
-#[allow(dead_code)] // EMPTY is what build.rs emits for glslang-only stages.
+#[allow(dead_code)] // EMPTY is for interfaces described by hand; build.rs reflects every stage.
 impl Reflection {
-    /// For stages naga cannot read: the pipeline must then describe its interface by hand.
+    /// No bindings, push constants or inputs: the pipeline must describe its interface by hand.
     pub const EMPTY: Reflection = Reflection { bindings: &[], push_constant_size: 0, vertex_inputs: &[] };
 
     pub fn binding(&self, set: u32, binding: u32) -> Option<&Binding> {
@@ -155,6 +155,9 @@ pub struct EmbeddedShader {
     pub glslang: &'static [u32],
     /// `None` for stages naga cannot compile (listed in build.rs's `GLSLANG_ONLY`).
     pub naga: Option<&'static [u32]>,
+    /// Why naga has no build (the `GLSLANG_ONLY` reason); `None` when it has one. The
+    /// reflection of such a shader is read from glslang's SPIR-V.
+    pub glslang_only: Option<&'static str>,
     pub reflection: Reflection,
 }
 
@@ -189,13 +192,23 @@ impl fmt::Display for ShaderCompiler {
 }
 
 impl EmbeddedShader {
-    pub fn words(&self, compiler: ShaderCompiler) -> Result<&'static [u32], GpuError> {
+    /// The SPIR-V `compiler` made of this shader, or `None` where it made none (naga, for a
+    /// glslang-only stage): the caller's cue to fall back to another technique or compiler.
+    pub fn spirv(&self, compiler: ShaderCompiler) -> Option<&'static [u32]> {
         match compiler {
-            ShaderCompiler::Glslang => Ok(self.glslang),
-            ShaderCompiler::Naga => self.naga.ok_or_else(|| {
-                GpuError::Config(format!("{} has no naga build (glslang-only stage)", self.file))
-            }),
+            ShaderCompiler::Glslang => Some(self.glslang),
+            ShaderCompiler::Naga => self.naga,
         }
+    }
+
+    /// As [`Self::spirv`], with [`GpuError::NoShaderBuild`] where there is none.
+    pub fn words(&self, compiler: ShaderCompiler) -> Result<&'static [u32], GpuError> {
+        self.spirv(compiler).ok_or(GpuError::NoShaderBuild {
+            file: self.file,
+            variant: self.variant,
+            compiler,
+            reason: self.glslang_only.unwrap_or("not built"),
+        })
     }
 }
 
