@@ -8,7 +8,8 @@ layout(set = 1, binding = 0) uniform Material {
     vec4 specular;          // rgb: Ks, a: Ns (shininess)
     vec4 uv[MAX_UNITS];     // per unit: xy scale, zw offset (MTL -s / -o)
     uvec4 combine[2];       // per unit: 0 modulate, 1 decal, 2 add
-    uvec4 flags;            // x: 1 = unlit (colour = Kd, then the units)
+    uvec4 flags;            // x: 1 = unlit (colour = Kd, then the units); y: 1 = blended (alpha
+                            // is opacity; otherwise 1, coverage)
     uvec4 env_mode;         // x: 0 none, 1 reflect, 2 refract, 3 fresnel, 4 position; y: 1 = glossy (Ns picks
                             // the level); z: 1 = irradiance lights the diffuse term
     vec4 env_params;        // x: ior, y: mix (1 = environment only, 0 = Blinn-Phong only), z: glossy level

@@ -1,8 +1,11 @@
 #version 450
 // Permutations (build.rs): UNITS = 0..8 texture units, compiled for exactly the number a
-// material uses; ENV = 1 adds the environment map (set 2) for reflective or refractive
-// objects, so a scene without one binds no cube map; NORMAL_MAP = 1 (seed frame) or 2
-// (MikkTSpace) adds the normal map and the tangent streams, 3 a derivative bump map.
+// material uses (map_Kd and the role maps map_Ka, map_Ks, map_Ns, map_Ke, map_d alike); ENV = 1
+// adds the environment map (set 2) for reflective or refractive objects, so a scene without
+// one binds no cube map; NORMAL_MAP = 1 (seed frame) or 2 (MikkTSpace) adds the normal map and
+// the tangent streams, 3 a derivative bump map (also the shading of displaced surfaces), 4
+// parallax occlusion, 5 the height field's normal over a displaced surface; ALPHA_TEST = 1 discards alpha below 0.5 (cut-outs), kept out of the
+// other variants because a shader that can discard loses early depth testing on most GPUs.
 #include "frame.glsl"
 #include "material.glsl"
 #include "blinn_phong.glsl"
@@ -22,28 +25,57 @@ layout(location = 3) in vec3 v_tangent;
 layout(location = 4) in vec3 v_bitangent;
 #elif NORMAL_MAP == 2
 layout(location = 3) in vec4 v_tangent;
+#elif NORMAL_MAP == 3 || NORMAL_MAP == 5
+// The undisplaced surface, which the height's gradient is taken against.
+layout(location = 5) in vec3 v_base;
 #endif
-#if NORMAL_MAP
+#if NORMAL_MAP >= 4
+#include "parallax.glsl"
+#elif NORMAL_MAP
 #include "normal_map.glsl"
 #endif
 
 layout(location = 0) out vec4 out_color;
 
 void main() {
-#if NORMAL_MAP
-    vec3 normal = mapped_normal(v_normal, v_uv);
+#if UNITS > 0 || NORMAL_MAP
+    vec2 uv = v_uv;
+#endif
+#if NORMAL_MAP == 4
+    vec3 normal = parallax(v_normal, uv);
+#elif NORMAL_MAP == 5
+    vec3 normal = displaced_normal(v_normal, uv);
+#elif NORMAL_MAP
+    vec3 normal = mapped_normal(v_normal, uv);
 #else
     vec3 normal = v_normal;
 #endif
-    vec4 color = material.flags.x == 1u
-        ? material.diffuse
-        : vec4(blinn_phong(normal, v_world), material.diffuse.a);
 #if UNITS > 0
-    color = apply_units(color, v_uv);
+    sample_units(uv);
+    Surface surface = apply_roles(material_surface());
+#else
+    Surface surface = material_surface();
+#endif
+    vec4 color = material.flags.x == 1u
+        ? vec4(material.diffuse.rgb, surface.alpha)
+        : vec4(blinn_phong(normal, v_world, surface), surface.alpha);
+#if UNITS > 0
+    color = apply_units(color);
 #endif
 #if ENV
     color.rgb = apply_environment(color.rgb, normal, v_world);
 #endif
+    color.rgb += surface.ke;
+#if ALPHA_TEST
+    if (color.a < 0.5) {
+        discard;
+    }
+#endif
+    // An opaque or cut-out surface covers its pixel: alpha is coverage, 1. A blended one's is
+    // its opacity, which the blend accumulates over the background's.
+    if (material.flags.y == 0u) {
+        color.a = 1.0;
+    }
     // The target is sRGB: write linear colour and let the hardware encode it.
     out_color = color;
 }

@@ -2,8 +2,20 @@
 // Lit mesh. Permutations (build.rs): HAS_UV adds the texture-coordinate stream, which only
 // textured materials use, so an untextured scene uploads and binds none. TANGENTS adds the
 // tangent frame for normal maps: 1 the seed's tangent and bitangent as two streams, 2 a
-// MikkTSpace tangent with its handedness sign in w.
+// MikkTSpace tangent with its handedness sign in w. DISPLACE 1 passes the position on as the
+// surface derivative bumps differentiate; 2 also moves it along a welded direction by a height
+// texture (displacement mapping on a subdivided mesh), sampled at a welded UV so that vertices
+// at one position, split by UV seams or hard edges, move identically and open no cracks.
 #include "frame.glsl"
+#if DISPLACE == 2
+#include "material.glsl"
+#include "map_bindings.glsl"
+layout(location = 3) in vec2 in_disp_uv;
+layout(location = 4) in vec3 in_disp_dir;
+#endif
+#if DISPLACE
+layout(location = 5) out vec3 v_base;
+#endif
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
@@ -26,6 +38,15 @@ layout(location = 1) out vec3 v_normal;
 
 void main() {
     vec4 world = object.model * vec4(in_position, 1.0);
+#if DISPLACE
+    v_base = world.xyz;
+#endif
+#if DISPLACE == 2
+    // World units, like a bump map's scale: the shading (derivative bumps on v_base) agrees.
+    float h = textureLod(sampler2D(normal_tex, normal_samp), in_disp_uv, material.displacement.z).r;
+    vec3 dir = normalize(mat3(object.normal_matrix) * in_disp_dir);
+    world.xyz += dir * (h * material.displacement.x + material.displacement.y);
+#endif
     v_world = world.xyz;
     v_normal = mat3(object.normal_matrix) * in_normal;
 #if HAS_UV

@@ -3,17 +3,17 @@
 // interpolation and N' = (2r-1) T + (2g-1) B + (2b-1) N. NORMAL_MAP 2 is MikkTSpace's: the
 // bitangent is sign * cross(N, T) per pixel from the unnormalised interpolants, as bakers
 // assume. material.normal: x strength, y green sign (+1 OpenGL, -1 DirectX), z 1 = object space.
-layout(set = 1, binding = 17) uniform texture2D normal_tex;
-layout(set = 1, binding = 18) uniform sampler normal_samp;
+#include "map_bindings.glsl"
 
 #if NORMAL_MAP == 3
 // Bump mapping from screen-space derivatives (Mikkelsen 2010): the height's gradient across
 // the pixel, against the surface's own, tilts the normal. The height texture sits in the
-// normal map's bindings; material.normal.x is the world height of a stored 1.0.
+// normal map's bindings; material.normal.x is the world height of a stored 1.0. v_base is the
+// interpolated position.
 vec3 mapped_normal(vec3 normal, vec2 uv) {
     float h = texture(sampler2D(normal_tex, normal_samp), uv).r * material.normal.x;
-    vec3 sigma_s = dFdx(v_world);
-    vec3 sigma_t = dFdy(v_world);
+    vec3 sigma_s = dFdx(v_base);
+    vec3 sigma_t = dFdy(v_base);
     vec3 n = normalize(normal);
     vec3 r1 = cross(sigma_t, n);
     vec3 r2 = cross(n, sigma_s);

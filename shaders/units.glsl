@@ -47,31 +47,72 @@ vec4 combine_unit(vec4 color, vec4 t, uint op) {
     return color * t;
 }
 
-// The seed's `color * texture(Tex0, uv) * texture(Tex1, uv)`, one unit at a time.
-vec4 apply_units(vec4 color, vec2 uv) {
+// Each unit's texel, sampled once before lighting: units with a role (map_Ka, map_Ks, map_Ns,
+// map_Ke, map_d) change the surface that is lit, the others combine with the lit colour.
+vec4 unit_texel[MAX_UNITS];
+
+void sample_units(vec2 uv) {
 #if UNITS > 0
-    color = combine_unit(color, texture(sampler2D(tex0, samp0), unit_uv(uv, 0)), material.combine[0][0]);
+    unit_texel[0] = texture(sampler2D(tex0, samp0), unit_uv(uv, 0));
 #endif
 #if UNITS > 1
-    color = combine_unit(color, texture(sampler2D(tex1, samp1), unit_uv(uv, 1)), material.combine[0][1]);
+    unit_texel[1] = texture(sampler2D(tex1, samp1), unit_uv(uv, 1));
 #endif
 #if UNITS > 2
-    color = combine_unit(color, texture(sampler2D(tex2, samp2), unit_uv(uv, 2)), material.combine[0][2]);
+    unit_texel[2] = texture(sampler2D(tex2, samp2), unit_uv(uv, 2));
 #endif
 #if UNITS > 3
-    color = combine_unit(color, texture(sampler2D(tex3, samp3), unit_uv(uv, 3)), material.combine[0][3]);
+    unit_texel[3] = texture(sampler2D(tex3, samp3), unit_uv(uv, 3));
 #endif
 #if UNITS > 4
-    color = combine_unit(color, texture(sampler2D(tex4, samp4), unit_uv(uv, 4)), material.combine[1][0]);
+    unit_texel[4] = texture(sampler2D(tex4, samp4), unit_uv(uv, 4));
 #endif
 #if UNITS > 5
-    color = combine_unit(color, texture(sampler2D(tex5, samp5), unit_uv(uv, 5)), material.combine[1][1]);
+    unit_texel[5] = texture(sampler2D(tex5, samp5), unit_uv(uv, 5));
 #endif
 #if UNITS > 6
-    color = combine_unit(color, texture(sampler2D(tex6, samp6), unit_uv(uv, 6)), material.combine[1][2]);
+    unit_texel[6] = texture(sampler2D(tex6, samp6), unit_uv(uv, 6));
 #endif
 #if UNITS > 7
-    color = combine_unit(color, texture(sampler2D(tex7, samp7), unit_uv(uv, 7)), material.combine[1][3]);
+    unit_texel[7] = texture(sampler2D(tex7, samp7), unit_uv(uv, 7));
 #endif
+}
+
+// A scalar map's value: one channel, or Rec. 709 luminance (material.channel).
+float unit_scalar(vec4 t, uint channel) {
+    if (channel == 4u) {
+        return dot(t.rgb, vec3(0.2126, 0.7152, 0.0722));
+    }
+    return t[int(channel)];
+}
+
+// The surface after the units with a role: each multiplies the value it maps (MTL's rule).
+Surface apply_roles(Surface s) {
+    for (int i = 0; i < UNITS; i++) {
+        uint role = material.role[i / 4][i % 4];
+        vec4 t = unit_texel[i];
+        float x = unit_scalar(t, material.channel[i / 4][i % 4]);
+        if (role == 1u) {
+            s.ka *= t.rgb;
+        } else if (role == 2u) {
+            s.ks *= t.rgb;
+        } else if (role == 3u) {
+            s.ns *= x;
+        } else if (role == 4u) {
+            s.ke *= t.rgb;
+        } else if (role == 5u) {
+            s.alpha *= x;
+        }
+    }
+    return s;
+}
+
+// The seed's `color * texture(Tex0, uv) * texture(Tex1, uv)`, one colour unit at a time.
+vec4 apply_units(vec4 color) {
+    for (int i = 0; i < UNITS; i++) {
+        if (material.role[i / 4][i % 4] == 0u) {
+            color = combine_unit(color, unit_texel[i], material.combine[i / 4][i % 4]);
+        }
+    }
     return color;
 }

@@ -31,9 +31,9 @@ pub struct Obj2JsonArgs {
     /// (vertices split where they differ)
     #[arg(long)]
     pub normals: bool,
-    /// Add tangent frames from the texCoords as printed: `seed` adds `tangents` and
-    /// `bitangents` ([x, y, z]); `mikktspace` adds `tangents` ([x, y, z, w]) on re-split vertices
-    #[arg(long, value_name = "seed|mikktspace")]
+    /// Add tangent frames from the texCoords as printed: `seed` (or `seed_gram_schmidt`, the
+    /// same orthonormalised) adds `tangents` and `bitangents` ([x, y, z]); `mikktspace` adds `tangents` ([x, y, z, w]) on re-split vertices
+    #[arg(long, value_name = "seed|mikktspace|seed_gram_schmidt")]
     pub tangents: Option<TangentMethod>,
 }
 
@@ -170,8 +170,11 @@ fn tangent_frames(mesh: &mut Mesh, method: TangentMethod, path: &std::path::Path
     };
     let name = path.display().to_string();
     Ok(match method {
-        TangentMethod::Seed => {
-            let s = seed_tangents(&mesh.positions, &mesh.normals, uvs, &mesh.indices);
+        TangentMethod::Seed | TangentMethod::SeedGramSchmidt => {
+            let s = match method {
+                TangentMethod::Seed => seed_tangents(&mesh.positions, &mesh.normals, uvs, &mesh.indices),
+                _ => crate::model::tangents::seed_gram_schmidt(&mesh.positions, &mesh.normals, uvs, &mesh.indices),
+            };
             s.warn_fallbacks(&name);
             Frames::Seed(s)
         }

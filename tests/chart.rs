@@ -138,3 +138,106 @@ fn quick_cubemaps_chart_is_valid_and_its_orderings_hold() {
     assert!((ci - ai).abs() <= 0.1 * ci, "interiors differ: cube map {ci}, atlas {ai}");
     assert!(num(&atlas["border_flip"]) > 1.5 * num(&cube["border_flip"]), "atlas borders {} vs cube map {}", atlas["border_flip"], cube["border_flip"]);
 }
+
+#[test]
+fn quick_tangents_chart_measures_the_seeds_claim() {
+    let dir = tempfile::tempdir().unwrap();
+    let started = std::time::Instant::now();
+    let o = common::ashlar(dir.path(), &["chart", "tangents", "--quick", "--out-dir", "charts"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    eprintln!("ashlar chart tangents --quick took {:.1} s", started.elapsed().as_secs_f64());
+    let out = dir.path().join("charts");
+    let svg = std::fs::read_to_string(out.join("tangents.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.contains("mikktspace, torus"));
+    assert!(image::open(out.join("tangents.png")).unwrap().width() > 0);
+    assert!(std::fs::read_to_string(out.join("index.html")).unwrap().contains("src=\"tangents.svg\""));
+    let f = family(&out, "tangents");
+    assert_eq!(f["quick"], true);
+    for p in f["points"].as_array().unwrap() {
+        assert!(num(&p["time_ms"]) > 0.0 && num(&p["ratio"]) > 0.0, "{p}");
+        assert!(num(&p["flip"]).is_finite() && num(&p["extra"]["angle_mean_deg"]).is_finite(), "{p}");
+        assert!(num(&p["extra"]["flip_pixels"]) > 1000.0, "FLIP measured over the object: {p}");
+    }
+    for shape in ["sphere", "torus"] {
+        let series = |method: &str| -> Vec<Value> {
+            let s: Vec<Value> = points(&f, method).into_iter().filter(|p| p["params"]["shape"] == shape).cloned().collect();
+            assert_eq!(s.len(), 3, "{method} {shape}: three resolutions");
+            s
+        };
+        let angle = |p: &Value| num(&p["extra"]["angle_mean_deg"]);
+        let (seed, gs, mikk) = (series("seed"), series("seed_gram_schmidt"), series("mikktspace"));
+        // The seed's claim: the error falls as the triangles shrink, at every step.
+        for w in seed.windows(2) {
+            assert!(angle(&w[1]) < angle(&w[0]), "{shape}: seed error does not fall: {} then {}", angle(&w[0]), angle(&w[1]));
+        }
+        // The map was baked in MikkTSpace: read in it, the coarsest mesh is already far better,
+        // in angle and in the render.
+        assert!(angle(&mikk[0]) < 0.5 * angle(&seed[0]), "{shape}: MikkTSpace {} vs seed {} at the coarsest", angle(&mikk[0]), angle(&seed[0]));
+        assert!(num(&mikk[0]["flip"]) < num(&seed[0]["flip"]), "{shape}: FLIP MikkTSpace {} vs seed {}", mikk[0]["flip"], seed[0]["flip"]);
+        assert!(gs.iter().all(|p| angle(p).is_finite()));
+    }
+}
+
+#[test]
+fn quick_bump_chart_orders_the_methods() {
+    let dir = tempfile::tempdir().unwrap();
+    let started = std::time::Instant::now();
+    let o = common::ashlar(dir.path(), &["chart", "bump", "--quick", "--out-dir", "charts"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    eprintln!("ashlar chart bump --quick took {:.1} s", started.elapsed().as_secs_f64());
+    let out = dir.path().join("charts");
+    let svg = std::fs::read_to_string(out.join("bump.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.contains("Pareto front") && svg.contains("CPU ray-cast"));
+    let png = image::open(out.join("bump.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (1600, 640), "two panels");
+    assert!(std::fs::read_to_string(out.join("index.html")).unwrap().contains("src=\"bump.svg\""));
+    let f = family(&out, "bump");
+    assert_eq!(f["quick"], true);
+    assert_eq!(f["points"].as_array().unwrap().len(), 14);
+    for p in f["points"].as_array().unwrap() {
+        assert!(num(&p["time_ms"]) > 0.0 && num(&p["ratio"]) > 0.0, "{p}");
+        assert!(num(&p["flip"]).is_finite() && num(&p["extra"]["flip_raycast"]).is_finite(), "{p}");
+    }
+    let one = |method: &str| points(&f, method)[0].clone();
+    let (flat, bump, normals) = (one("no map"), one("derivative bump"), one("height to normal map"));
+    let pom64 = points(&f, "parallax occlusion").into_iter().find(|p| p["params"]["layers"] == 64).unwrap().clone();
+    let levels: Vec<Value> = points(&f, "displacement").into_iter().cloned().collect();
+    assert_eq!(levels.iter().map(|p| num(&p["params"]["levels"])).collect::<Vec<_>>(), [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+    for key in ["flip", "flip_raycast"] {
+        let e = |p: &Value| if key == "flip" { num(&p["flip"]) } else { num(&p["extra"][key]) };
+        // Every way of showing the field is closer than not showing it.
+        for p in f["points"].as_array().unwrap().iter().filter(|p| p["method"] != "no map") {
+            assert!(e(p) < e(&flat), "{key}: {} ({}) not below no map ({})", p["params"]["label"], e(p), e(&flat));
+        }
+        // Finer displacement is closer. Levels 1-3 draw alike (their vertices read the mip level
+        // as coarse as their spacing, one height a cell: the quad is lifted whole); from 3 on
+        // each level falls by a quarter or more (measured 0.75, 0.56, 0.66 of the one before).
+        for w in levels.windows(2) {
+            assert!(e(&w[1]) <= e(&w[0]) + 1e-3, "{key}: displacement error rises: {} then {}", e(&w[0]), e(&w[1]));
+        }
+        for w in levels[2..].windows(2) {
+            assert!(e(&w[1]) < 0.9 * e(&w[0]), "{key}: {} then {}", e(&w[0]), e(&w[1]));
+        }
+        // Moving the geometry beats shading alone.
+        assert!(e(&levels[5]) < 0.6 * e(&bump).min(e(&normals)), "{key}: subdivide 6 {} vs bump {} / normal map {}", e(&levels[5]), e(&bump), e(&normals));
+    }
+    // Parallax occlusion sees the bumps' sides: closer in linear light than derivative bumps
+    // (measured 0.053 against 0.055, and 0.055 against 0.060 against the ray-cast), though its
+    // FLIP is not (no silhouettes, and the floor's UVs march past the quad's edges).
+    for key in ["mean_abs_linear", "mean_abs_linear_raycast"] {
+        assert!(num(&pom64["extra"][key]) < num(&bump["extra"][key]), "{key}: POM 64 {} vs bump {}", pom64["extra"][key], bump["extra"][key]);
+    }
+    // The two references agree better with each other than any fixed method does with the
+    // ray-cast (adaptive tessellation may cut finer than the reference, so it is left out).
+    let agree = num(&f["measurements"]["reference_vs_raycast"]["flip"]);
+    for p in f["points"].as_array().unwrap().iter().filter(|p| p["method"] != "displacement, adaptive") {
+        assert!(agree < num(&p["extra"]["flip_raycast"]), "reference vs ray-cast {agree}, {}: {}", p["params"]["label"], p["extra"]["flip_raycast"]);
+    }
+    // The adaptive point says what the renderer drew.
+    let adaptive = one("displacement, adaptive");
+    let (label, pipelines) = (adaptive["params"]["label"].as_str().unwrap(), adaptive["extra"]["pipelines"].as_str().unwrap());
+    match label {
+        "adaptive (tessellated)" => assert!(pipelines.contains("+displacement (tessellated)"), "{pipelines}"),
+        l => assert!(l.starts_with("adaptive (fell back to ") && pipelines.contains("+displacement (subdivided)"), "{l}: {pipelines}"),
+    }
+}

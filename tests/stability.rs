@@ -440,3 +440,78 @@ fn mirrored_uvs_inside_one_mesh_keep_each_half_lit_from_the_light_side() {
     drop(renderer);
     common::finish(ctx);
 }
+
+// ---- Parallax occlusion and displacement ----------------------------------------------
+
+/// The bump-grid quad with its heights as `method` (scale: a bump's top), seen from `degrees`
+/// off its normal.
+fn bumped_quad(method: ashlar::model::BumpMethod, degrees: f32) -> Scene {
+    let mut s = nm::quad_scene(None, 0);
+    let heights = TextureSource::HeightBumps { size: 128, cells: 4 };
+    s.objects[0].mesh.materials[0].bump_map = Some(ashlar::model::BumpMap::new(heights, 0.14, method));
+    let a = degrees.to_radians();
+    s.camera = Some(CameraSpec { eye: Vec3::new(0.0, -2.0 * a.sin(), 2.0 * a.cos()), target: Vec3::ZERO, up: Vec3::Y, fov_y: 38.0 });
+    s
+}
+
+#[test]
+fn parallax_at_grazing_angles_and_on_zero_area_uvs_stays_finite_and_near_displacement() {
+    use ashlar::model::BumpMethod::ParallaxOcclusion;
+    use ashlar::model::{subdivide, Displacement, Subdivision};
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    // Measured 0.011, 0.025, 0.079 and 0.22: parallax occlusion has no silhouette, so near
+    // grazing it parts from the true surface; the bounds say how far, and that it stays finite.
+    for (degrees, bound) in [(0.0, 0.03), (60.0, 0.05), (80.0, 0.12), (88.0, 0.35)] {
+        let mut s = bumped_quad(ParallaxOcclusion { layers: 64 }, degrees);
+        s.output.background = BACKGROUND;
+        let pom = float_frame(&ctx, &renderer, &s);
+        assert_finite(&pom, &format!("parallax at {degrees}°"));
+        // The reference: the same field as geometry, hanging below the plane as parallax
+        // occlusion reads it (the polygon is the top).
+        let m = &mut s.objects[0].mesh;
+        m.materials[0].bump_map = None;
+        let heights = TextureSource::HeightBumps { size: 128, cells: 4 };
+        m.materials[0].displacement = Some(Displacement::new(heights, 0.14, -0.14, Subdivision::Levels(6)));
+        *m = subdivide(m, 6).unwrap();
+        let disp = float_frame(&ctx, &renderer, &s);
+        let covered: Vec<usize> = (0..pom.len()).filter(|&i| !is_background(&disp[i]) && !is_background(&pom[i])).collect();
+        let d = covered.iter().map(|&i| (0..3).map(|c| (pom[i][c] - disp[i][c]).abs()).sum::<f32>() / 3.0).sum::<f32>() / covered.len().max(1) as f32;
+        eprintln!("parallax vs displacement at {degrees}°: mean {d:.4} over {} pixels", covered.len());
+        assert!(!covered.is_empty() && d < bound, "{degrees}°: {d}");
+    }
+    // Every UV the same: no frame to march in; the normal stays the surface's.
+    let mut s = bumped_quad(ParallaxOcclusion { layers: 32 }, 30.0);
+    s.objects[0].mesh.texcoords = Some(vec![[0.3, 0.3]; 4]);
+    let p = float_frame(&ctx, &renderer, &s);
+    assert_finite(&p, "parallax on zero-area UVs");
+    drop(renderer);
+    common::finish(ctx);
+}
+
+#[test]
+fn a_uniform_1x1_displacement_moves_the_plane_like_a_translation_and_degenerate_uvs_stay_finite() {
+    use ashlar::model::{subdivide, Displacement, Subdivision};
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    // A 1×1 height of 1.0 and bias 0.1: every vertex moves 0.4 along +Z.
+    let mut s = nm::quad_scene(None, 0);
+    s.objects[0].mesh.materials[0].displacement = Some(Displacement::new(TextureSource::Solid([1.0; 4]), 0.3, 0.1, Subdivision::Levels(2)));
+    s.objects[0].mesh = subdivide(&s.objects[0].mesh, 2).unwrap();
+    s.output.background = BACKGROUND;
+    let moved = float_frame(&ctx, &renderer, &s);
+    assert_finite(&moved, "uniform displacement");
+    let mut t = nm::quad_scene(None, 0);
+    t.objects[0].transform = Mat4::from_translation(Vec3::new(0.0, 0.0, 0.4));
+    t.output.background = BACKGROUND;
+    let translated = float_frame(&ctx, &renderer, &t);
+    let differ = moved.iter().zip(&translated).filter(|(a, b)| (0..3).any(|c| (a[c] - b[c]).abs() > 2e-3)).count();
+    // Rasterisation of the two meshes' shared edge may differ by a pixel at most.
+    assert!(differ <= (nm::N as usize), "{differ} pixels differ from the translated quad");
+    // Degenerate UVs: every vertex at one UV; the frame is singular and the normal unchanged.
+    s.objects[0].mesh.texcoords = Some(vec![[0.5, 0.5]; s.objects[0].mesh.positions.len()]);
+    let p = float_frame(&ctx, &renderer, &s);
+    assert_finite(&p, "displacement on zero-area UVs");
+    drop(renderer);
+    common::finish(ctx);
+}

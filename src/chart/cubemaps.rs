@@ -105,14 +105,14 @@ impl Source {
 }
 
 /// A camera's view rays in f64, as the rasteriser maps framebuffer positions (see `PlaneView`).
-struct Rays {
+pub(super) struct Rays {
     inv: DMat4,
     eye: DVec3,
     size: f64,
 }
 
 impl Rays {
-    fn new(c: &Camera, size: u32) -> Self {
+    pub(super) fn new(c: &Camera, size: u32) -> Self {
         let d = |v: Vec3| v.as_dvec3();
         let view = DMat4::look_at_rh(d(c.eye), d(c.target), d(c.up));
         let mut proj = DMat4::perspective_rh((c.fov_y as f64).to_radians(), 1.0, c.near as f64, c.far as f64);
@@ -134,7 +134,7 @@ impl Rays {
 
 /// The reference frame: each pixel the linear mean of `shade` over its 16 sub-rays (the
 /// background where it returns `None`), sRGB-encoded; and how many sub-rays `shade` covered.
-fn supersample(rays: &Rays, background: [f64; 3], shade: &(dyn Fn(DVec3, DVec3) -> Option<[f64; 3]> + Sync)) -> (Frame, Vec<u8>) {
+pub(super) fn supersample(rays: &Rays, background: [f64; 3], shade: &(dyn Fn(DVec3, DVec3) -> Option<[f64; 3]> + Sync)) -> (Frame, Vec<u8>) {
     let n = rays.size as usize;
     let mut rgba = vec![0u8; n * n * 4];
     let mut covered = vec![0u8; n * n];
@@ -170,7 +170,7 @@ fn hit_sphere(eye: DVec3, d: DVec3) -> Option<DVec3> {
 
 /// Pixels all of whose sub-rays met the sphere, shrunk by a pixel: the silhouette, where the
 /// mesh's polygon and the analytic circle differ by construction, is left out.
-fn interior(covered: &[u8], n: usize) -> Vec<bool> {
+pub(super) fn interior(covered: &[u8], n: usize) -> Vec<bool> {
     let full = |x: i64, y: i64| x >= 0 && y >= 0 && (x as usize) < n && (y as usize) < n && covered[y as usize * n + x as usize] == 16;
     (0..n * n).map(|i| (-1..=1).all(|dy| (-1..=1).all(|dx| full((i % n) as i64 + dx, (i / n) as i64 + dy)))).collect()
 }
@@ -196,7 +196,7 @@ fn borders(rays: &Rays) -> Vec<bool> {
 /// FLIP mean and RMSE (8-bit sRGB, 0..1) over the masked pixels. Outside the mask the
 /// reference is replaced by the render, so FLIP's spatial filters carry no difference from
 /// there (the silhouette) into the masked pixels.
-fn masked_errors(reference: &RgbImage, actual: &RgbImage, mask: &[bool]) -> (f64, f64) {
+pub(super) fn masked_errors(reference: &RgbImage, actual: &RgbImage, mask: &[bool]) -> (f64, f64) {
     let mut r = reference.clone();
     for ((p, a), &m) in r.pixels_mut().zip(actual.pixels()).zip(mask) {
         if !m {

@@ -1,19 +1,28 @@
 //! `ashlar chart`: speed against accuracy for every method, each family a chart.
 //!
-//! A family sweeps one kind of method (`filters`, `mips`, `msaa`, `compilers`, `cubemaps`).
+//! A family sweeps one kind of method (`filters`, `mips`, `msaa`, `compilers`, `cubemaps`,
+//! `tangents`, `bump`).
 //! Every point is timed in the same run as the family's baseline (shown as a ratio to it) and
 //! measured against an independent reference (`reference.rs`, or the family's own, as for
 //! `cubemaps`): FLIP mean on the y axis, RMSE and the rest in the JSON. Each family writes
 //! `FAMILY.svg`, `FAMILY.png` and `FAMILY.json`, and the run writes an `index.html` showing
-//! every chart with its method note.
+//! every chart with its method note. `tangents` sweeps mesh size over three decades, so its
+//! chart is drawn on log-log axes against absolute time (`loglog.rs`). `bump` is measured
+//! against two references, the renderer's finest displacement and a CPU ray-cast, so its
+//! chart has a panel for each.
 
+mod bump;
 mod compilers;
 mod cubemaps;
 pub(crate) mod filters;
+mod loglog;
 mod mips;
 mod msaa;
 mod plot;
 pub(crate) mod reference;
+mod tangent_bake;
+mod tangent_surfaces;
+mod tangents;
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -28,7 +37,7 @@ use crate::{Error, Result};
 /// Options of `ashlar chart`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ChartArgs {
-    /// Families to run (filters, mips, msaa, compilers, cubemaps); none: all
+    /// Families to run (filters, mips, msaa, compilers, cubemaps, tangents, bump); none: all
     pub families: Vec<String>,
     /// Where the charts, JSON and index.html go
     #[arg(long, default_value = "docs/charts")]
@@ -42,7 +51,7 @@ pub struct ChartArgs {
 }
 
 /// The families, in the order they run and show.
-pub const FAMILIES: [&str; 5] = ["filters", "mips", "msaa", "compilers", "cubemaps"];
+pub const FAMILIES: [&str; 7] = ["filters", "mips", "msaa", "compilers", "cubemaps", "tangents", "bump"];
 
 /// One measured method.
 #[derive(Clone, Debug, Serialize)]
@@ -66,7 +75,7 @@ pub struct Point {
 /// One family's chart.
 #[derive(Clone, Debug, Serialize)]
 pub struct Family {
-    /// `filters`, `mips`, `msaa`, `compilers` or `cubemaps`.
+    /// `filters`, `mips`, `msaa`, `compilers`, `cubemaps`, `tangents` or `bump`.
     pub name: String,
     /// The chart's title.
     pub title: String,
@@ -160,6 +169,8 @@ pub fn run(args: &ChartArgs) -> Result<()> {
             "mips" => mips::run(&ctx, args.quick, &progress)?,
             "msaa" => msaa::run(&ctx, args.quick, &progress)?,
             "cubemaps" => cubemaps::run(&ctx, args.quick, &progress)?,
+            "tangents" => tangents::run(&ctx, args.quick, &progress)?,
+            "bump" => bump::run(&ctx, args.quick, &progress)?,
             _ => compilers::run(args, args.quick, &progress)?,
         };
         write_family(&args.out_dir, &family)?;
@@ -180,6 +191,8 @@ fn steps(name: &str, ctx: &Context, quick: bool) -> u64 {
         "mips" => mips::steps(quick),
         "msaa" => msaa::steps(ctx),
         "cubemaps" => cubemaps::steps(quick),
+        "tangents" => tangents::steps(quick),
+        "bump" => bump::steps(quick),
         _ => compilers::steps(),
     }
 }
@@ -191,8 +204,13 @@ fn write(path: &Path, bytes: &[u8]) -> Result<()> {
 fn write_family(dir: &Path, f: &Family) -> Result<()> {
     let json = serde_json::to_string_pretty(f).map_err(|e| Error::Usage(format!("chart JSON: {e}")))?;
     write(&dir.join(format!("{}.json", f.name)), json.as_bytes())?;
-    write(&dir.join(format!("{}.svg", f.name)), plot::svg(f)?.as_bytes())?;
-    write(&dir.join(format!("{}.png", f.name)), &plot::png(f)?)
+    let (svg, png) = match f.name.as_str() {
+        "tangents" => (loglog::svg(f)?, loglog::png(f)?),
+        "bump" => (plot::svg_with(f, Some(bump::SECOND))?, plot::png_with(f, Some(bump::SECOND))?),
+        _ => (plot::svg(f)?, plot::png(f)?),
+    };
+    write(&dir.join(format!("{}.svg", f.name)), svg.as_bytes())?;
+    write(&dir.join(format!("{}.png", f.name)), &png)
 }
 
 fn escape(s: &str) -> String {

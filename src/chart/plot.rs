@@ -1,5 +1,6 @@
 //! Drawing a family's chart with plotters: time ratio on x, FLIP mean on y, a marker per
-//! point with its label, one colour per series, and the Pareto front as a line.
+//! point with its label, one colour per series, and the Pareto front as a line; optionally a
+//! second panel of the same points against a second reference ([`Second`]).
 
 use plotters::prelude::*;
 
@@ -45,25 +46,56 @@ fn palette(i: usize) -> RGBColor {
     C[i % C.len()]
 }
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, f: &Family) -> std::result::Result<(), String>
+/// A second panel beside the usual one: the same points with `extra[key]` as y, the error
+/// against a second reference (`bump`: a CPU ray-cast as well as the renderer's finest).
+#[derive(Clone, Copy, Debug)]
+pub struct Second {
+    /// The `extra` field plotted.
+    pub key: &'static str,
+    /// Its axis label.
+    pub y_desc: &'static str,
+}
+
+fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, f: &Family, second: Option<Second>) -> std::result::Result<(), String>
 where
     DB::ErrorType: 'static,
 {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     root.fill(&WHITE).map_err(e)?;
+    let Some(second) = second else {
+        panel(&root, f, Some(&f.title), "FLIP mean vs reference")?;
+        return root.present().map_err(e);
+    };
+    let titled = root.titled(&f.title, ("sans-serif", 22)).map_err(e)?;
+    let halves = titled.split_evenly((1, 2));
+    panel(&halves[0], f, None, "FLIP mean vs reference")?;
+    // The right panel's family: each point's FLIP replaced by the second error, so its axis
+    // range and Pareto front are that error's own.
+    let mut right = f.clone();
+    for p in &mut right.points {
+        p.flip = p.extra.get(second.key).and_then(|v| v.as_f64()).unwrap_or(0.0);
+    }
+    panel(&halves[1], &right, None, second.y_desc)?;
+    root.present().map_err(e)
+}
+
+fn panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, f: &Family, caption: Option<&str>, y_desc: &str) -> std::result::Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     let (x_max, y_max) = f.points.iter().fold((0.0f64, 0.0f64), |(x, y), p| (x.max(p.ratio), y.max(p.flip)));
     let (x_max, y_max) = ((x_max * 1.15).max(1.2), (y_max * 1.15).max(1e-3));
-    let mut chart = ChartBuilder::on(&root)
-        .caption(&f.title, ("sans-serif", 22))
-        .margin(16)
-        .x_label_area_size(44)
-        .y_label_area_size(64)
-        .build_cartesian_2d(0.0..x_max, 0.0..y_max)
-        .map_err(e)?;
+    let mut builder = ChartBuilder::on(area);
+    builder.margin(16).x_label_area_size(44).y_label_area_size(64);
+    if let Some(c) = caption {
+        builder.caption(c, ("sans-serif", 22));
+    }
+    let mut chart = builder.build_cartesian_2d(0.0..x_max, 0.0..y_max).map_err(e)?;
     chart
         .configure_mesh()
         .x_desc(format!("time / baseline ({})", f.baseline))
-        .y_desc("FLIP mean vs reference")
+        .y_desc(y_desc)
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(e)?;
@@ -93,7 +125,8 @@ where
         chart.draw_series(std::iter::once(Circle::new((p.ratio, p.flip), 8, BLACK.stroke_width(2)))).map_err(e)?;
     }
     // Labels of points that land on one another are stacked, not overprinted.
-    let (w, h) = (SIZE.0 as f64 - 100.0, SIZE.1 as f64 - 110.0);
+    let (aw, ah) = area.dim_in_pixel();
+    let (w, h) = (aw as f64 - 100.0, ah as f64 - 110.0);
     let px = |p: &super::Point| (p.ratio / x_max * w, p.flip / y_max * h);
     let mut placed: Vec<(f64, f64)> = Vec::new();
     for p in &f.points {
@@ -112,7 +145,6 @@ where
         .position(SeriesLabelPosition::UpperRight)
         .draw()
         .map_err(e)?;
-    root.present().map_err(e)?;
     Ok(())
 }
 
@@ -145,21 +177,37 @@ fn label_of(p: &super::Point) -> String {
 
 /// The chart as SVG text.
 pub fn svg(f: &Family) -> Result<String> {
-    let mut out = String::new();
-    {
-        let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
-        draw(root, f).map_err(|e| Error::Usage(format!("drawing {}.svg: {e}", f.name)))?;
-    }
-    Ok(out)
+    svg_with(f, None)
 }
 
 /// The chart as PNG bytes.
 pub fn png(f: &Family) -> Result<Vec<u8>> {
-    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    png_with(f, None)
+}
+
+/// The image size: twice as wide with a second panel.
+fn size_of(second: Option<Second>) -> (u32, u32) {
+    if second.is_some() { (SIZE.0 * 5 / 3, SIZE.1) } else { SIZE }
+}
+
+/// As [`svg`], with a second panel when one is given.
+pub fn svg_with(f: &Family, second: Option<Second>) -> Result<String> {
+    let mut out = String::new();
     {
-        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
-        draw(root, f).map_err(|e| Error::Usage(format!("drawing {}.png: {e}", f.name)))?;
+        let root = SVGBackend::with_string(&mut out, size_of(second)).into_drawing_area();
+        draw(root, f, second).map_err(|e| Error::Usage(format!("drawing {}.svg: {e}", f.name)))?;
     }
-    let img = image::RgbImage::from_raw(SIZE.0, SIZE.1, rgb).ok_or_else(|| Error::Usage("chart buffer size".into()))?;
+    Ok(out)
+}
+
+/// As [`png`], with a second panel when one is given.
+pub fn png_with(f: &Family, second: Option<Second>) -> Result<Vec<u8>> {
+    let size = size_of(second);
+    let mut rgb = vec![0u8; (size.0 * size.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        draw(root, f, second).map_err(|e| Error::Usage(format!("drawing {}.png: {e}", f.name)))?;
+    }
+    let img = image::RgbImage::from_raw(size.0, size.1, rgb).ok_or_else(|| Error::Usage("chart buffer size".into()))?;
     crate::diff::png_bytes(&img).map_err(|source| Error::Io { path: format!("{}.png", f.name).into(), source })
 }

@@ -17,7 +17,17 @@ pub enum BumpMethod {
     NormalMap,
     /// Screen-space derivatives per pixel; needs no tangents.
     Derivatives,
+    /// Parallax occlusion: the view ray marched through the field in `layers` steps (8 to
+    /// 64), moving the UV to where it meets it; the polygon is the field's top and `scale`
+    /// the world depth of a stored 0.
+    ParallaxOcclusion {
+        /// Steps of the march.
+        layers: u32,
+    },
 }
+
+/// The layers parallax occlusion marches by default.
+pub const DEFAULT_LAYERS: u32 = 32;
 
 impl std::str::FromStr for BumpMethod {
     type Err = String;
@@ -25,8 +35,8 @@ impl std::str::FromStr for BumpMethod {
         match s {
             "normal_map" => Ok(Self::NormalMap),
             "derivatives" => Ok(Self::Derivatives),
-            "parallax_occlusion" => Err("bump `method = \"parallax_occlusion\"` is not implemented yet; use normal_map or derivatives".into()),
-            _ => Err(format!("unknown bump `method` `{s}`; expected normal_map or derivatives")),
+            "parallax_occlusion" => Ok(Self::ParallaxOcclusion { layers: DEFAULT_LAYERS }),
+            _ => Err(format!("unknown bump `method` `{s}`; expected normal_map, derivatives or parallax_occlusion")),
         }
     }
 }

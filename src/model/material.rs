@@ -3,9 +3,10 @@
 use super::environment::{EnvironmentSource, MaterialEnvironment};
 use super::bump_map::{BumpMap, BumpMethod};
 use super::normal_map::NormalMap;
-use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
+use super::texture::{TextureSource, TextureUnit};
 use crate::asset::mtl::{MapKind, MtlMaterial, REFL_CUBE_TYPES};
-use super::sampler::Wrap;
+use super::material_maps::{self, AlphaMode, UnitRole};
+use super::displacement::{Displacement, Subdivision};
 
 #[derive(Clone, Debug, PartialEq)]
 /// A Blinn-Phong material with its texture units.
@@ -22,6 +23,11 @@ pub struct Material {
     pub shininess: f32,
     /// `d`, opacity (1 = opaque).
     pub dissolve: f32,
+    /// `Ke`, linear RGB emission, added after lighting.
+    pub emission: [f32; 3],
+    /// Opaque, cut out (alpha below 0.5 discarded) or blended: blended when `d` < 1, cut out
+    /// with a `map_d` of hard edges, blended with a soft one (decided when textures decode).
+    pub alpha: AlphaMode,
     /// Texture units 0..N, combined in order with the lit colour.
     pub units: Vec<TextureUnit>,
     /// Colour is Kd and the units alone, without lighting.
@@ -51,6 +57,10 @@ pub struct Material {
     /// loading moves it to `normal_map` (see [`crate::Scene::decode_textures`]). A normal map
     /// wins over a bump map on the same material.
     pub bump_map: Option<BumpMap>,
+    /// A displacement map (MTL `disp`, or the scene's `[object.displacement]`): the geometry
+    /// moves; its shading normals come from the height field's gradient, and a normal or bump
+    /// map on the same material is not applied (a warning says so).
+    pub displacement: Option<Displacement>,
     /// MTL `illum` 3 to 7 ("reflection on"): with the scene's `[environment]` (or the
     /// material's own `refl`), the material mirrors it, weighted by the largest component of
     /// Ks. `illum` 0 to 2 all light with Blinn-Phong (exporters write 0 without meaning unlit).
@@ -67,11 +77,14 @@ impl Material {
             specular: [0.0; 3],
             shininess: 1.0,
             dissolve: 1.0,
+            emission: [0.0; 3],
+            alpha: AlphaMode::Opaque,
             units: Vec::new(),
             unlit: false,
             environment: None,
             normal_map: None,
             bump_map: None,
+            displacement: None,
             reflects: false,
         }
     }
@@ -84,18 +97,30 @@ impl Material {
     /// MTL values with the MTL spec's defaults for absent keys (Ka 0.2, Kd 0.8, Ks 1.0... are
     /// the spec's; we use Ks 0, which is what exporters mean by leaving it out).
     pub fn from_mtl(m: &MtlMaterial) -> Self {
+        let mut units = Self::mtl_units(m);
+        units.extend(material_maps::mtl_units(m));
+        let dissolve = m.d.unwrap_or(1.0);
+        let alpha = match (dissolve < 1.0, units.iter().any(|u| u.role == UnitRole::Alpha)) {
+            (true, _) => AlphaMode::Blend,
+            (false, true) => AlphaMode::Cutout,
+            (false, false) => AlphaMode::Opaque,
+        };
         Self {
             name: m.name.clone(),
             ambient: m.ka.unwrap_or([0.2; 3]),
             diffuse: m.kd.unwrap_or([0.8; 3]),
             specular: m.ks.unwrap_or([0.0; 3]),
             shininess: m.ns.unwrap_or(1.0),
-            dissolve: m.d.unwrap_or(1.0),
-            units: Self::mtl_units(m),
+            dissolve,
+            // A map_Ke with no Ke means the map's colours (Ke 0 would hide it).
+            emission: m.ke.unwrap_or(if m.map(MapKind::Ke).is_some() { [1.0; 3] } else { [0.0; 3] }),
+            alpha,
+            units,
             unlit: false,
             environment: Self::mtl_environment(m),
             normal_map: Self::mtl_normal_map(m),
             bump_map: Self::mtl_bump(m),
+            displacement: Self::mtl_displacement(m),
             reflects: m.illum.is_some_and(|i| (3..=7).contains(&i)),
         }
     }
@@ -130,36 +155,24 @@ impl Material {
         Some(n)
     }
 
-    /// `bump`/`map_Bump` as a derivative bump map scaled by `-bm` (1 without). The maps ashlar
-    /// reads but does not render yet are named in a warning, so nothing is dropped silently.
+    /// `bump`/`map_Bump` as a derivative bump map scaled by `-bm` (1 without).
     fn mtl_bump(m: &MtlMaterial) -> Option<BumpMap> {
-        for kind in [MapKind::Ka, MapKind::Ks, MapKind::Ns, MapKind::Ke, MapKind::D, MapKind::Disp] {
-            if let Some(t) = m.map(kind) {
-                log::warn!("material `{}`: {} {} is not rendered yet and is ignored", m.name, kind.key(), t.file);
-            }
-        }
         let map = m.map(MapKind::Bump).filter(|t| t.path.is_file())?;
         Some(BumpMap::new(TextureSource::File(map.path.clone()), map.options.bm.unwrap_or(1.0), BumpMethod::Derivatives))
+    }
+
+    /// `disp` with `-mm base gain` as bias and scale (0 and 1 without), tessellated
+    /// adaptively where the device can.
+    fn mtl_displacement(m: &MtlMaterial) -> Option<Displacement> {
+        let map = m.map(MapKind::Disp).filter(|t| t.path.is_file())?;
+        let [bias, scale] = map.options.mm.unwrap_or([0.0, 1.0]);
+        Some(Displacement::new(TextureSource::File(map.path.clone()), scale, bias, Subdivision::Adaptive))
     }
 
     /// `map_Kd` becomes unit 0, with its `-s`/`-o` as the UV transform and `-clamp` as wrap.
     /// A missing file was already warned about; the unit is dropped and Kd shows.
     fn mtl_units(m: &MtlMaterial) -> Vec<TextureUnit> {
-        let Some(map) = m.map(MapKind::Kd).filter(|t| t.path.is_file()) else { return Vec::new() };
-        let mut unit = TextureUnit::new(Texture::new(TextureSource::File(map.path.clone())));
-        if let Some(s) = map.options.s {
-            unit.uv_scale = [s[0], s[1]];
-        }
-        if let Some(o) = map.options.o {
-            unit.uv_offset = [o[0], o[1]];
-        }
-        if map.options.clamp == Some(true) {
-            unit.sampler.wrap = [Wrap::Clamp; 3];
-        }
-        if map.options.colorspace.as_deref().is_some_and(|c| c.eq_ignore_ascii_case("linear")) {
-            unit.texture.color_space = ColorSpace::Linear;
-        }
-        vec![unit]
+        m.map(MapKind::Kd).filter(|t| t.path.is_file()).map(|t| material_maps::unit(t, UnitRole::Color)).into_iter().collect()
     }
 }
 
@@ -206,5 +219,26 @@ mod tests {
         assert_eq!(m[1].environment, None, "five of six cube maps");
         assert_eq!(m[2].environment, None, "a missing file is dropped");
         assert_eq!(m[3].environment, None);
+    }
+
+    #[test]
+    fn mtl_maps_become_units_with_roles_and_map_d_decides_the_alpha_mode() {
+        let text = "newmtl all\nmap_Kd kd.png\nmap_Ka ka.png\nmap_Ks ks.png\nmap_Ns -imfchan r ns.png\nmap_Ke ke.png\nmap_d d.png\n\
+            disp -mm 0.1 0.5 h.png\nnewmtl glass\nd 0.4\nnewmtl glow\nmap_Ke ke.png\nnewmtl gone\nmap_d missing.png\n";
+        let (_, m) = materials("roles", text, &["kd.png", "ka.png", "ks.png", "ns.png", "ke.png", "d.png", "h.png"]);
+        let roles: Vec<UnitRole> = m[0].units.iter().map(|u| u.role).collect();
+        use UnitRole::*;
+        assert_eq!(roles, [Color, Ambient, Specular, Shininess, Emission, Alpha]);
+        use crate::model::material_maps::Channel;
+        assert_eq!(m[0].units[3].channel, Some(Channel::R));
+        assert_eq!(m[0].units[5].channel, None, "picked from the texels when decoded");
+        assert_eq!(m[0].units[3].texture.color_space, crate::model::ColorSpace::Linear, "Ns is data");
+        assert_eq!(m[0].units[2].texture.color_space, crate::model::ColorSpace::Srgb, "Ks is a colour");
+        assert_eq!(m[0].alpha, AlphaMode::Cutout);
+        let d = m[0].displacement.as_ref().unwrap();
+        assert_eq!((d.bias, d.scale, d.subdivide), (0.1, 0.5, Subdivision::Adaptive));
+        assert_eq!(m[1].alpha, AlphaMode::Blend);
+        assert_eq!(m[2].emission, [1.0; 3], "map_Ke without Ke shows the map");
+        assert_eq!((m[3].alpha, m[3].units.len()), (AlphaMode::Opaque, 0), "a missing map_d is dropped");
     }
 }

@@ -3,9 +3,11 @@
 
 pub mod bump_map;
 mod camera;
+pub mod displacement;
 pub mod cubemap;
 pub mod environment;
 mod material;
+pub mod material_maps;
 mod mesh;
 pub mod normal_map;
 mod normals;
@@ -21,8 +23,10 @@ mod triangulate;
 
 pub use bump_map::{BumpMap, BumpMethod};
 pub use camera::Camera;
+pub use displacement::{Displacement, Subdivision};
 pub use environment::{test_pattern, EnvMode, Environment, EnvironmentImage, EnvironmentSource, MaterialEnvironment, ObjectEnvironment};
 pub use material::Material;
+pub use material_maps::{AlphaMode, Channel, UnitRole};
 pub use normal_map::{NormalMap, NormalSpace};
 pub use mesh::{Bounds, DrawRange, GroupRange, Mesh};
 pub use normals::{NormalMode, DEFAULT_CREASE_ANGLE};

@@ -109,6 +109,36 @@ pub fn sphere(slices: u32, stacks: u32) -> Mesh {
     finish(p, n, t, idx, "sphere")
 }
 
+/// A torus about +Y, ring radius `major` and tube radius `minor`, `rings` × `sides` quads.
+/// u runs round the ring as the sphere's longitude does (0..1 from −x round through +z), v
+/// round the tube (0 at the outer equator, 1/4 on top), so (∂P/∂u, ∂P/∂v, N) is right-handed
+/// with N outwards. Both seams are duplicated, so u and v each run 0..1 without wrapping.
+pub fn torus(rings: u32, sides: u32, major: f32, minor: f32) -> Mesh {
+    let (mut p, mut n, mut t) = (Vec::new(), Vec::new(), Vec::new());
+    for j in 0..=sides {
+        let v = j as f32 / sides as f32;
+        let (sb, cb) = (v * 2.0 * PI).sin_cos();
+        for i in 0..=rings {
+            let u = i as f32 / rings as f32;
+            let (sa, ca) = (u * 2.0 * PI).sin_cos();
+            let ring = major + minor * cb;
+            p.push([-ring * ca, minor * sb, ring * sa]);
+            n.push([-cb * ca, sb, cb * sa]);
+            t.push([u, v]);
+        }
+    }
+    let mut idx = Vec::new();
+    let row = rings + 1;
+    for j in 0..sides {
+        for i in 0..rings {
+            let a = j * row + i;
+            let (b, c, d) = (a + 1, a + row + 1, a + row);
+            idx.extend_from_slice(&[a, b, c, a, c, d]);
+        }
+    }
+    finish(p, n, t, idx, "torus")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -127,6 +157,17 @@ mod tests {
                 let n = Vec3::from(m.normals[tri[0] as usize]);
                 assert!(face.dot(n) > 0.0, "{name}: triangle {tri:?} winds inwards");
             }
+        }
+    }
+
+    #[test]
+    fn torus_winds_outwards_with_unit_normals() {
+        let m = torus(12, 6, 1.0, 0.4);
+        assert_eq!(m.indices.len() / 3, 2 * 12 * 6);
+        for tri in m.indices.chunks_exact(3) {
+            let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| Vec3::from(m.positions[i as usize]));
+            let n = Vec3::from(m.normals[tri[0] as usize]);
+            assert!((n.length() - 1.0).abs() < 1e-6 && (b - a).cross(c - a).dot(n) > 0.0, "triangle {tri:?}");
         }
     }
 }

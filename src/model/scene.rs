@@ -10,6 +10,7 @@ use glam::{Mat4, Vec3};
 use super::camera::Camera;
 use super::environment::{self, Environment, ObjectEnvironment};
 use super::mesh::{Bounds, Mesh};
+use super::{Material, TextureSource};
 use super::normals::NormalMode;
 use crate::asset::obj::{self, ObjOptions};
 use crate::asset::AssetError;
@@ -64,12 +65,19 @@ pub struct Object {
     pub transform: Mat4,
     /// How it looks up the scene's environment (`[object.environment]`); `None` shows none.
     pub environment: Option<ObjectEnvironment>,
+    /// The scene file's `alpha`, which overrides every material's [`Material::alpha`].
+    pub alpha: Option<super::AlphaMode>,
 }
 
 impl Object {
     /// A mesh at the origin, unrotated and unscaled, with no environment lookup.
     pub fn new(name: String, mesh: Mesh) -> Self {
-        Self { name, mesh, transform: Mat4::IDENTITY, environment: None }
+        Self { name, mesh, transform: Mat4::IDENTITY, environment: None, alpha: None }
+    }
+
+    /// How `m` (one of this object's materials) is drawn: the object's override, or its own.
+    pub fn alpha_of(&self, m: &Material) -> super::AlphaMode {
+        self.alpha.unwrap_or(m.alpha)
     }
 
     /// The bounds of the placed mesh: of its transformed vertices, so as tight as they are.
@@ -174,6 +182,7 @@ impl Scene {
                         l.decode(max, &mut cache)?;
                     }
                 }
+                resolve_alpha(m);
                 // A normal map that does not decode is dropped with a warning, as the issue
                 // asks of data maps: the material still renders, unperturbed.
                 if let Some(n) = &mut m.normal_map {
@@ -184,6 +193,12 @@ impl Scene {
                 }
                 if let Some(b) = m.bump_map.take() {
                     promote_bump(m, b, max, &mut cache);
+                }
+                if let Some(d) = &mut m.displacement {
+                    if let Err(e) = d.texture.source.decode(max, &mut cache) {
+                        log::warn!("{e}; the displacement map of material `{}` is ignored", m.name);
+                        m.displacement = None;
+                    }
                 }
                 let Some(env) = &mut m.environment else { continue };
                 // Each bad source is warned about once, however many materials share it.
@@ -282,4 +297,21 @@ pub fn load_mesh_with(path: &Path, options: &ObjOptions, normals: NormalMode) ->
         return Err(AssetError::new(path, None, "the OBJ has no faces to draw"));
     }
     Ok(mesh)
+}
+
+/// Picks the channel of each scalar map whose `-imfchan` did not say, and whether an opaque
+/// material's `map_d` cuts out or blends, from its decoded texels.
+fn resolve_alpha(m: &mut Material) {
+    use super::material_maps::{classify, default_channel, AlphaMode, UnitRole};
+    for u in &mut m.units {
+        let TextureSource::Image { image, path } = &u.texture.source else { continue };
+        if !matches!(u.role, UnitRole::Shininess | UnitRole::Alpha) {
+            continue;
+        }
+        let channel = *u.channel.get_or_insert_with(|| default_channel(image));
+        if u.role == UnitRole::Alpha && m.alpha == AlphaMode::Cutout && classify(image, channel) == AlphaMode::Blend {
+            log::info!("material `{}`: map_d {} has soft edges; blended rather than cut out", m.name, path.display());
+            m.alpha = AlphaMode::Blend;
+        }
+    }
 }

@@ -1,7 +1,9 @@
-//! Tangent frames for normal mapping, two ways:
+//! Tangent frames for normal mapping, three ways:
 //! - [`seed_tangents`]: the seed chapter's derivation exactly. Each triangle's T and B solve
 //!   E = ΔU·T + ΔV·B; each vertex takes the arithmetic mean over its triangles, unnormalised
 //!   and not orthogonalised (the shader normalises after interpolation).
+//! - [`seed_gram_schmidt`]: the same means, then made orthonormal to N per vertex (see
+//!   `gram_schmidt.rs`): the usual repair of the seed's frame, measured by `ashlar chart tangents`.
 //! - [`mikktspace`]: Mikkelsen's tangent space (via `bevy_mikktspace`), per corner with a
 //!   handedness sign, as glTF recommends and normal-map bakers use. Corners of one vertex may
 //!   disagree, so it returns a new, split vertex list and index list.
@@ -15,11 +17,17 @@ use std::str::FromStr;
 use glam::{DVec2, DVec3, Vec3};
 use rustc_hash::FxHashMap;
 
+mod gram_schmidt;
+pub use gram_schmidt::seed_gram_schmidt;
+
 /// Which tangent frame a normal map is read with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum TangentMethod {
     /// The seed's per-vertex mean of per-triangle T and B ([`seed_tangents`]).
     Seed,
+    /// The seed's means made orthonormal to N per vertex ([`seed_gram_schmidt`]); shaded
+    /// like `Seed`, from the same two streams.
+    SeedGramSchmidt,
     /// MikkTSpace ([`mikktspace`]): the default, because image normal maps are baked in it.
     #[default]
     MikkTSpace,
@@ -30,6 +38,7 @@ impl TangentMethod {
     pub fn name(self) -> &'static str {
         match self {
             Self::Seed => "seed",
+            Self::SeedGramSchmidt => "seed_gram_schmidt",
             Self::MikkTSpace => "mikktspace",
         }
     }
@@ -40,8 +49,9 @@ impl FromStr for TangentMethod {
     fn from_str(s: &str) -> Result<Self, String> {
         match s.to_ascii_lowercase().as_str() {
             "seed" => Ok(Self::Seed),
+            "seed_gram_schmidt" => Ok(Self::SeedGramSchmidt),
             "mikktspace" => Ok(Self::MikkTSpace),
-            _ => Err(format!("unknown tangent method `{s}`; expected seed or mikktspace")),
+            _ => Err(format!("unknown tangent method `{s}`; expected seed or mikktspace (or seed_gram_schmidt: the seed's frame orthonormalised)")),
         }
     }
 }
@@ -537,7 +547,7 @@ mod tests {
 
     #[test]
     fn method_names_round_trip() {
-        for m in [TangentMethod::Seed, TangentMethod::MikkTSpace] {
+        for m in [TangentMethod::Seed, TangentMethod::SeedGramSchmidt, TangentMethod::MikkTSpace] {
             assert_eq!(m.to_string().parse::<TangentMethod>(), Ok(m));
         }
         assert_eq!("MikkTSpace".parse(), Ok(TangentMethod::MikkTSpace));

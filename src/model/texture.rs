@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use crate::asset::image::{self, TexelImage, Texels};
 use crate::asset::AssetError;
+use super::material_maps::{Channel, UnitRole};
 use super::sampler::SamplerDesc;
 
 /// Where a texture's texels come from.
@@ -126,14 +127,19 @@ pub struct TextureUnit {
     pub uv_scale: [f32; 2],
     /// Added after scaling.
     pub uv_offset: [f32; 2],
-    /// How the sample joins the colour so far.
+    /// How the sample joins the colour so far (for [`UnitRole::Color`]).
     pub combine: Combine,
+    /// The material value the unit scales: the colour, or Ka, Ks, Ns, Ke, d.
+    pub role: UnitRole,
+    /// The channel a scalar role reads; `None` until decoding picks alpha or luminance
+    /// (see [`super::material_maps::default_channel`]).
+    pub channel: Option<Channel>,
 }
 
 impl TextureUnit {
     /// A unit sampling `texture` with the default sampler, no UV transform, modulating.
     pub fn new(texture: Texture) -> Self {
-        Self { texture, sampler: SamplerDesc::default(), uv_scale: [1.0; 2], uv_offset: [0.0; 2], combine: Combine::Modulate }
+        Self { texture, sampler: SamplerDesc::default(), uv_scale: [1.0; 2], uv_offset: [0.0; 2], combine: Combine::Modulate, role: UnitRole::Color, channel: None }
     }
 }
 

@@ -12,7 +12,7 @@ use ash::vk;
 use super::environment::cube_sampler;
 use super::shaders;
 use crate::gpu::compute::ComputePipeline;
-use crate::gpu::descriptors::{write_image, write_sampler, DescriptorPool};
+use crate::gpu::descriptors::{write_image, write_sampler, DescriptorPool, write_buffer};
 use crate::gpu::{full_mip_count, image_barrier as transition, Access, Context, Device, GpuError, Image, ImageDesc};
 use crate::gpu::{MipPath, Pass, SamplerCache, Staging, Texture, View};
 use crate::Result;
@@ -122,11 +122,8 @@ pub fn stage_irradiance(device: &Device, ibl: &Arc<IblPipelines>, samplers: &Arc
     let set = pool.allocate(layout, 0)?;
     write_image(device, set, 0, vk::DescriptorType::SAMPLED_IMAGE, source.image.view(), vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
     write_sampler(device, set, 1, cube_sampler(samplers)?);
-    let info = [vk::DescriptorBufferInfo { buffer: uniforms, offset: 0, range: SH_BYTES }];
-    let write = vk::WriteDescriptorSet::default().dst_set(set).dst_binding(2).descriptor_type(vk::DescriptorType::STORAGE_BUFFER).buffer_info(&info);
-    // SAFETY: the set was just allocated and is in no command buffer; the buffer outlives it
-    // (the environment owns both).
-    unsafe { device.raw.update_descriptor_sets(&[write], &[]) };
+    // The set was just allocated; the buffer outlives it (the environment owns both).
+    write_buffer(device, set, 2, vk::DescriptorType::STORAGE_BUFFER, uniforms, 0, SH_BYTES);
     staging.push_pass(Box::new(ShPass {
         set,
         push: [desc.level_extent(level).width, level, 0, 0],

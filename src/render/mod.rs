@@ -2,6 +2,7 @@
 
 mod bake;
 mod conv;
+mod displace;
 mod environment;
 mod height_normal;
 mod ibl;
@@ -12,6 +13,8 @@ mod shaders;
 mod skybox;
 mod streams;
 mod target;
+#[cfg(test)]
+mod tessellation_tests;
 mod textures;
 mod uniforms;
 mod upload;

@@ -12,10 +12,11 @@ use super::streams::NormalKind;
 use super::uniforms::{EnvironmentUniforms, FrameUniforms, MaterialUniforms, ObjectPush, MAX_UNITS};
 use super::upload::{FRAME_SET, MATERIAL_SET};
 use crate::gpu::descriptors::PipelineLayout;
-use crate::gpu::pipeline::{DepthTest, GraphicsDesc, Pipeline, VertexStream};
+use crate::gpu::pipeline::{DepthTest, GraphicsDesc, Pipeline, Tessellation, VertexStream};
 use crate::gpu::shader::ShaderModule;
 use super::shaders;
 use crate::gpu::{Context, GpuError};
+use crate::model::AlphaMode;
 
 /// What a mesh draw's fragment shader reads: its texture units, and whether it looks up the
 /// environment (set 2).
@@ -27,6 +28,9 @@ pub struct Permutation {
     pub env: bool,
     /// The normal map's frame, if any.
     pub normal: NormalKind,
+    /// Opaque; cut out (a shader that discards); or blended (a pipeline that blends and
+    /// writes no depth, drawn after the opaque ones).
+    pub alpha: AlphaMode,
 }
 
 /// What a mesh pipeline is made for: its permutation and its target.
@@ -46,7 +50,7 @@ pub struct MeshPipeline {
     pub(crate) pipeline: Pipeline,
     /// How many of the object's streams (in location order) the vertex shader reads.
     pub(crate) stream_count: usize,
-    _modules: [ShaderModule; 2],
+    _modules: Vec<ShaderModule>,
 }
 
 const POSITION: VertexStream = VertexStream { location: 0, format: vk::Format::R32G32B32_SFLOAT, stride: 12 };
@@ -54,13 +58,15 @@ const NORMAL: VertexStream = VertexStream { location: 1, format: vk::Format::R32
 const UV: VertexStream = VertexStream { location: 2, format: vk::Format::R32G32_SFLOAT, stride: 8 };
 const TANGENT: VertexStream = VertexStream { location: 3, format: vk::Format::R32G32B32_SFLOAT, stride: 12 };
 const BITANGENT: VertexStream = VertexStream { location: 4, format: vk::Format::R32G32B32_SFLOAT, stride: 12 };
+const DISP_UV: VertexStream = VertexStream { location: 3, format: vk::Format::R32G32_SFLOAT, stride: 8 };
+const DISP_DIR: VertexStream = VertexStream { location: 4, format: vk::Format::R32G32B32_SFLOAT, stride: 12 };
 const TANGENT_SIGN: VertexStream = VertexStream { location: 3, format: vk::Format::R32G32B32A32_SFLOAT, stride: 16 };
 
 impl MeshPipeline {
     /// Compiles `permutation`, drawing into `format` at `samples`.
     pub fn new(ctx: &Context, permutation: Permutation, format: vk::Format, samples: vk::SampleCountFlags) -> Result<Self, GpuError> {
         let device = ctx.device();
-        let Permutation { units, env, normal } = permutation;
+        let Permutation { units, env, normal, alpha } = permutation;
         if units as usize > MAX_UNITS {
             return Err(GpuError::Unsupported(format!("{units} texture units; at most {MAX_UNITS} are supported")));
         }
@@ -74,14 +80,37 @@ impl MeshPipeline {
         let (vertex, nsuffix, streams): (&str, &str, &[VertexStream]) = match (normal, units > 0) {
             (NormalKind::Seed, _) => ("uv_seed", "_nseed", &[POSITION, NORMAL, UV, TANGENT, BITANGENT]),
             (NormalKind::Mikk, _) => ("uv_mikk", "_nmikk", &[POSITION, NORMAL, UV, TANGENT_SIGN]),
-            (NormalKind::Bump, _) => ("uv", "_bump", &[POSITION, NORMAL, UV]),
+            (NormalKind::Bump, _) => ("uv_base", "_bump", &[POSITION, NORMAL, UV]),
+            (NormalKind::Parallax, _) => ("uv", "_pom", &[POSITION, NORMAL, UV]),
+            (NormalKind::Displaced, _) => ("uv_disp", "_disp", &[POSITION, NORMAL, UV, DISP_UV, DISP_DIR]),
+            (NormalKind::Tessellated, _) => ("", "_disp", &[POSITION, NORMAL, UV, DISP_UV, DISP_DIR]),
             (NormalKind::None, true) => ("uv", "", &[POSITION, NORMAL, UV]),
             (NormalKind::None, false) => ("plain", "", &[POSITION, NORMAL]),
         };
-        let vs = ShaderModule::new(device, shaders::find("mesh.vert", vertex)?, ctx.shader_compiler())?;
-        let variant = format!("units{units}{}{nsuffix}", if env { "_env" } else { "" });
-        let fs = ShaderModule::new(device, shaders::find("mesh.frag", &variant)?, ctx.shader_compiler())?;
-        let layout = PipelineLayout::from_shaders(device, &[&vs, &fs])?;
+        let compiler = ctx.shader_compiler();
+        let mut modules = Vec::new();
+        if normal == NormalKind::Tessellated {
+            // Adaptive displacement: tessellate.vert -> .tesc -> .tese; glslang's SPIR-V only
+            // (the renderer falls back to CPU subdivision before asking otherwise).
+            if !device.supports_tessellation() {
+                return Err(GpuError::Unsupported("adaptive displacement needs the tessellationShader feature".into()));
+            }
+            for file in ["tessellate.vert", "tessellate.tesc", "tessellate.tese"] {
+                let m = ShaderModule::new(device, shaders::find(file, "default")?, compiler)?;
+                device.set_name(m.raw, &format!("ashlar shader {file}"));
+                modules.push(m);
+            }
+        } else {
+            let m = ShaderModule::new(device, shaders::find("mesh.vert", vertex)?, compiler)?;
+            device.set_name(m.raw, &format!("ashlar shader mesh.vert {vertex}"));
+            modules.push(m);
+        }
+        let cutout = if alpha == AlphaMode::Cutout { "_cutout" } else { "" };
+        let variant = format!("units{units}{}{nsuffix}{cutout}", if env { "_env" } else { "" });
+        let fs = ShaderModule::new(device, shaders::find("mesh.frag", &variant)?, compiler)?;
+        device.set_name(fs.raw, &format!("ashlar shader mesh.frag {variant}"));
+        modules.push(fs);
+        let layout = PipelineLayout::from_shaders(device, &modules.iter().collect::<Vec<_>>())?;
         layout.expect_uniform(FRAME_SET, 0, std::mem::size_of::<FrameUniforms>())?;
         layout.expect_uniform(MATERIAL_SET, 0, std::mem::size_of::<MaterialUniforms>())?;
         layout.expect_push_constant(std::mem::size_of::<ObjectPush>())?;
@@ -89,30 +118,43 @@ impl MeshPipeline {
             layout.expect_uniform(ENV_SET, 2, std::mem::size_of::<EnvironmentUniforms>())?;
         }
         // OBJ files disagree about winding; draw both sides and let depth sort it out.
-        let pipeline = graphics(ctx, [&vs, &fs], &layout, streams, format, samples, DepthTest::OPAQUE)?;
-        let name = format!("ashlar pipeline units={units} env={env} normal={normal:?} samples={} format={format:?}", samples.as_raw());
+        let blend = alpha == AlphaMode::Blend;
+        let depth = if blend { DepthTest::TRANSLUCENT } else { DepthTest::OPAQUE };
+        let stages = match &modules[..] {
+            [vs, tcs, tes, fs] => Stages { vertex: vs, fragment: fs, tessellation: Some(Tessellation { control: tcs, evaluation: tes, patch_control_points: 3 }) },
+            [vs, fs] => Stages { vertex: vs, fragment: fs, tessellation: None },
+            _ => unreachable!("two or four stages are made above"),
+        };
+        let pipeline = graphics(ctx, stages, &layout, streams, format, samples, depth, blend)?;
+        let name = format!("ashlar pipeline units={units} env={env} normal={normal:?} alpha={alpha:?} samples={} format={format:?}", samples.as_raw());
         device.set_name(pipeline.raw, &name);
         device.set_name(layout.raw, &format!("{name} layout"));
-        device.set_name(vs.raw, &format!("ashlar shader mesh.vert {vertex}"));
-        device.set_name(fs.raw, &format!("ashlar shader mesh.frag {variant}"));
-        Ok(Self { layout, pipeline, stream_count: streams.len(), _modules: [vs, fs] })
+        Ok(Self { layout, pipeline, stream_count: streams.len(), _modules: modules })
     }
 }
 
-/// A two-sided graphics pipeline of `stages` (vertex, fragment) drawing into `format` at
-/// `samples` with ashlar's depth format: what the mesh permutations and the skybox share.
+/// A pipeline's shader stages: vertex and fragment, and tessellation between them if any.
+pub(crate) struct Stages<'a> {
+    pub vertex: &'a ShaderModule,
+    pub fragment: &'a ShaderModule,
+    pub tessellation: Option<Tessellation<'a>>,
+}
+
+/// A two-sided graphics pipeline of `stages` drawing into `format` at `samples` with ashlar's
+/// depth format: what the mesh permutations and the skybox share.
 pub(crate) fn graphics(
     ctx: &Context,
-    stages: [&ShaderModule; 2],
+    stages: Stages,
     layout: &PipelineLayout,
     streams: &[VertexStream],
     format: vk::Format,
     samples: vk::SampleCountFlags,
     depth: DepthTest,
+    blend: bool,
 ) -> Result<Pipeline, GpuError> {
     let desc = GraphicsDesc {
-        vertex: stages[0],
-        fragment: stages[1],
+        vertex: stages.vertex,
+        fragment: stages.fragment,
         layout,
         streams,
         color_format: format,
@@ -120,6 +162,8 @@ pub(crate) fn graphics(
         samples,
         cull_mode: vk::CullModeFlags::NONE,
         depth,
+        blend,
+        tessellation: stages.tessellation,
     };
     Pipeline::graphics(ctx.device(), &ctx.pipeline_cache, &desc)
 }

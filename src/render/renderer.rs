@@ -23,7 +23,7 @@ use crate::gpu::Readback;
 use crate::gpu::SamplerCache;
 use crate::gpu::{PendingUpload, Staging};
 use crate::gpu::{Context, GpuError};
-use crate::model::Scene;
+use crate::model::{AlphaMode, Camera, Scene};
 use crate::Result;
 
 /// An RGBA8 image, sRGB-encoded, rows from the top.
@@ -79,6 +79,8 @@ pub struct PreparedScene {
     pipelines: std::collections::BTreeMap<Permutation, Arc<MeshPipeline>>,
     skybox: Option<(Arc<SkyboxPipeline>, vk::DescriptorSet)>,
     made: Vec<String>,
+    /// Blended draws as (object, draw) indices, farthest from the camera first.
+    blended: Vec<(usize, usize)>,
     background: [f32; 3],
     format: vk::Format,
     samples: vk::SampleCountFlags,
@@ -160,6 +162,19 @@ impl<'c> Renderer<'c> {
         Ok(p)
     }
 
+    /// Whether adaptive displacement can tessellate, or why not.
+    fn tessellation(&self) -> std::result::Result<(), String> {
+        if !self.ctx.device().supports_tessellation() {
+            return Err("this device does not offer (no tessellationShader feature)".into());
+        }
+        let compiler = self.ctx.shader_compiler();
+        let has = super::shaders::find("tessellate.tesc", "default").is_ok_and(|s| s.spirv(compiler).is_some());
+        if !has {
+            return Err(format!("the {compiler:?} SPIR-V this context uses does not have (naga cannot compile tessellation stages)"));
+        }
+        Ok(())
+    }
+
     pub(crate) fn cube_options(&self) -> CubeOptions {
         CubeOptions { cpu_conversion: self.options.cpu_cubemap, cpu_mips: self.options.force_cpu_mips, mipmaps: true }
     }
@@ -178,6 +193,7 @@ impl<'c> Renderer<'c> {
     }
 
     fn stage(&self, scene: &Scene, target: &Target, staging: &mut Staging) -> Result<PreparedScene> {
+        let scene = &*super::displace::resolve(scene, self.tessellation())?;
         if scene.lights.len() > MAX_LIGHTS {
             return Err(GpuError::Unsupported(format!(
                 "the scene has {} lights; at most {MAX_LIGHTS} are supported",
@@ -261,22 +277,36 @@ impl<'c> Renderer<'c> {
                     super::streams::NormalKind::Seed => "+normal map (seed)",
                     super::streams::NormalKind::Mikk => "+normal map (MikkTSpace)",
                     super::streams::NormalKind::Bump => "+bump (derivatives)",
+                    super::streams::NormalKind::Parallax => "+parallax occlusion",
+                    super::streams::NormalKind::Displaced => "+displacement (subdivided)",
+                    super::streams::NormalKind::Tessellated => "+displacement (tessellated)",
                 };
-                format!("units{}{}{normal}", p.units, if p.env { "+env" } else { "" })
+                let alpha = match p.alpha {
+                    AlphaMode::Opaque => "",
+                    AlphaMode::Cutout => "+cutout",
+                    AlphaMode::Blend => "+blend",
+                };
+                format!("units{}{}{normal}{alpha}", p.units, if p.env { "+env" } else { "" })
             })
             .collect();
         made.insert(0, format!("pipelines: {}{}", names.join(", "), if sky { ", skybox" } else { "" }));
         made.insert(1, format!("textures: {}", gpu.textures.len()));
+        made.extend(gpu.notes.iter().cloned());
         let skybox = match (skybox, envs.scene) {
             (Some(p), Some((set, _))) => Some((p, set)),
             _ => None,
         };
+        let blended = back_to_front(&gpu, &camera);
+        if !blended.is_empty() {
+            made.push(format!("blended draws: {}, sorted back to front", blended.len()));
+        }
         Ok(PreparedScene {
             gpu,
             environments,
             pipelines,
             skybox,
             made,
+            blended,
             background: scene.output.background,
             format,
             samples,
@@ -335,36 +365,16 @@ impl<'c> Renderer<'c> {
         let raw = device.raw();
         target.begin(device, cmd, scene.background);
         let mut bound: Option<Permutation> = None;
-        for o in &scene.gpu.objects {
-            // SAFETY: `cmd` is recording inside the pass begun above; every handle bound
-            // belongs to `scene`, which the caller keeps alive until execution.
-            unsafe { raw.cmd_bind_index_buffer(cmd, o.indices.raw(), 0, vk::IndexType::UINT32) };
-            for d in &o.draws {
-                let p = &scene.pipelines[&d.permutation];
-                // SAFETY: as above; the pipeline matches the target (checked on entry).
-                unsafe {
-                    if bound != Some(d.permutation) {
-                        raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p.pipeline.raw);
-                        raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, FRAME_SET, &[scene.gpu.frame_set], &[]);
-                        bound = Some(d.permutation);
-                    }
-                    // Each draw binds the streams its permutation reads: UVs only when textured,
-                    // tangents only when normal-mapped.
-                    let buffers: Vec<vk::Buffer> = o.streams.iter().take(p.stream_count).map(|b| b.raw()).collect();
-                    raw.cmd_bind_vertex_buffers(cmd, 0, &buffers, &vec![0; buffers.len()]);
-                    if let Some(range) = p.layout.push_constant {
-                        raw.cmd_push_constants(cmd, p.layout.raw, range.stage_flags, 0, bytemuck::bytes_of(&o.push));
-                    }
-                    raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, MATERIAL_SET, &[d.set], &[]);
-                    if let Some(env) = d.env {
-                        raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, ENV_SET, &[env], &[]);
-                    }
-                    raw.cmd_draw_indexed(cmd, d.range.count, 1, d.range.first, 0, 0);
-                }
-            }
+        let opaque = scene.gpu.objects.iter().enumerate().flat_map(|(oi, o)| {
+            (0..o.draws.len()).filter(move |&di| o.draws[di].permutation.alpha != AlphaMode::Blend).map(move |di| (oi, di))
+        });
+        for (oi, di) in opaque {
+            // SAFETY: `cmd` is recording inside the pass begun above; `scene` outlives it.
+            unsafe { self.record_draw(cmd, scene, oi, di, &mut bound) };
         }
         if let Some((sky, env)) = &scene.skybox {
-            // After every mesh: its depth test leaves only the uncovered pixels.
+            // After the opaque meshes, whose depth leaves it only the uncovered pixels, and
+            // before the blended ones, which show it through them.
             // SAFETY: as above; the skybox pipeline was made for this target's format.
             unsafe {
                 raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, sky.pipeline.raw);
@@ -372,9 +382,51 @@ impl<'c> Renderer<'c> {
                 raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, sky.layout.raw, ENV_SET, &[*env], &[]);
                 raw.cmd_draw(cmd, 3, 1, 0, 0);
             }
+            bound = None;
+        }
+        for &(oi, di) in &scene.blended {
+            // SAFETY: as above.
+            unsafe { self.record_draw(cmd, scene, oi, di, &mut bound) };
         }
         target.end(device, cmd);
         Ok(())
+    }
+
+    /// Records draw `di` of object `oi`, binding its pipeline and frame set unless `bound`
+    /// already is its permutation.
+    ///
+    /// # Safety
+    /// `cmd` is recording inside `record`'s rendering pass, and `scene` outlives its execution.
+    unsafe fn record_draw(&self, cmd: vk::CommandBuffer, scene: &PreparedScene, oi: usize, di: usize, bound: &mut Option<Permutation>) {
+        let raw = self.ctx.device().raw();
+        let o = &scene.gpu.objects[oi];
+        let d = &o.draws[di];
+        let p = &scene.pipelines[&d.permutation];
+        // SAFETY: every handle bound belongs to `scene`, which the caller keeps alive until
+        // execution; the pipeline matches the target (checked by `record`).
+        unsafe {
+            if *bound != Some(d.permutation) {
+                raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, p.pipeline.raw);
+                raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, FRAME_SET, &[scene.gpu.frame_sets[&d.permutation]], &[]);
+                *bound = Some(d.permutation);
+            }
+            raw.cmd_bind_index_buffer(cmd, o.indices.raw(), 0, vk::IndexType::UINT32);
+            // Each draw binds the streams its permutation reads: UVs only when textured,
+            // tangents only when normal-mapped.
+            let buffers: Vec<vk::Buffer> = o.streams.iter().take(p.stream_count).map(|b| b.raw()).collect();
+            raw.cmd_bind_vertex_buffers(cmd, 0, &buffers, &vec![0; buffers.len()]);
+            if let Some(range) = p.layout.push_constant {
+                raw.cmd_push_constants(cmd, p.layout.raw, range.stage_flags, 0, bytemuck::bytes_of(&o.push));
+            }
+            raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, MATERIAL_SET, &[d.set], &[]);
+            if let Some(env) = d.env {
+                raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, p.layout.raw, ENV_SET, &[env], &[]);
+            }
+            // Tessellated draws find their triangles' seam flags by firstInstance (the draw's
+            // first triangle; shaders/tessellate.vert).
+            let first_instance = if d.permutation.normal == super::streams::NormalKind::Tessellated { d.range.first / 3 } else { 0 };
+            raw.cmd_draw_indexed(cmd, d.range.count, 1, d.range.first, 0, first_instance);
+        }
     }
 
     /// Records `scene` into `target` on ashlar's queue and waits for it.
@@ -424,6 +476,22 @@ impl<'c> Renderer<'c> {
 
 /// The value in `slot`, made by `make` the first time: the compute pipelines a renderer
 /// compiles only when some scene needs them.
+/// The blended draws of `gpu`, farthest first along the camera's view direction (the
+/// painter's order, by each draw's centroid).
+fn back_to_front(gpu: &GpuScene, camera: &Camera) -> Vec<(usize, usize)> {
+    let forward = camera.forward();
+    let mut v: Vec<(f32, usize, usize)> = gpu
+        .objects
+        .iter()
+        .enumerate()
+        .flat_map(|(oi, o)| o.draws.iter().enumerate().map(move |(di, d)| (oi, di, d)))
+        .filter(|(_, _, d)| d.permutation.alpha == AlphaMode::Blend)
+        .map(|(oi, di, d)| ((d.centroid - camera.eye).dot(forward), oi, di))
+        .collect();
+    v.sort_by(|a, b| b.0.total_cmp(&a.0));
+    v.into_iter().map(|(_, oi, di)| (oi, di)).collect()
+}
+
 /// The screen-space length, in pixels, adaptive tessellation aims each edge at.
 pub const TESS_EDGE_PIXELS: f32 = 8.0;
 

@@ -9,7 +9,7 @@ use super::shaders;
 use super::uniforms::{EnvironmentUniforms, FrameUniforms};
 use super::upload::FRAME_SET;
 use crate::gpu::descriptors::PipelineLayout;
-use super::pipelines::graphics;
+use super::pipelines::{graphics, Stages};
 use crate::gpu::pipeline::{DepthTest, Pipeline};
 use crate::gpu::shader::ShaderModule;
 use crate::gpu::{Context, GpuError};
@@ -30,7 +30,7 @@ impl SkyboxPipeline {
         let layout = PipelineLayout::from_shaders(device, &[&vs, &fs])?;
         layout.expect_uniform(FRAME_SET, 0, std::mem::size_of::<FrameUniforms>())?;
         layout.expect_uniform(ENV_SET, 2, std::mem::size_of::<EnvironmentUniforms>())?;
-        let pipeline = graphics(ctx, [&vs, &fs], &layout, &[], format, samples, DepthTest::BACKGROUND)?;
+        let pipeline = graphics(ctx, Stages { vertex: &vs, fragment: &fs, tessellation: None }, &layout, &[], format, samples, DepthTest::BACKGROUND, false)?;
         let name = format!("ashlar skybox samples={} format={format:?}", samples.as_raw());
         device.set_name(pipeline.raw, &name);
         device.set_name(layout.raw, &format!("{name} layout"));

@@ -5,7 +5,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 
 use crate::model::Combine;
-use crate::model::{BumpMap, BumpMethod, Camera, EnvMode, Light, Material, NormalMap, NormalSpace, ObjectEnvironment, Wrap};
+use crate::model::{BumpMap, BumpMethod, Camera, Displacement, EnvMode, Light, Material, NormalMap, NormalSpace, ObjectEnvironment, Wrap};
 
 /// `MAX_LIGHTS` in `shaders/frame.glsl`.
 pub const MAX_LIGHTS: usize = 4;
@@ -113,13 +113,15 @@ impl From<&Material> for MaterialUniforms {
             env_params: [1.0, 0.0, 0.0, 0.0],
             normal: [1.0, 1.0, 0.0, 0.0],
             displacement: [0.0; 4],
-            emission: [0.0; 4],
+            emission: [m.emission[0], m.emission[1], m.emission[2], 0.0],
             role: [0; MAX_UNITS],
             channel: [0; MAX_UNITS],
         };
         for (i, unit) in m.units.iter().take(MAX_UNITS).enumerate() {
             let [ou, ov] = [0, 1].map(|a| wrap_offset(unit.uv_offset[a], unit.sampler.wrap[a]));
             u.uv[i] = [unit.uv_scale[0], unit.uv_scale[1], ou, ov];
+            u.role[i] = unit.role.code();
+            u.channel[i] = unit.channel.unwrap_or_default().code();
             u.combine[i] = match unit.combine {
                 Combine::Modulate => 0,
                 Combine::Decal => 1,
@@ -137,8 +139,17 @@ impl MaterialUniforms {
         match (n, b) {
             (Some(n), _) => self.normal = [n.strength, n.green, (n.space == NormalSpace::Object) as u32 as f32, 0.0],
             (None, Some(b)) if b.method == BumpMethod::Derivatives => self.normal = [b.scale, 1.0, 0.0, 0.0],
+            (None, Some(BumpMap { method: BumpMethod::ParallaxOcclusion { layers }, scale, .. })) => self.normal = [*scale, 1.0, 0.0, *layers as f32],
             _ => {}
         }
+        self
+    }
+
+    /// With a displacement map: its scale, bias and the level the vertex stage reads, and the
+    /// same scale for the derivative bumps that shade the displaced surface.
+    pub fn with_displacement(mut self, d: &Displacement, level: f32) -> Self {
+        self.normal = [d.scale, 1.0, 0.0, 0.0];
+        self.displacement = [d.scale, d.bias, level, 1.0];
         self
     }
 

@@ -16,12 +16,13 @@ use super::streams::{self, normal_kind, NormalKind};
 use super::textures;
 use super::uniforms::{FrameUniforms, MaterialUniforms, ObjectPush};
 use crate::gpu::Buffer;
-use crate::gpu::descriptors::{write_image, write_sampler, write_uniform, DescriptorPool, PipelineLayout};
+use crate::gpu::descriptors::{write_buffer, write_image, write_sampler, write_uniform, DescriptorPool, PipelineLayout};
 use crate::gpu::SamplerCache;
 use crate::gpu::Staging;
 use crate::gpu::Texture as GpuTexture;
 use crate::gpu::Device;
-use crate::model::Texture;
+use crate::model::{AlphaMode, Texture};
+use crate::model::displacement::{sample_level, seam_gap, welded};
 use crate::model::{DrawRange, EnvMode, Material, Object, ObjectEnvironment, SamplerDesc, Scene};
 use crate::{Error, Result};
 
@@ -32,6 +33,8 @@ pub const MATERIAL_SET: u32 = 1;
 /// The normal map's texture binding in the material set (its sampler is the next one), after
 /// the eight units' (see shaders/normal_map.glsl).
 pub const NORMAL_MAP_BINDING: u32 = 17;
+/// The seam flags adaptive tessellation reads (shaders/tessellate.tesc), after the height map's.
+pub const SEAMS_BINDING: u32 = 19;
 
 /// One draw range with its permutation, material set and environment set.
 pub struct Draw {
@@ -40,6 +43,8 @@ pub struct Draw {
     pub(crate) set: vk::DescriptorSet,
     /// Set 2, for permutations that look up the environment.
     pub(crate) env: Option<vk::DescriptorSet>,
+    /// The mean of the range's placed vertices: blended draws are sorted by its depth.
+    pub(crate) centroid: glam::Vec3,
 }
 
 /// One object's buffers and draws.
@@ -49,6 +54,8 @@ pub struct GpuObject {
     pub(crate) indices: Buffer,
     pub(crate) draws: Vec<Draw>,
     pub(crate) push: ObjectPush,
+    /// Seam flags per triangle, read by tessellated draws' sets.
+    _seams: Option<Buffer>,
 }
 
 /// The environment sets a scene's draws read: the scene's, and each material's own (MTL
@@ -64,10 +71,15 @@ pub struct EnvSets {
 /// Everything a scene uploaded.
 pub struct GpuScene {
     pub(crate) objects: Vec<GpuObject>,
+    /// Set 0 for the skybox (made from the frame layout).
     pub(crate) frame_set: vk::DescriptorSet,
+    /// Set 0 for each mesh pipeline, made from its own layout.
+    pub(crate) frame_sets: BTreeMap<Permutation, vk::DescriptorSet>,
     frame: Buffer,
     _materials: Option<Buffer>,
     pub(crate) textures: Vec<(Texture, bool, Arc<GpuTexture>)>,
+    /// What the upload found worth reporting (displacement seams).
+    pub(crate) notes: Vec<String>,
     // Last: the sets above are freed with the pools, and samplers outlive the sets.
     _pools: Vec<DescriptorPool>,
     _samplers: Arc<SamplerCache>,
@@ -99,7 +111,7 @@ pub fn used_permutations(scene: &Scene) -> Vec<Permutation> {
 }
 
 fn permutation_of(o: &Object, m: &Material, scene_env: bool) -> Permutation {
-    Permutation { units: m.units.len() as u32, env: uses_environment(o, m, scene_env), normal: normal_kind(o, m) }
+    Permutation { units: m.units.len() as u32, env: uses_environment(o, m, scene_env), normal: normal_kind(o, m), alpha: o.alpha_of(m) }
 }
 
 impl GpuScene {
@@ -133,14 +145,22 @@ impl GpuScene {
         for (perm, p) in pipelines {
             let count = slots.keys().filter(|&&(oi, mi)| perm_of(oi, mi) == *perm).count() as u32;
             pool_of.insert(*perm, pools.len());
-            pools.push(DescriptorPool::new(device, &p.layout, &[(MATERIAL_SET, count)])?);
+            pools.push(DescriptorPool::new(device, &p.layout, &[(MATERIAL_SET, count), (FRAME_SET, 1)])?);
         }
 
         let frame_size = std::mem::size_of::<FrameUniforms>() as u64;
         let frame = Buffer::new(device, "ashlar frame uniforms", frame_size, vk::BufferUsageFlags::UNIFORM_BUFFER, MemoryLocation::CpuToGpu)?;
-        // Set 0 is defined identically in every pipeline, so one set serves them all.
+        // Set 0 holds the same data for every pipeline, but its layout names the stages that
+        // read it (tessellated pipelines add two), and a set must match the layout it is bound
+        // with: one set per pipeline, all pointing at the one buffer, and one for the skybox.
         let frame_set = pools[0].allocate(frame_layout, FRAME_SET)?;
         write_uniform(device, frame_set, 0, &frame, 0, frame_size);
+        let mut frame_sets = BTreeMap::new();
+        for (perm, p) in pipelines {
+            let set = pools[pool_of[perm]].allocate(&p.layout, FRAME_SET)?;
+            write_uniform(device, set, 0, &frame, 0, frame_size);
+            frame_sets.insert(*perm, set);
+        }
 
         let env_of = |oi: usize, mi: usize| envs.materials.get(&(oi, mi)).copied().or(envs.scene);
         // One buffer for all materials, each at an offset the device's alignment allows.
@@ -160,7 +180,25 @@ impl GpuScene {
                 }
                 false => MaterialUniforms::from(m),
             };
-            let u = u.with_normal_map(m.normal_map.as_ref(), m.bump_map.as_ref());
+            let u = match (&m.displacement, normal_kind(o, m)) {
+                (Some(d), kind @ (NormalKind::Displaced | NormalKind::Tessellated)) => {
+                    if m.normal_map.is_some() || m.bump_map.is_some() {
+                        log::warn!("`{}`, material `{}`: displaced, so shaded by the displacement's heights; its normal or bump map is not applied", o.name, m.name);
+                    }
+                    // Tessellated vertices read level 0: a level per patch would differ across
+                    // the edges patches share and crack them; one level for the mesh is all a
+                    // crack-free choice can be, and the mesh's own spacing says nothing of the
+                    // tessellated one.
+                    let level = match kind {
+                        NormalKind::Tessellated => 0.0,
+                        _ => sample_level(&o.mesh, source_size(&d.texture.source)),
+                    };
+                    u.with_displacement(d, level)
+                }
+                _ => u.with_normal_map(m.normal_map.as_ref(), m.bump_map.as_ref()),
+            };
+            let mut u = u;
+            u.flags[1] = (o.alpha_of(m) == AlphaMode::Blend) as u32;
             let at = slot * stride as usize;
             material_bytes[at..at + size as usize].copy_from_slice(bytemuck::bytes_of(&u));
         }
@@ -199,8 +237,9 @@ impl GpuScene {
             // from a height field on the GPU, or the heights themselves (derivative bumps).
             let source = match (&material.normal_map, &material.bump_map, perm.normal) {
                 (_, _, NormalKind::None) => None,
+                (_, _, NormalKind::Displaced | NormalKind::Tessellated) => material.displacement.as_ref().map(|d| (&d.texture, None)),
+                (_, Some(b), NormalKind::Bump | NormalKind::Parallax) => Some((&b.texture, None)),
                 (Some(n), _, _) => Some((&n.texture, None)),
-                (None, Some(b), NormalKind::Bump) => Some((&b.texture, None)),
                 (None, Some(b), _) => Some((&b.texture, Some(b.scale))),
                 (None, None, _) => None,
             };
@@ -227,21 +266,37 @@ impl GpuScene {
             sets.insert((oi, mi), (set, perm, env));
         }
         let mut objects = Vec::new();
+        let mut notes = Vec::new();
+        let max_texture = device.limits().max_image_dimension2_d;
         for (oi, o) in scene.objects.iter().enumerate() {
             let m = &o.mesh;
+            if let Some(note) = seam_report(o, max_texture) {
+                notes.push(note);
+            }
             let (streams, indices) = streams::stage(staging, o)?;
-            let draws = m
+            let seams = streams::stage_seams(staging, o)?;
+            let draws: Vec<Draw> = m
                 .ranges
                 .iter()
                 .map(|r| {
                     let (set, permutation, env) = sets[&(oi, r.material)];
-                    Draw { range: *r, permutation, set, env }
+                    Draw { range: *r, permutation, set, env, centroid: centroid(o, r) }
                 })
                 .collect();
-            objects.push(GpuObject { streams, indices, draws, push: ObjectPush::new(o.transform) });
+            if let Some(seams) = &seams {
+                // Each tessellated material set reads the object's flags; a set is written once
+                // however many ranges share it, before any command buffer uses it.
+                let mut written = std::collections::BTreeSet::new();
+                for d in draws.iter().filter(|d| d.permutation.normal == NormalKind::Tessellated) {
+                    if written.insert(d.set) {
+                        write_buffer(device, d.set, SEAMS_BINDING, vk::DescriptorType::STORAGE_BUFFER, seams.raw(), 0, vk::WHOLE_SIZE);
+                    }
+                }
+            }
+            objects.push(GpuObject { streams, indices, draws, push: ObjectPush::new(o.transform), _seams: seams });
         }
         textures.extend(generated.into_iter().map(|((t, _), g)| (t, true, g)));
-        Ok(Self { objects, frame_set, frame, _materials: materials, textures, _pools: pools, _samplers: samplers.clone() })
+        Ok(Self { objects, frame_set, frame_sets, frame, _materials: materials, textures, notes, _pools: pools, _samplers: samplers.clone() })
     }
 
     /// Writes the frame uniforms (host-visible: seen by every later submit).
@@ -259,6 +314,48 @@ fn environment_of(o: &Object, m: &Material) -> ObjectEnvironment {
         // MTL illum 3-7: the scene's environment, mirrored by Ks.
         (None, None) => ObjectEnvironment { mode: EnvMode::Reflect, mix: m.specular.into_iter().fold(0.0f32, f32::max).clamp(0.0, 1.0), ..ObjectEnvironment::default() },
     }
+}
+
+/// The report line for `o`'s displaced materials: the largest gap between displaced vertices
+/// that share a position, welded (as drawn) and not; `None` without displacement.
+fn seam_report(o: &Object, max_texture: u32) -> Option<String> {
+    o.mesh.texcoords.as_ref()?;
+    let d = o.mesh.ranges.iter().find_map(|r| o.mesh.materials[r.material].displacement.as_ref())?;
+    let heights = match crate::model::load_source(&d.texture.source, false, d.texture.color_space, max_texture) {
+        Ok(h) => h,
+        Err(e) => return Some(format!("displacement of {}: seams not measured ({e})", o.name)),
+    };
+    let w = welded(&o.mesh);
+    let gap = seam_gap(&o.mesh, &w, &heights, d.texture.flip_y, d.scale, d.bias);
+    Some(format!(
+        "displacement of {}: {} triangles, {} shared positions; largest seam gap {:.3e} (unwelded it would be {:.3e}), in the mesh's units",
+        o.name,
+        o.mesh.indices.len() / 3,
+        w.shared,
+        gap.welded,
+        gap.unwelded
+    ))
+}
+
+/// The larger side of a texture source, for choosing levels (1 when unknown).
+pub(crate) fn source_size(source: &crate::model::TextureSource) -> u32 {
+    use crate::model::TextureSource::*;
+    match source {
+        Image { image, .. } => image.width.max(image.height),
+        Checkerboard { size, .. } | NormalBumps { size, .. } | HeightBumps { size, .. } => *size,
+        Texels { width, height, .. } => (*width).max(*height),
+        // Not decoded yet (a scene built in code): the header says.
+        File(p) => image::image_dimensions(p).map_or(1, |(w, h)| w.max(h)),
+        Solid(_) => 1,
+    }
+}
+
+/// The mean of the placed vertices `r` draws (each index once per use; the origin if none).
+fn centroid(o: &Object, r: &DrawRange) -> glam::Vec3 {
+    let indices = &o.mesh.indices[r.first as usize..(r.first + r.count) as usize];
+    let sum: glam::DVec3 = indices.iter().map(|&i| glam::Vec3::from(o.mesh.positions[i as usize]).as_dvec3()).sum();
+    let mean = (sum / indices.len().max(1) as f64).as_vec3();
+    o.transform.transform_point3(mean)
 }
 
 /// Unit `i`: its texture at binding 1 + 2i and its sampler at 2 + 2i (see shaders/units.glsl).

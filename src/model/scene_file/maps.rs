@@ -10,6 +10,8 @@ use super::{Ctx, SourceSpec, MAX_SIZE};
 use crate::asset::AssetError;
 use crate::asset::AssetRoot;
 use crate::model::bump_map::{BumpMap, BumpMethod};
+use crate::model::displacement::{Displacement, Subdivision};
+use crate::model::subdivide::subdivided_triangles;
 use crate::model::normal_map::{NormalMap, NormalSpace};
 use crate::model::tangents::TangentMethod;
 use crate::model::TextureSource;
@@ -31,7 +33,26 @@ pub(super) struct BumpMapTable {
     source: SourceSpec,
     scale: Option<Spanned<f32>>,
     method: Option<Spanned<String>>,
+    /// Parallax occlusion's march steps, 8..=64.
+    layers: Option<Spanned<u32>>,
     flip_y: Option<bool>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct DisplacementTable {
+    source: SourceSpec,
+    scale: Option<Spanned<f32>>,
+    bias: Option<Spanned<f32>>,
+    subdivide: Option<Spanned<SubdivideSpec>>,
+    flip_y: Option<bool>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged, expecting = "`subdivide` must be a number of levels (0..=8) or \"adaptive\"")]
+enum SubdivideSpec {
+    Levels(u32),
+    Named(String),
 }
 
 #[derive(Deserialize)]
@@ -66,18 +87,56 @@ impl Ctx<'_> {
         if let Some(m) = &t.method {
             method = m.get_ref().parse::<BumpMethod>().or_else(|e| self.err(m.span(), e))?;
         }
-        let mut scale = 1.0;
-        if let Some(s) = &t.scale {
-            if !s.get_ref().is_finite() {
-                return self.err(s.span(), format!("bump `scale` must be a finite number, got {}", s.get_ref()));
+        if let (BumpMethod::ParallaxOcclusion { layers }, Some(l)) = (&mut method, &t.layers) {
+            if !(8..=64).contains(l.get_ref()) {
+                return self.err(l.span(), format!("parallax `layers` must be 8..=64, got {}", l.get_ref()));
             }
-            scale = *s.get_ref();
+            *layers = *l.get_ref();
+        } else if let Some(l) = &t.layers {
+            return self.err(l.span(), "`layers` applies to method = \"parallax_occlusion\" only");
         }
+        let scale = self.finite(&t.scale, "bump `scale`", 1.0)?;
         let mut b = BumpMap::new(self.source(root, dir, &span, &t.source)?, scale, method);
         if let Some(f) = t.flip_y {
             b.texture.flip_y = f;
         }
         Ok(b)
+    }
+
+    /// `value` if finite, `default` if absent; NaN and infinities are refused.
+    fn finite(&self, value: &Option<Spanned<f32>>, what: &str, default: f32) -> Result<f32, AssetError> {
+        match value {
+            Some(s) if !s.get_ref().is_finite() => self.err(s.span(), format!("{what} must be a finite number, got {}", s.get_ref())),
+            Some(s) => Ok(*s.get_ref()),
+            None => Ok(default),
+        }
+    }
+
+    /// The object's displacement map, applied to every material of its mesh. `subdivide`
+    /// is checked against the mesh's triangle count here, before anything is subdivided.
+    pub(super) fn displacement(&self, root: &AssetRoot, dir: &Path, t: &Spanned<DisplacementTable>, triangles: usize) -> Result<Displacement, AssetError> {
+        let span = t.span();
+        let t = t.get_ref();
+        let scale = self.finite(&t.scale, "displacement `scale`", 1.0)?;
+        let bias = self.finite(&t.bias, "displacement `bias`", 0.0)?;
+        let subdivide = match &t.subdivide {
+            None => Subdivision::Adaptive,
+            Some(s) => match s.get_ref() {
+                SubdivideSpec::Levels(n) => {
+                    if let Err(e) = subdivided_triangles(triangles, *n) {
+                        return self.err(s.span(), e.to_string());
+                    }
+                    Subdivision::Levels(*n)
+                }
+                SubdivideSpec::Named(a) if a == "adaptive" => Subdivision::Adaptive,
+                SubdivideSpec::Named(a) => return self.err(s.span(), format!("`subdivide` is a number of levels or \"adaptive\", not `{a}`")),
+            },
+        };
+        let mut d = Displacement::new(self.source(root, dir, &span, &t.source)?, scale, bias, subdivide);
+        if let Some(f) = t.flip_y {
+            d.texture.flip_y = f;
+        }
+        Ok(d)
     }
 
     /// The object's normal map, applied to every material of its mesh.

@@ -25,6 +25,8 @@
 //! [[object]]                      # at least one, unless the environment draws a skybox
 //! mesh = "cube.obj"               # relative to the scene file, or quad, plane, cube, sphere
 //! unlit = false                   # true: Kd and the textures only
+//! alpha = "blend"                 # opaque, cutout or blend: over MTL `d` (< 1 blends) and `map_d`
+//!                                 # (hard masks cut out, soft ones blend)
 //! normals = "auto"                # auto (vn, else `s` groups, else 30° creases), flat, smooth
 //!                                 # or { crease_angle = 45.0 } (degrees, 0..=180); see `model::normals`
 //! translate = [0.0, 0.0, 0.0]     # the model matrix is T·R·S
@@ -60,7 +62,15 @@
 //! [object.bump_map]               # a height field (red channel); see `model::bump_map`
 //! source = "heights.png"          # or { height_bumps = { size = 256, cells = 4 } }
 //! scale = 1.0                     # derivatives: world height of 1.0; normal_map: per texel
-//! method = "derivatives"          # or "normal_map" (made on the GPU at load)
+//! method = "derivatives"          # or "normal_map" (made on the GPU at load), or
+//!                                 # "parallax_occlusion" (scale: world depth of a stored 0)
+//! layers = 32                     # parallax occlusion's march steps, 8..=64
+//! [object.displacement]           # the geometry moves along the normal; see `model::displacement`
+//! source = "heights.png"          # or { height_bumps = { size = 256, cells = 4 } }
+//! scale = 1.0                     # world distance of a stored 1.0
+//! bias = 0.0                      # world distance added to every height
+//! subdivide = "adaptive"          # hardware tessellation, or N: N levels of midpoint subdivision
+//!                                 # on the CPU (0..=8, at most 16M triangles)
 //! ```
 
 use std::path::Path;
@@ -73,6 +83,7 @@ use super::normals::{NormalMode, NormalsSpec};
 use super::primitives;
 use super::transform::{Rotation, Transform};
 use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
+use super::material_maps::{AlphaMode, UnitRole};
 use super::scene::{load_mesh_with, CameraSpec, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y};
 use crate::asset::obj::ObjOptions;
 use crate::asset::AssetRoot;
@@ -140,6 +151,9 @@ struct ObjectTable {
     environment: Option<Spanned<env::ObjectEnvTable>>,
     normal_map: Option<Spanned<maps::NormalMapTable>>,
     bump_map: Option<Spanned<maps::BumpMapTable>>,
+    displacement: Option<Spanned<maps::DisplacementTable>>,
+    /// "opaque", "cutout" or "blend" for every material, over what MTL `d` and `map_d` say.
+    alpha: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -478,9 +492,12 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
         let units = o.texture.iter().map(|t| cx.unit(&root, dir, t)).collect::<Result<Vec<_>, _>>()?;
         let normal_map = o.normal_map.as_ref().map(|t| cx.normal_map(&root, dir, t)).transpose()?;
         let bump_map = o.bump_map.as_ref().map(|t| cx.bump_map(&root, dir, t)).transpose()?;
+        let displacement = o.displacement.as_ref().map(|t| cx.displacement(&root, dir, t, mesh.indices.len() / 3)).transpose()?;
         for m in &mut mesh.materials {
             if !o.texture.is_empty() {
-                m.units = units.clone();
+                // The scene's units replace the colour units; map_Ks and the like stay.
+                m.units.retain(|u| u.role != UnitRole::Color);
+                m.units.splice(0..0, units.iter().cloned());
             }
             m.unlit |= o.unlit;
             if normal_map.is_some() {
@@ -489,6 +506,14 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
             if bump_map.is_some() {
                 m.bump_map = bump_map.clone();
             }
+            if displacement.is_some() {
+                m.displacement = displacement.clone();
+            }
+        }
+        // `subdivide = N` refines the whole mesh once, here (its limits were checked above);
+        // "adaptive" waits for the device, which may fall back to levels of its own.
+        if let Some(crate::model::Subdivision::Levels(n)) = displacement.as_ref().map(|d| d.subdivide) {
+            mesh = crate::model::subdivide(&mesh, n).map_err(|e| AssetError::new(path, None, format!("`{name}`: {e}")))?;
         }
         let transform = cx.transform(o)?;
         let object_env = match &o.environment {
@@ -499,7 +524,11 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
             }
             Some(t) => Some(cx.object_environment(t.get_ref())?),
         };
-        objects.push(Object { name, mesh, transform, environment: object_env });
+        let alpha = match &o.alpha {
+            Some(a) => Some(a.get_ref().parse::<AlphaMode>().or_else(|e| cx.err(a.span(), e))?),
+            None => None,
+        };
+        objects.push(Object { name, mesh, transform, environment: object_env, alpha });
     }
     Ok(Scene { output, ambient, camera, lights, objects, environment })
 }

@@ -1,0 +1,155 @@
+//! The chart of a sweep family (`tangents`): two log-log panels side by side, a figure from
+//! each point's `extra` on the left and its FLIP on the right, both against its absolute
+//! time. Each series (method × params.shape) is a line through its points in sweep order,
+//! coloured by method and marked by shape; the first and last points carry their triangle
+//! counts. The time/accuracy scatter of `plot.rs` fits families whose times are comparable;
+//! a sweep over three decades of mesh size needs logarithmic axes.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::{Family, Point};
+use crate::{Error, Result};
+
+const SIZE: (u32, u32) = (1280, 620);
+/// The figure the left panel shows, from `extra`, and its axis label.
+const LEFT: (&str, &str) = ("angle_mean_deg", "mean angle to the exact normal (degrees)");
+
+fn colour(i: usize) -> RGBColor {
+    [RGBColor(214, 39, 40), RGBColor(255, 127, 14), RGBColor(31, 119, 180), RGBColor(44, 160, 44)][i % 4]
+}
+
+fn shape_of(p: &Point) -> String {
+    p.params.get("shape").and_then(|s| s.as_str()).unwrap_or("").to_string()
+}
+
+/// The (x, y) range of positive values, widened by a margin in log terms.
+fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+    let (lo, hi) = values.filter(|v| *v > 0.0 && v.is_finite()).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+    if lo > hi {
+        return 1e-3..1.0;
+    }
+    lo / 1.6..hi * 1.6
+}
+
+/// A tick value with three significant digits, not f64's full expansion (0.30000000000000004).
+fn tick(v: &f64) -> String {
+    let digits = (2 - v.abs().log10().floor() as i32).clamp(0, 8) as usize;
+    let s = format!("{v:.digits$}");
+    match s.contains('.') {
+        true => s.trim_end_matches('0').trim_end_matches('.').to_string(),
+        false => s,
+    }
+}
+
+fn panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family, y_desc: &str, y: &dyn Fn(&Point) -> f64, legend: bool) -> std::result::Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    let xr = range(f.points.iter().map(|p| p.time_ms));
+    let yr = range(f.points.iter().map(y));
+    let floor = yr.start;
+    let mut chart = ChartBuilder::on(area)
+        .margin(14)
+        .x_label_area_size(44)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xr.clone().log_scale(), yr.log_scale())
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(format!("time to build the frame, ms (CPU; baseline {})", f.baseline))
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 13))
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        // plotters' log axes crowd their minor lines near some decades: only the labelled ones.
+        .light_line_style(WHITE)
+        .draw()
+        .map_err(e)?;
+    let mut methods: Vec<String> = Vec::new();
+    let mut series: Vec<(String, String)> = Vec::new();
+    for p in &f.points {
+        if !methods.contains(&p.method) {
+            methods.push(p.method.clone());
+        }
+        let key = (p.method.clone(), shape_of(p));
+        if !series.contains(&key) {
+            series.push(key);
+        }
+    }
+    let shapes: Vec<String> = series.iter().map(|s| s.1.clone()).fold(Vec::new(), |mut v, s| {
+        if !v.contains(&s) {
+            v.push(s);
+        }
+        v
+    });
+    for (method, shape) in &series {
+        let c = colour(methods.iter().position(|m| m == method).unwrap_or(0));
+        let pts: Vec<&Point> = f.points.iter().filter(|p| &p.method == method && &shape_of(p) == shape).collect();
+        let xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.time_ms.max(xr.start), y(p).max(floor))).collect();
+        let dashed = shapes.iter().position(|s| s == shape).unwrap_or(0) % 2 == 1;
+        let style = c.stroke_width(if dashed { 1 } else { 2 });
+        chart.draw_series(LineSeries::new(xy.clone(), style)).map_err(e)?.label(format!("{method}, {shape}")).legend(move |(x, y)| {
+            PathElement::new([(x, y), (x + 18, y)], c.stroke_width(if dashed { 1 } else { 2 }))
+        });
+        if dashed {
+            chart.draw_series(xy.iter().map(|&(x, y)| TriangleMarker::new((x, y), 6, c.filled()))).map_err(e)?;
+        } else {
+            chart.draw_series(xy.iter().map(|&(x, y)| Circle::new((x, y), 4, c.filled()))).map_err(e)?;
+        }
+        for (p, &(x, y)) in pts.iter().zip(&xy).filter(|(p, _)| std::ptr::eq(**p, pts[0]) || std::ptr::eq(**p, pts[pts.len() - 1])) {
+            if let Some(t) = p.params.get("triangles") {
+                let style = ("sans-serif", 10).into_font().color(&RGBColor(70, 70, 70));
+                chart.draw_series(std::iter::once(EmptyElement::at((x, y)) + Text::new(format!("{t}"), (6, -12), style))).map_err(e)?;
+            }
+        }
+    }
+    if !legend {
+        return Ok(());
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 12))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(e)?;
+    Ok(())
+}
+
+fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Family) -> std::result::Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|x| x.to_string())?;
+    let root = root.titled(&f.title, ("sans-serif", 22)).map_err(|x| x.to_string())?;
+    let panels = root.split_evenly((1, 2));
+    let left = |p: &Point| p.extra.get(LEFT.0).and_then(|v| v.as_f64()).unwrap_or(0.0);
+    panel(&panels[0], f, LEFT.1, &left, true)?;
+    // The same series as on the left, so one legend serves both.
+    panel(&panels[1], f, "FLIP mean vs analytic render (interior)", &|p: &Point| p.flip, false)?;
+    root.present().map_err(|x| x.to_string())
+}
+
+/// The chart as SVG text.
+pub fn svg(f: &Family) -> Result<String> {
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
+        draw(root, f).map_err(|e| Error::Usage(format!("drawing {}.svg: {e}", f.name)))?;
+    }
+    Ok(out)
+}
+
+/// The chart as PNG bytes.
+pub fn png(f: &Family) -> Result<Vec<u8>> {
+    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
+        draw(root, f).map_err(|e| Error::Usage(format!("drawing {}.png: {e}", f.name)))?;
+    }
+    let img = image::RgbImage::from_raw(SIZE.0, SIZE.1, rgb).ok_or_else(|| Error::Usage("chart buffer size".into()))?;
+    crate::diff::png_bytes(&img).map_err(|source| Error::Io { path: format!("{}.png", f.name).into(), source })
+}
