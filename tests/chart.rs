@@ -142,6 +142,10 @@ fn quick_cubemaps_chart_is_valid_and_its_orderings_hold() {
 #[test]
 fn quick_tangents_chart_measures_the_seeds_claim() {
     let dir = tempfile::tempdir().unwrap();
+    // A family an earlier run left: the index keeps it (read back from its JSON).
+    std::fs::create_dir_all(dir.path().join("charts")).unwrap();
+    let earlier = r#"{"name": "mips", "title": "earlier <mips>", "note": "n", "reference": "r", "baseline": "b", "device": "d", "points": []}"#;
+    std::fs::write(dir.path().join("charts/mips.json"), earlier).unwrap();
     let started = std::time::Instant::now();
     let o = common::ashlar(dir.path(), &["chart", "tangents", "--quick", "--out-dir", "charts"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -150,7 +154,10 @@ fn quick_tangents_chart_measures_the_seeds_claim() {
     let svg = std::fs::read_to_string(out.join("tangents.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.contains("mikktspace, torus"));
     assert!(image::open(out.join("tangents.png")).unwrap().width() > 0);
-    assert!(std::fs::read_to_string(out.join("index.html")).unwrap().contains("src=\"tangents.svg\""));
+    let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(index.contains("src=\"tangents.svg\""));
+    let (mips, tangents) = (index.find("src=\"mips.svg\"").expect("the earlier family stays"), index.find("src=\"tangents.svg\"").unwrap());
+    assert!(mips < tangents && index.contains("earlier &lt;mips&gt;"), "in FAMILIES order, escaped");
     let f = family(&out, "tangents");
     assert_eq!(f["quick"], true);
     for p in f["points"].as_array().unwrap() {
@@ -237,7 +244,7 @@ fn quick_bump_chart_orders_the_methods() {
     let adaptive = one("displacement, adaptive");
     let (label, pipelines) = (adaptive["params"]["label"].as_str().unwrap(), adaptive["extra"]["pipelines"].as_str().unwrap());
     match label {
-        "adaptive (tessellated)" => assert!(pipelines.contains("+displacement (tessellated)"), "{pipelines}"),
+        "adaptive (tessellated)" => assert!(pipelines.contains("+displacement (tessellated"), "{pipelines}"),
         l => assert!(l.starts_with("adaptive (fell back to ") && pipelines.contains("+displacement (subdivided)"), "{l}: {pipelines}"),
     }
 }

@@ -166,7 +166,7 @@ fn adaptive_displacement_tessellates_with_glslang_and_falls_back_with_naga() {
         let (f, _, made) = renderer.render_reported(&s).unwrap();
         let e = error(&f);
         eprintln!("{compiler:?}: {e:.4}; {made:?}");
-        let want = if compiler == ShaderCompiler::Glslang { "+displacement (tessellated)" } else { "+displacement (subdivided)" };
+        let want = if compiler == ShaderCompiler::Glslang { "+displacement (tessellated, edges of 8 px)" } else { "+displacement (subdivided)" };
         assert!(made[0].contains(want), "{compiler:?}: {made:?}");
         errors.push(e);
         drop(renderer);

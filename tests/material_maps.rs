@@ -139,3 +139,25 @@ fn map_d_cuts_out_hard_masks_and_the_hole_shows_what_is_behind() {
     drop(renderer);
     common::finish(ctx);
 }
+
+#[test]
+fn scene_units_with_a_role_replace_the_mtl_units_of_that_role_only() {
+    let dir = common::target_dir().join("material-maps-scene");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("q.obj"), "mtllib q.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl m\nf 1/1 2/2 3/3 4/4\n").unwrap();
+    std::fs::write(dir.join("q.mtl"), "newmtl m\nKs 1 1 1\nmap_Kd kd.png\nmap_Ks ks.png\n").unwrap();
+    for f in ["kd.png", "ks.png"] {
+        image::RgbaImage::from_pixel(2, 2, image::Rgba([200, 200, 200, 255])).save(dir.join(f)).unwrap();
+    }
+    let scene = "[[object]]\nmesh = \"q.obj\"\n[[object.texture]]\nsource = { color = [0.2, 0.2, 0.2, 1.0] }\nrole = \"shininess\"\nchannel = \"r\"\n";
+    std::fs::write(dir.join("s.toml"), scene).unwrap();
+    let s = Scene::load(&dir.join("s.toml")).unwrap();
+    let m = &s.objects[0].mesh.materials[0];
+    let roles: Vec<_> = m.units.iter().map(|u| (u.role, u.channel)).collect();
+    assert_eq!(roles, [(UnitRole::Color, None), (UnitRole::Shininess, Some(Channel::R)), (UnitRole::Specular, None)]);
+    assert_eq!(m.units[1].texture.color_space, ashlar::model::ColorSpace::Linear, "shininess is data");
+    let bad = "[[object]]\nmesh = \"q.obj\"\n[[object.texture]]\nsource = \"kd.png\"\nrole = \"gloss\"\n";
+    std::fs::write(dir.join("bad.toml"), bad).unwrap();
+    let e = Scene::load(&dir.join("bad.toml")).unwrap_err().to_string();
+    assert!(e.contains("bad.toml:3") && e.contains("gloss") && e.contains("specular"), "{e}");
+}

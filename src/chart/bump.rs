@@ -229,7 +229,7 @@ fn mean_abs_linear(a: &RgbImage, b: &RgbImage) -> f64 {
 /// What the adaptive point really drew, from the render's report: tessellated, or how many
 /// levels of CPU subdivision stood in for it (from the displaced triangle count).
 fn adaptive_label(report: &[String], base_triangles: usize) -> String {
-    if report.iter().any(|l| l.contains("+displacement (tessellated)")) {
+    if report.iter().any(|l| l.contains("+displacement (tessellated")) {
         return "adaptive (tessellated)".into();
     }
     let triangles = report.iter().find_map(|l| l.strip_prefix("displacement of bumps: ")?.split(' ').next()?.parse::<usize>().ok());
@@ -394,7 +394,7 @@ mod tests {
     fn the_adaptive_label_says_what_the_report_says() {
         let fell_back = ["pipelines: units0+displacement (subdivided)".to_string(), "displacement of bumps: 8192 triangles, 0 shared positions; ...".into()];
         assert_eq!(adaptive_label(&fell_back, 2), "adaptive (fell back to 6 levels)");
-        assert_eq!(adaptive_label(&["pipelines: units0+displacement (tessellated)".to_string()], 2), "adaptive (tessellated)");
+        assert_eq!(adaptive_label(&["pipelines: units0+displacement (tessellated, edges of 8 px)".to_string()], 2), "adaptive (tessellated)");
         assert_eq!(adaptive_label(&["pipelines: units0".to_string()], 2), "adaptive (pipeline not reported)");
     }
 }

@@ -217,22 +217,30 @@ fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
+/// The index of every family in `dir`: those just run, and those an earlier run left there
+/// (read back from their JSON), in [`FAMILIES`] order, so a run of one family keeps the rest.
 fn write_index(dir: &Path, families: &[Family]) -> Result<()> {
     let mut html = String::from(
         "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>ashlar: speed against accuracy</title>\n\
          <style>body{font-family:sans-serif;max-width:980px;margin:2em auto;color:#222}img{max-width:100%;border:1px solid #ccc}\
          p.meta{color:#666;font-size:90%}</style></head><body>\n<h1>ashlar: speed against accuracy</h1>\n",
     );
-    for f in families {
+    for name in FAMILIES {
+        let fields = match families.iter().find(|f| f.name == *name) {
+            Some(f) => [f.title.clone(), f.note.clone(), f.reference.clone(), f.baseline.clone(), f.device.clone()],
+            None => {
+                let Ok(text) = std::fs::read_to_string(dir.join(format!("{name}.json"))) else { continue };
+                let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else {
+                    log::warn!("{}/{name}.json does not parse; left out of the index", dir.display());
+                    continue;
+                };
+                ["title", "note", "reference", "baseline", "device"].map(|k| v[k].as_str().unwrap_or_default().to_string())
+            }
+        };
+        let [title, note, reference, baseline, device] = fields.map(|f| escape(&f));
         html.push_str(&format!(
-            "<section id=\"{0}\"><h2>{1}</h2>\n<img src=\"{0}.svg\" alt=\"{1}\">\n<p>{2}</p>\n<p class=\"meta\">Reference: {3}. Baseline: {4}. Device: {5}. \
-             <a href=\"{0}.json\">{0}.json</a>, <a href=\"{0}.png\">{0}.png</a>.</p></section>\n",
-            f.name,
-            escape(&f.title),
-            escape(&f.note),
-            escape(&f.reference),
-            escape(&f.baseline),
-            escape(&f.device)
+            "<section id=\"{name}\"><h2>{title}</h2>\n<img src=\"{name}.svg\" alt=\"{title}\">\n<p>{note}</p>\n<p class=\"meta\">Reference: {reference}. Baseline: {baseline}. Device: {device}. \
+             <a href=\"{name}.json\">{name}.json</a>, <a href=\"{name}.png\">{name}.png</a>.</p></section>\n"
         ));
     }
     html.push_str("</body></html>\n");

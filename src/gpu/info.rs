@@ -53,6 +53,16 @@ pub fn describe(instance: &Instance, adapters: &[Adapter], chosen: Option<usize>
         .unwrap();
         writeln!(
             s,
+            "    tessellation:   {}",
+            if a.features.tessellation_shader {
+                format!("up to level {}, {} control points (adaptive displacement)", l.max_tessellation_generation_level, l.max_tessellation_patch_size)
+            } else {
+                "unsupported (adaptive displacement falls back to CPU subdivision)".into()
+            }
+        )
+        .unwrap();
+        writeln!(
+            s,
             "    MSAA samples:   color {} / depth {}",
             samples(l.framebuffer_color_sample_counts),
             samples(l.framebuffer_depth_sample_counts)

@@ -148,14 +148,16 @@ pub struct SeamGap {
     pub unwelded: f64,
 }
 
-/// Displaces every vertex of `mesh` on the CPU (level 0 of `heights`, in the mesh's own
-/// units) both ways and measures the gaps at shared positions.
-pub fn seam_gap(mesh: &Mesh, welded: &Welded, heights: &TexelImage, flip_y: bool, scale: f32, bias: f32) -> SeamGap {
+/// Displaces every vertex of `mesh`, placed by `model`, on the CPU (level 0 of `heights`, in
+/// world units as the shaders do) both ways and measures the gaps at shared positions.
+pub fn seam_gap(mesh: &Mesh, model: glam::Mat4, welded: &Welded, heights: &TexelImage, flip_y: bool, scale: f32, bias: f32) -> SeamGap {
     let lead = leaders(mesh);
     let uvs = mesh.texcoords.as_deref();
+    let model = model.as_dmat4();
+    let normal_matrix = glam::DMat3::from_mat4(model).inverse().transpose();
     let moved = |p: [f32; 3], uv: [f32; 2], dir: [f32; 3]| {
-        let d = glam::Vec3::from(dir).as_dvec3().normalize_or_zero();
-        glam::Vec3::from(p).as_dvec3() + d * (sample_height(heights, uv, flip_y) * scale as f64 + bias as f64)
+        let d = (normal_matrix * glam::Vec3::from(dir).as_dvec3()).normalize_or_zero();
+        model.transform_point3(glam::Vec3::from(p).as_dvec3()) + d * (sample_height(heights, uv, flip_y) * scale as f64 + bias as f64)
     };
     let mut gap = SeamGap { welded: 0.0, unwelded: 0.0 };
     for i in 0..mesh.positions.len() {
@@ -224,7 +226,7 @@ mod tests {
         let corner = glam::Vec3::from(w.dir[0]);
         assert!((corner.abs() - glam::Vec3::splat(1.0 / 3f32.sqrt())).length() < 1e-5, "{corner}");
         let heights = crate::model::bump_map::height_bumps(16, 2);
-        let gap = seam_gap(&mesh, &w, &heights, true, 0.2, 0.05);
+        let gap = seam_gap(&mesh, glam::Mat4::from_scale(glam::Vec3::splat(2.0)), &w, &heights, true, 0.2, 0.05);
         assert_eq!(gap.welded, 0.0);
         assert!(gap.unwelded > 0.01, "{gap:?}");
     }

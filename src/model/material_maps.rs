@@ -41,8 +41,23 @@ impl UnitRole {
     }
 
     /// Whether texels are colours (sRGB) rather than data.
-    fn is_color(self) -> bool {
+    pub fn is_color(self) -> bool {
         !matches!(self, Self::Shininess | Self::Alpha)
+    }
+}
+
+impl std::str::FromStr for UnitRole {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "color" => Ok(Self::Color),
+            "ambient" => Ok(Self::Ambient),
+            "specular" => Ok(Self::Specular),
+            "shininess" => Ok(Self::Shininess),
+            "emission" => Ok(Self::Emission),
+            "alpha" => Ok(Self::Alpha),
+            _ => Err(format!("unknown texture `role` `{s}`; expected color, ambient, specular, shininess, emission or alpha")),
+        }
     }
 }
 
@@ -82,6 +97,20 @@ impl Channel {
             "m" => Some(Self::A),
             "l" => Some(Self::Luminance),
             _ => None,
+        }
+    }
+}
+
+impl std::str::FromStr for Channel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "r" => Ok(Self::R),
+            "g" => Ok(Self::G),
+            "b" => Ok(Self::B),
+            "a" => Ok(Self::A),
+            "luminance" => Ok(Self::Luminance),
+            _ => Err(format!("unknown texture `channel` `{s}`; expected r, g, b, a or luminance")),
         }
     }
 }

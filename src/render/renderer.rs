@@ -269,6 +269,7 @@ impl<'c> Renderer<'c> {
         let max_level = device.limits().max_tessellation_generation_level as f32;
         let frame = FrameUniforms::new(&camera, aspect, scene.ambient, &scene.lights_for(&camera));
         gpu.set_frame(&frame.with_viewport(extent.width, extent.height, TESS_EDGE_PIXELS, max_level))?;
+        let tessellated = format!("+displacement (tessellated, edges of {TESS_EDGE_PIXELS} px)");
         let names: Vec<String> = pipelines
             .keys()
             .map(|p| {
@@ -279,7 +280,7 @@ impl<'c> Renderer<'c> {
                     super::streams::NormalKind::Bump => "+bump (derivatives)",
                     super::streams::NormalKind::Parallax => "+parallax occlusion",
                     super::streams::NormalKind::Displaced => "+displacement (subdivided)",
-                    super::streams::NormalKind::Tessellated => "+displacement (tessellated)",
+                    super::streams::NormalKind::Tessellated => &tessellated,
                 };
                 let alpha = match p.alpha {
                     AlphaMode::Opaque => "",

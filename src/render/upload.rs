@@ -326,9 +326,9 @@ fn seam_report(o: &Object, max_texture: u32) -> Option<String> {
         Err(e) => return Some(format!("displacement of {}: seams not measured ({e})", o.name)),
     };
     let w = welded(&o.mesh);
-    let gap = seam_gap(&o.mesh, &w, &heights, d.texture.flip_y, d.scale, d.bias);
+    let gap = seam_gap(&o.mesh, o.transform, &w, &heights, d.texture.flip_y, d.scale, d.bias);
     Some(format!(
-        "displacement of {}: {} triangles, {} shared positions; largest seam gap {:.3e} (unwelded it would be {:.3e}), in the mesh's units",
+        "displacement of {}: {} triangles, {} shared positions; largest seam gap {:.3e} (unwelded it would be {:.3e}), world units",
         o.name,
         o.mesh.indices.len() / 3,
         w.shared,

@@ -47,6 +47,9 @@
 //! lod_bias = 0.0                  # also min_lod, max_lod
 //! color_space = "srgb"            # srgb (colour maps) or linear (data maps)
 //! levels = ["l1.png", "l2.png"]   # optional: each mip level as its own image
+//! role = "color"                  # what it scales: color (combined), or ambient, specular,
+//!                                 # shininess, emission, alpha (multiplied; MTL's map_Ka...map_d)
+//! channel = "luminance"           # shininess and alpha: r, g, b, a or luminance
 //! [object.environment]            # look up the scene's environment (or the MTL's refl)
 //! mode = "reflect"                # reflect, refract, fresnel or position
 //! ior = 1.5
@@ -83,7 +86,7 @@ use super::normals::{NormalMode, NormalsSpec};
 use super::primitives;
 use super::transform::{Rotation, Transform};
 use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
-use super::material_maps::{AlphaMode, UnitRole};
+use super::material_maps::{AlphaMode, Channel, UnitRole};
 use super::scene::{load_mesh_with, CameraSpec, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y};
 use crate::asset::obj::ObjOptions;
 use crate::asset::AssetRoot;
@@ -226,6 +229,10 @@ struct TextureTable {
     min_lod: Option<f32>,
     max_lod: Option<f32>,
     color_space: Option<String>,
+    /// What the unit scales: color (the default), ambient, specular, shininess, emission, alpha.
+    role: Option<String>,
+    /// The channel a shininess or alpha unit reads: r, g, b, a or luminance.
+    channel: Option<String>,
     /// Mip levels 1.. as their own images (the seed's `level` parameter).
     #[serde(default)]
     levels: Vec<SourceSpec>,
@@ -307,6 +314,16 @@ impl Ctx<'_> {
             Some(other) => return bad(format!("unknown color_space `{other}`; expected srgb or linear")),
         }
         let mut unit = TextureUnit::new(texture);
+        if let Some(r) = &t.role {
+            unit.role = r.parse::<UnitRole>().map_err(err)?;
+            // Shininess and alpha are data unless the file says otherwise.
+            if !unit.role.is_color() && t.color_space.is_none() {
+                unit.texture.color_space = ColorSpace::Linear;
+            }
+        }
+        if let Some(c) = &t.channel {
+            unit.channel = Some(c.parse::<Channel>().map_err(err)?);
+        }
         if let Some(m) = &t.mag_filter {
             unit.sampler.mag = m.parse().map_err(err)?;
         }
@@ -495,9 +512,14 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
         let displacement = o.displacement.as_ref().map(|t| cx.displacement(&root, dir, t, mesh.indices.len() / 3)).transpose()?;
         for m in &mut mesh.materials {
             if !o.texture.is_empty() {
-                // The scene's units replace the colour units; map_Ks and the like stay.
-                m.units.retain(|u| u.role != UnitRole::Color);
+                // The scene's units replace the MTL's units of the roles they have (a scene
+                // that only adds a specular map keeps map_Kd); the colour units come first.
+                m.units.retain(|u| !units.iter().any(|s| s.role == u.role));
                 m.units.splice(0..0, units.iter().cloned());
+                m.units.sort_by_key(|u| u.role != UnitRole::Color);
+                if units.iter().any(|u| u.role == UnitRole::Alpha) && m.alpha == AlphaMode::Opaque {
+                    m.alpha = AlphaMode::Cutout;
+                }
             }
             m.unlit |= o.unlit;
             if normal_map.is_some() {
