@@ -226,7 +226,7 @@ fn a_tessellated_cube_stays_closed_and_matches_the_subdivided_one() {
 fn a_corrupt_disp_file_is_a_warning_naming_it_and_the_material_and_is_dropped() {
     let dir = common::target_dir().join("displacement-corrupt");
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("q.obj"), "mtllib q.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl rock\nf 1/1 2/2 3/3 4/4\n").unwrap();
+    common::quad_obj(&dir, "rock");
     std::fs::write(dir.join("q.mtl"), "newmtl rock\nKd 0.8 0.8 0.8\ndisp -mm 0 0.2 heights.png\n").unwrap();
     std::fs::write(dir.join("heights.png"), b"\x89PNG\r\n\x1a\nnot really").unwrap();
     let _ = std::fs::remove_file(dir.join("out.png"));

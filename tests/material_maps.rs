@@ -144,7 +144,7 @@ fn map_d_cuts_out_hard_masks_and_the_hole_shows_what_is_behind() {
 fn scene_units_with_a_role_replace_the_mtl_units_of_that_role_only() {
     let dir = common::target_dir().join("material-maps-scene");
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("q.obj"), "mtllib q.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl m\nf 1/1 2/2 3/3 4/4\n").unwrap();
+    common::quad_obj(&dir, "m");
     std::fs::write(dir.join("q.mtl"), "newmtl m\nKs 1 1 1\nmap_Kd kd.png\nmap_Ks ks.png\n").unwrap();
     for f in ["kd.png", "ks.png"] {
         image::RgbaImage::from_pixel(2, 2, image::Rgba([200, 200, 200, 255])).save(dir.join(f)).unwrap();

@@ -130,3 +130,10 @@ pub fn noise(w: u32, h: u32, seed: u32) -> Vec<u8> {
         })
         .collect()
 }
+
+/// Writes `q.obj` into `dir`: a 2×2 quad facing +Z with UVs 0..1, using material `material`
+/// from `q.mtl` (which the caller writes).
+pub fn quad_obj(dir: &std::path::Path, material: &str) {
+    let obj = format!("mtllib q.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl {material}\nf 1/1 2/2 3/3 4/4\n");
+    std::fs::write(dir.join("q.obj"), obj).unwrap();
+}
