@@ -11,6 +11,7 @@ pub mod material_maps;
 mod mesh;
 pub mod normal_map;
 mod normals;
+pub mod noise;
 pub mod primitives;
 mod sampler;
 mod scene;
