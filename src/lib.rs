@@ -23,6 +23,7 @@ mod env;
 mod error;
 pub mod gpu;
 pub mod model;
+mod noise_cli;
 mod obj2json;
 pub mod render;
 
@@ -35,7 +36,7 @@ pub use gpu::{
 };
 pub use model::Scene;
 pub use obj2json::convert as obj2json;
-pub use render::{render, Frame, HostDepth, HostTarget, Prepared, PreparedScene, RenderOptions, Renderer, Target, Timings};
+pub use render::{noise_gpu_exact, noise_on_cpu, noise_on_gpu, render, Frame, HostDepth, HostTarget, Prepared, PreparedScene, RenderOptions, Renderer, Target, Timings};
 
 /// CPU references that `ashlar chart` and the stability tests measure renders against.
 pub mod reference {
@@ -49,5 +50,6 @@ pub mod cli {
     pub use crate::chart::{run as chart, ChartArgs};
     pub use crate::cubemap_cli::{run as cubemap, CubeLayout, CubemapArgs};
     pub use crate::diff::cli::{run as diff, DiffArgs};
+    pub use crate::noise_cli::{run as noise, NoiseArgs, NoiseFormat};
     pub use crate::obj2json::{run as obj2json, Obj2JsonArgs};
 }

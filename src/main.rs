@@ -44,6 +44,9 @@ enum Command {
     Chart(ashlar::cli::ChartArgs),
     /// Convert an equirectangular image, cross or faces into a cube, written as a cross or faces
     Cubemap(ashlar::cli::CubemapArgs),
+    /// Sample the fractal value noise on a grid and write it as PNG, 16-bit PNG, EXR or raw f32
+    /// (with --dims 1 --format png: a plot of each octave and their sum)
+    Noise(ashlar::cli::NoiseArgs),
 }
 
 #[derive(clap::Args)]
@@ -119,6 +122,7 @@ fn main() -> ExitCode {
         Command::Chart(args) => ashlar::cli::chart(&args),
         Command::Obj2json(args) => ashlar::cli::obj2json(&args),
         Command::Cubemap(args) => ashlar::cli::cubemap(&args),
+        Command::Noise(args) => ashlar::cli::noise(&args),
         Command::Diff(args) => ashlar::cli::diff(&args).map(|code| {
             if code != 0 {
                 std::process::exit(code);

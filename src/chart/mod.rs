@@ -18,7 +18,8 @@ pub(crate) mod filters;
 mod loglog;
 mod mips;
 mod msaa;
-mod plot;
+// pub(crate): `ashlar noise` draws its 1D plot with the same font setup.
+pub(crate) mod plot;
 pub(crate) mod reference;
 mod tangent_bake;
 mod tangent_surfaces;
