@@ -101,3 +101,42 @@ impl Drop for Buffer {
         unsafe { self.device.raw.destroy_buffer(self.raw, None) };
     }
 }
+
+/// One side of a buffer barrier: the stages and accesses before or after it.
+#[derive(Clone, Copy, Debug)]
+pub struct BufferAccess {
+    /// The pipeline stages.
+    pub stage: vk::PipelineStageFlags2,
+    /// The memory accesses.
+    pub access: vk::AccessFlags2,
+}
+
+impl BufferAccess {
+    /// A compute shader's storage writes.
+    pub const COMPUTE_WRITE: Self = Self { stage: vk::PipelineStageFlags2::COMPUTE_SHADER, access: vk::AccessFlags2::SHADER_STORAGE_WRITE };
+    /// A transfer's writes (copies into the buffer).
+    pub const TRANSFER_WRITE: Self = Self { stage: vk::PipelineStageFlags2::TRANSFER, access: vk::AccessFlags2::TRANSFER_WRITE };
+    /// The host's reads, after the submit is waited for.
+    pub const HOST_READ: Self = Self { stage: vk::PipelineStageFlags2::HOST, access: vk::AccessFlags2::HOST_READ };
+}
+
+/// Records a barrier making `src` writes to the first `size` bytes of `buffer` visible to `dst`
+/// (one queue family, no ownership transfer).
+///
+/// # Safety
+/// `cmd` must be a command buffer of `device` in the recording state, outside a render pass,
+/// and `buffer` a live buffer of `device` that outlives the command buffer's execution.
+pub unsafe fn record_buffer_barrier(device: &Device, cmd: vk::CommandBuffer, buffer: vk::Buffer, size: vk::DeviceSize, src: BufferAccess, dst: BufferAccess) {
+    let barrier = [vk::BufferMemoryBarrier2::default()
+        .buffer(buffer)
+        .offset(0)
+        .size(size)
+        .src_stage_mask(src.stage)
+        .src_access_mask(src.access)
+        .dst_stage_mask(dst.stage)
+        .dst_access_mask(dst.access)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)];
+    // SAFETY: the caller guarantees `cmd` is recording outside a render pass and `buffer` lives.
+    unsafe { device.raw.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().buffer_memory_barriers(&barrier)) };
+}

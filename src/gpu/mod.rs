@@ -30,6 +30,7 @@ pub use gpu_allocator::MemoryLocation;
 
 pub use adapter::Adapter;
 pub use buffer::Buffer;
+pub(crate) use buffer::{record_buffer_barrier, BufferAccess};
 pub use context::{Context, ContextOptions, HostVulkan};
 pub use device::Device;
 pub use error::GpuError;

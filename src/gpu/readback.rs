@@ -5,6 +5,7 @@
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
+use super::buffer::{record_buffer_barrier, BufferAccess};
 use super::buffer::Buffer;
 use super::error::GpuError;
 use super::image::{Access, Image, ImageKind};
@@ -82,18 +83,8 @@ impl Readback {
         unsafe {
             device.raw.cmd_copy_image_to_buffer(cmd, image.raw(), vk::ImageLayout::TRANSFER_SRC_OPTIMAL, self.buffer.raw(), &[region]);
         }
-        let to_host = [vk::BufferMemoryBarrier2::default()
-            .buffer(self.buffer.raw())
-            .size(vk::WHOLE_SIZE)
-            .src_stage_mask(vk::PipelineStageFlags2::TRANSFER)
-            .src_access_mask(vk::AccessFlags2::TRANSFER_WRITE)
-            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-            .dst_access_mask(vk::AccessFlags2::HOST_READ)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)];
-        let dep = vk::DependencyInfo::default().buffer_memory_barriers(&to_host);
-        // SAFETY: `cmd` is recording.
-        unsafe { device.raw.cmd_pipeline_barrier2(cmd, &dep) };
+        // SAFETY: `cmd` is recording outside a render pass; the readback owns the buffer.
+        unsafe { record_buffer_barrier(device, cmd, self.buffer.raw(), vk::WHOLE_SIZE, BufferAccess::TRANSFER_WRITE, BufferAccess::HOST_READ) };
     }
 
     /// The texels, row by row from the top (slice by slice for 3D), after the submit that

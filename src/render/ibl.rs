@@ -12,6 +12,7 @@ use ash::vk;
 use super::environment::cube_sampler;
 use super::shaders;
 use crate::gpu::compute::ComputePipeline;
+use crate::gpu::{record_buffer_barrier, BufferAccess};
 use crate::gpu::descriptors::{write_image, write_sampler, DescriptorPool, write_buffer};
 use crate::gpu::{full_mip_count, image_barrier as transition, Access, Context, Device, GpuError, Image, ImageDesc};
 use crate::gpu::{MipPath, Pass, SamplerCache, Staging, Texture, View};
@@ -153,18 +154,9 @@ impl Pass for ShPass {
     fn record(&self, device: &Device, cmd: vk::CommandBuffer) {
         // SAFETY: as for the glossy pass; one workgroup reduces the whole level.
         unsafe { self.ibl.sh.dispatch(cmd, &[self.set], bytemuck::bytes_of(&self.push), [64, 1, 1], [64, 1, 1]) };
-        let barrier = [vk::BufferMemoryBarrier2::default()
-            .buffer(self.buffer)
-            .offset(0)
-            .size(SH_BYTES)
-            .src_stage_mask(vk::PipelineStageFlags2::COMPUTE_SHADER)
-            .src_access_mask(vk::AccessFlags2::SHADER_STORAGE_WRITE)
-            .dst_stage_mask(vk::PipelineStageFlags2::FRAGMENT_SHADER)
-            .dst_access_mask(vk::AccessFlags2::UNIFORM_READ)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)];
-        // SAFETY: `cmd` is recording outside a render pass.
-        unsafe { device.raw.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().buffer_memory_barriers(&barrier)) };
+        let uniform_read = BufferAccess { stage: vk::PipelineStageFlags2::FRAGMENT_SHADER, access: vk::AccessFlags2::UNIFORM_READ };
+        // SAFETY: `cmd` is recording outside a render pass; the environment owns the buffer.
+        unsafe { record_buffer_barrier(device, cmd, self.buffer, SH_BYTES, BufferAccess::COMPUTE_WRITE, uniform_read) };
     }
 }
 

@@ -20,6 +20,7 @@ use gpu_allocator::MemoryLocation;
 
 use super::shaders;
 use crate::gpu::descriptors::{write_buffer, DescriptorPool};
+use crate::gpu::{record_buffer_barrier, BufferAccess};
 use crate::gpu::{Buffer, Context, GpuError};
 use crate::model::noise::{Interp, Noise};
 use crate::{Error, Result};
@@ -121,18 +122,8 @@ pub fn noise_on_gpu(ctx: &Context, noise: &Noise, size: [u32; 3], origin: [f64; 
         // SAFETY: `one_shot` hands a recording command buffer outside a render pass and waits for
         // it before returning; the set, its buffer and the pipeline live past that.
         unsafe { pipeline.dispatch(cmd, &[set], bytemuck::bytes_of(&push), [gx * LOCAL, gy as u32, 1], [LOCAL, 1, 1]) };
-        let barrier = [vk::BufferMemoryBarrier2::default()
-            .buffer(buffer.raw())
-            .offset(0)
-            .size(vk::WHOLE_SIZE)
-            .src_stage_mask(vk::PipelineStageFlags2::COMPUTE_SHADER)
-            .src_access_mask(vk::AccessFlags2::SHADER_STORAGE_WRITE)
-            .dst_stage_mask(vk::PipelineStageFlags2::HOST)
-            .dst_access_mask(vk::AccessFlags2::HOST_READ)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)];
-        // SAFETY: `cmd` is recording outside a render pass; the buffer is alive.
-        unsafe { device.raw().cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().buffer_memory_barriers(&barrier)) };
+        // SAFETY: `cmd` is recording outside a render pass; the buffer outlives the wait.
+        unsafe { record_buffer_barrier(device, cmd, buffer.raw(), vk::WHOLE_SIZE, BufferAccess::COMPUTE_WRITE, BufferAccess::HOST_READ) };
         Ok(())
     })?;
     let mapped = buffer.mapped().ok_or_else(|| GpuError::Config("the noise buffer is not host-visible".into()))?;
