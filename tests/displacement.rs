@@ -236,3 +236,27 @@ fn a_corrupt_disp_file_is_a_warning_naming_it_and_the_material_and_is_dropped() 
     assert!(err.contains("heights.png") && err.contains("displacement map of material `rock` is ignored"), "{err}");
     assert!(dir.join("out.png").exists());
 }
+
+#[test]
+fn tessellated_and_plain_draws_and_a_skybox_share_one_frame_under_validation() {
+    // Each pipeline's set 0 names the stages that read it; a set made for one layout and
+    // bound with another is invalid, so the three must each get their own.
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let mut s = quad_scene(None, 0);
+    let mut plain = s.objects[0].clone();
+    plain.transform = glam::Mat4::from_translation(Vec3::new(0.0, 0.0, -0.5));
+    s.objects[0].mesh.materials[0].displacement = Some(Displacement::new(TextureSource::HeightBumps { size: 64, cells: 2 }, 0.1, 0.0, Subdivision::Adaptive));
+    s.objects[0].transform = glam::Mat4::from_scale(Vec3::splat(0.5));
+    s.objects.push(plain);
+    let mut env = ashlar::model::Environment::new(ashlar::model::EnvironmentSource::TestPattern(8));
+    env.skybox = true;
+    s.environment = Some(env);
+    s.decode_textures().unwrap();
+    let (f, _, made) = renderer.render_reported(&s).unwrap();
+    assert!(made[0].contains("tessellated") && made[0].contains("units0,") && made[0].contains("skybox"), "{made:?}");
+    // The tessellated quad (white, lit) covers the centre.
+    assert!(f.rgba[((N / 2 * N + N / 2) * 4) as usize] > 100, "the tessellated draw is missing");
+    drop(renderer);
+    common::finish(ctx);
+}

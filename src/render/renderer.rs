@@ -257,12 +257,10 @@ impl<'c> Renderer<'c> {
                 environments.push(e);
             }
         }
-        let frame_layout = match (pipelines.values().next(), &skybox) {
-            (Some(p), _) => &p.layout,
-            (None, Some(s)) => &s.layout,
-            (None, None) => return Err(crate::Error::Usage("the scene draws nothing: no objects and no skybox".into())),
-        };
-        let mut gpu = GpuScene::upload(device, frame_layout, &pipelines, &self.samplers, scene, &envs, self.options.force_cpu_mips, staging, &|| self.height_to_normal())?;
+        if pipelines.is_empty() && skybox.is_none() {
+            return Err(crate::Error::Usage("the scene draws nothing: no objects and no skybox".into()));
+        }
+        let mut gpu = GpuScene::upload(device, skybox.as_ref().map(|s| &s.layout), &pipelines, &self.samplers, scene, &envs, self.options.force_cpu_mips, staging, &|| self.height_to_normal())?;
         let extent = target.extent();
         let aspect = extent.width as f32 / extent.height as f32;
         let camera = scene.camera_for(aspect);
@@ -373,13 +371,13 @@ impl<'c> Renderer<'c> {
             // SAFETY: `cmd` is recording inside the pass begun above; `scene` outlives it.
             unsafe { self.record_draw(cmd, scene, oi, di, &mut bound) };
         }
-        if let Some((sky, env)) = &scene.skybox {
+        if let (Some((sky, env)), Some(frame)) = (&scene.skybox, scene.gpu.frame_set) {
             // After the opaque meshes, whose depth leaves it only the uncovered pixels, and
             // before the blended ones, which show it through them.
             // SAFETY: as above; the skybox pipeline was made for this target's format.
             unsafe {
                 raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, sky.pipeline.raw);
-                raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, sky.layout.raw, FRAME_SET, &[scene.gpu.frame_set], &[]);
+                raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, sky.layout.raw, FRAME_SET, &[frame], &[]);
                 raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, sky.layout.raw, ENV_SET, &[*env], &[]);
                 raw.cmd_draw(cmd, 3, 1, 0, 0);
             }
@@ -486,8 +484,7 @@ fn back_to_front(gpu: &GpuScene, camera: &Camera) -> Vec<(usize, usize)> {
         .iter()
         .enumerate()
         .flat_map(|(oi, o)| o.draws.iter().enumerate().map(move |(di, d)| (oi, di, d)))
-        .filter(|(_, _, d)| d.permutation.alpha == AlphaMode::Blend)
-        .map(|(oi, di, d)| ((d.centroid - camera.eye).dot(forward), oi, di))
+        .filter_map(|(oi, di, d)| Some(((d.centroid? - camera.eye).dot(forward), oi, di)))
         .collect();
     v.sort_by(|a, b| b.0.total_cmp(&a.0));
     v.into_iter().map(|(_, oi, di)| (oi, di)).collect()

@@ -11,7 +11,7 @@ use ash::vk;
 
 use crate::gpu::{Buffer, Staging};
 use crate::model::tangents::{mikktspace, seed_gram_schmidt, seed_tangents, TangentMethod};
-use crate::model::displacement::{seam_edges, welded};
+use crate::model::displacement::{seam_edges, welded, Welded};
 use crate::model::{BumpMethod, Material, Object, Subdivision};
 use crate::{Error, Result};
 
@@ -87,8 +87,9 @@ pub fn stage_seams(staging: &mut Staging, o: &Object) -> Result<Option<Buffer>> 
     Ok(Some(staging.buffer(&format!("ashlar seam flags {}", o.name), bytes_of(&flags), vk::BufferUsageFlags::STORAGE_BUFFER)?))
 }
 
-/// Stages `o`'s streams and indices.
-pub fn stage(staging: &mut Staging, o: &Object) -> Result<(Vec<Buffer>, Buffer)> {
+/// Stages `o`'s streams and indices; with the welded displacement inputs when it is displaced
+/// (the upload's seam report measures the same ones).
+pub fn stage(staging: &mut Staging, o: &Object) -> Result<(Vec<Buffer>, Buffer, Option<Welded>)> {
     let m = &o.mesh;
     let vertex = vk::BufferUsageFlags::VERTEX_BUFFER;
     let name = |what: &str| format!("ashlar {what} {}", o.name);
@@ -110,8 +111,9 @@ pub fn stage(staging: &mut Staging, o: &Object) -> Result<(Vec<Buffer>, Buffer)>
             staging.buffer(&name("tangents"), bytes_of(&mk.tangents), vertex)?,
         ];
         let indices = staging.buffer(&name("indices"), bytes_of(&mk.indices), vk::BufferUsageFlags::INDEX_BUFFER)?;
-        return Ok((streams, indices));
+        return Ok((streams, indices, None));
     }
+    let mut displaced = None;
     let mut streams = vec![staging.buffer(&name("positions"), bytes_of(&m.positions), vertex)?, staging.buffer(&name("normals"), bytes_of(&m.normals), vertex)?];
     if uses_uv {
         let zeros;
@@ -137,8 +139,9 @@ pub fn stage(staging: &mut Staging, o: &Object) -> Result<(Vec<Buffer>, Buffer)>
             let w = welded(m);
             streams.push(staging.buffer(&name("displacement uvs"), bytes_of(&w.uv), vertex)?);
             streams.push(staging.buffer(&name("displacement directions"), bytes_of(&w.dir), vertex)?);
+            displaced = Some(w);
         }
     }
     let indices = staging.buffer(&name("indices"), bytes_of(&m.indices), vk::BufferUsageFlags::INDEX_BUFFER)?;
-    Ok((streams, indices))
+    Ok((streams, indices, displaced))
 }

@@ -22,7 +22,7 @@ use crate::gpu::Staging;
 use crate::gpu::Texture as GpuTexture;
 use crate::gpu::Device;
 use crate::model::{AlphaMode, Texture};
-use crate::model::displacement::{sample_level, seam_gap, welded};
+use crate::model::displacement::{sample_level, seam_gap, Welded};
 use crate::model::{DrawRange, EnvMode, Material, Object, ObjectEnvironment, SamplerDesc, Scene};
 use crate::{Error, Result};
 
@@ -43,8 +43,8 @@ pub struct Draw {
     pub(crate) set: vk::DescriptorSet,
     /// Set 2, for permutations that look up the environment.
     pub(crate) env: Option<vk::DescriptorSet>,
-    /// The mean of the range's placed vertices: blended draws are sorted by its depth.
-    pub(crate) centroid: glam::Vec3,
+    /// The mean of the range's placed vertices, for blended draws, which are sorted by its depth.
+    pub(crate) centroid: Option<glam::Vec3>,
 }
 
 /// One object's buffers and draws.
@@ -71,8 +71,8 @@ pub struct EnvSets {
 /// Everything a scene uploaded.
 pub struct GpuScene {
     pub(crate) objects: Vec<GpuObject>,
-    /// Set 0 for the skybox (made from the frame layout).
-    pub(crate) frame_set: vk::DescriptorSet,
+    /// Set 0 for the skybox, if it is drawn.
+    pub(crate) frame_set: Option<vk::DescriptorSet>,
     /// Set 0 for each mesh pipeline, made from its own layout.
     pub(crate) frame_sets: BTreeMap<Permutation, vk::DescriptorSet>,
     frame: Buffer,
@@ -116,12 +116,12 @@ fn permutation_of(o: &Object, m: &Material, scene_env: bool) -> Permutation {
 
 impl GpuScene {
     /// Makes the scene's buffers, textures and descriptor sets, staging every upload into
-    /// `staging` (which the caller submits or records). The frame set comes from
-    /// `frame_layout`, whose set 0 every pipeline of the scene defines identically.
+    /// `staging` (which the caller submits or records). Each pipeline gets a frame set of its
+    /// own layout, and the skybox one of `sky_layout`'s.
     #[allow(clippy::too_many_arguments)]
     pub fn upload(
         device: &Device,
-        frame_layout: &PipelineLayout,
+        sky_layout: Option<&PipelineLayout>,
         pipelines: &BTreeMap<Permutation, Arc<MeshPipeline>>,
         samplers: &Arc<SamplerCache>,
         scene: &Scene,
@@ -140,7 +140,7 @@ impl GpuScene {
         }
         let scene_env = scene.environment.is_some();
         let perm_of = |oi: usize, mi: usize| permutation_of(&scene.objects[oi], &scene.objects[oi].mesh.materials[mi], scene_env);
-        let mut pools = vec![DescriptorPool::new(device, frame_layout, &[(FRAME_SET, 1)])?];
+        let mut pools = Vec::new();
         let mut pool_of = BTreeMap::new();
         for (perm, p) in pipelines {
             let count = slots.keys().filter(|&&(oi, mi)| perm_of(oi, mi) == *perm).count() as u32;
@@ -153,8 +153,16 @@ impl GpuScene {
         // Set 0 holds the same data for every pipeline, but its layout names the stages that
         // read it (tessellated pipelines add two), and a set must match the layout it is bound
         // with: one set per pipeline, all pointing at the one buffer, and one for the skybox.
-        let frame_set = pools[0].allocate(frame_layout, FRAME_SET)?;
-        write_uniform(device, frame_set, 0, &frame, 0, frame_size);
+        let frame_set = match sky_layout {
+            Some(layout) => {
+                let pool = DescriptorPool::new(device, layout, &[(FRAME_SET, 1)])?;
+                let set = pool.allocate(layout, FRAME_SET)?;
+                write_uniform(device, set, 0, &frame, 0, frame_size);
+                pools.push(pool);
+                Some(set)
+            }
+            None => None,
+        };
         let mut frame_sets = BTreeMap::new();
         for (perm, p) in pipelines {
             let set = pools[pool_of[perm]].allocate(&p.layout, FRAME_SET)?;
@@ -270,17 +278,19 @@ impl GpuScene {
         let max_texture = device.limits().max_image_dimension2_d;
         for (oi, o) in scene.objects.iter().enumerate() {
             let m = &o.mesh;
-            if let Some(note) = seam_report(o, max_texture) {
+            let (streams, indices, welded) = streams::stage(staging, o)?;
+            if let Some(note) = welded.as_ref().and_then(|w| seam_report(o, w, max_texture)) {
                 notes.push(note);
             }
-            let (streams, indices) = streams::stage(staging, o)?;
             let seams = streams::stage_seams(staging, o)?;
             let draws: Vec<Draw> = m
                 .ranges
                 .iter()
                 .map(|r| {
                     let (set, permutation, env) = sets[&(oi, r.material)];
-                    Draw { range: *r, permutation, set, env, centroid: centroid(o, r) }
+                    // Only blended draws are sorted, so only they need the pass over their vertices.
+                    let centroid = (permutation.alpha == AlphaMode::Blend).then(|| centroid(o, r));
+                    Draw { range: *r, permutation, set, env, centroid }
                 })
                 .collect();
             if let Some(seams) = &seams {
@@ -317,16 +327,23 @@ fn environment_of(o: &Object, m: &Material) -> ObjectEnvironment {
 }
 
 /// The report line for `o`'s displaced materials: the largest gap between displaced vertices
-/// that share a position, welded (as drawn) and not; `None` without displacement.
-fn seam_report(o: &Object, max_texture: u32) -> Option<String> {
-    o.mesh.texcoords.as_ref()?;
+/// that share a position, with the welded inputs `w` its streams hold and without; `None`
+/// without displacement.
+fn seam_report(o: &Object, w: &Welded, max_texture: u32) -> Option<String> {
     let d = o.mesh.ranges.iter().find_map(|r| o.mesh.materials[r.material].displacement.as_ref())?;
-    let heights = match crate::model::load_source(&d.texture.source, false, d.texture.color_space, max_texture) {
-        Ok(h) => h,
-        Err(e) => return Some(format!("displacement of {}: seams not measured ({e})", o.name)),
+    // A decoded image is measured where it is; other sources are made once for the purpose.
+    let made;
+    let heights = match &d.texture.source {
+        crate::model::TextureSource::Image { image, .. } => &**image,
+        source => match crate::model::load_source(source, false, d.texture.color_space, max_texture) {
+            Ok(h) => {
+                made = h;
+                &made
+            }
+            Err(e) => return Some(format!("displacement of {}: seams not measured ({e})", o.name)),
+        },
     };
-    let w = welded(&o.mesh);
-    let gap = seam_gap(&o.mesh, o.transform, &w, &heights, d.texture.flip_y, d.scale, d.bias);
+    let gap = seam_gap(&o.mesh, o.transform, w, heights, d.texture.flip_y, d.scale, d.bias);
     Some(format!(
         "displacement of {}: {} triangles, {} shared positions; largest seam gap {:.3e} (unwelded it would be {:.3e}), world units",
         o.name,
