@@ -37,13 +37,18 @@ const MESH_VERT: &[(&str, &str, &str, &str)] = &[
     ("uv_disp", "1", "0", "2"),
 ];
 
+/// Solid-texture permutations of mesh.frag (with `units0`, no normal perturbation, opaque):
+/// procedural, and stored in a 3D image; mesh.vert's `solid` variant feeds both.
+const MESH_FRAG_SOLID: &[(&str, &str)] = &[("_solid", "1"), ("_solid3d", "2")];
+
 /// The fragment shader's normal perturbations: (suffix, NORMAL_MAP): none, the seed's frame,
 /// MikkTSpace's, derivative bumps, parallax occlusion, and the height field's normal over a
 /// displaced surface.
 const MESH_FRAG_NORMALS: &[(&str, &str)] = &[("", "0"), ("_nseed", "1"), ("_nmikk", "2"), ("_bump", "3"), ("_pom", "4"), ("_disp", "5")];
 
 /// Every permutation: mesh.frag is the product of unit count (0..=8), environment lookup,
-/// normal perturbation and alpha test, named `units{N}[_env][_nseed|_nmikk|_bump|_pom|_disp][_cutout]`.
+/// normal perturbation and alpha test, named `units{N}[_env][_nseed|_nmikk|_bump|_pom|_disp][_cutout]`,
+/// plus the solid-texture variants `units0[_env]_solid[3d]`.
 fn variants() -> Vec<Variant> {
     let mut v: Vec<Variant> = MESH_VERT
         .iter()
@@ -51,6 +56,17 @@ fn variants() -> Vec<Variant> {
             ("mesh.vert", name.to_string(), vec![("HAS_UV", uv.to_string()), ("TANGENTS", tangents.to_string()), ("DISPLACE", displace.to_string())])
         })
         .collect();
+    v.push(("mesh.vert", "solid".into(), vec![("HAS_UV", "0".into()), ("TANGENTS", "0".into()), ("DISPLACE", "0".into()), ("SOLID", "1".into())]));
+    for (suffix, solid) in MESH_FRAG_SOLID {
+        for env in [false, true] {
+            let name = format!("units0{}{suffix}", if env { "_env" } else { "" });
+            let defines = vec![("UNITS", "0".into()), ("ENV", (env as u32).to_string()), ("NORMAL_MAP", "0".into()), ("ALPHA_TEST", "0".into()), ("SOLID", solid.to_string())];
+            v.push(("mesh.frag", name, defines));
+        }
+    }
+    for (name, rgba8) in [("r8", "0"), ("rgba8", "1")] {
+        v.push(("solid_bake.comp", name.into(), vec![("FORMAT_RGBA8", rgba8.into())]));
+    }
     for (normal_suffix, normal) in MESH_FRAG_NORMALS {
         for env in [false, true] {
             for cutout in [false, true] {

@@ -1,7 +1,8 @@
 // Blinn-Phong over the frame's directional lights. Inputs are world-space and need not be unit.
 // `Surface` holds the material's values after the units that scale them (map_Ka, map_Ks,
-// map_Ns, map_Ke, map_d; see units.glsl).
+// map_Ns, map_Ke, map_d; see units.glsl) or the solid texture that scales Kd and Ka.
 struct Surface {
+    vec3 kd;
     vec3 ka;
     vec3 ks;
     float ns;
@@ -10,7 +11,7 @@ struct Surface {
 };
 
 Surface material_surface() {
-    return Surface(material.ambient.rgb, material.specular.rgb, material.specular.a, material.emission.rgb, material.diffuse.a);
+    return Surface(material.diffuse.rgb, material.ambient.rgb, material.specular.rgb, material.specular.a, material.emission.rgb, material.diffuse.a);
 }
 
 vec3 blinn_phong(vec3 normal, vec3 position, Surface s) {
@@ -24,7 +25,7 @@ vec3 blinn_phong(vec3 normal, vec3 position, Surface s) {
         // No highlight on the side facing away from the light.
         float spec = ndotl > 0.0 ? pow(max(dot(n, h), 0.0), max(s.ns, 1.0)) : 0.0;
         color += frame.lights[i].color.rgb
-            * (material.diffuse.rgb * ndotl + s.ks * spec);
+            * (s.kd * ndotl + s.ks * spec);
     }
     return color;
 }

@@ -19,4 +19,15 @@ layout(set = 1, binding = 0) uniform Material {
     vec4 emission;          // rgb: Ke
     uvec4 role[2];          // per unit: 0 the colour (combine), 1 Ka, 2 Ks, 3 Ns, 4 Ke, 5 d
     uvec4 channel[2];       // per unit, for scalar roles (Ns, d): 0 r, 1 g, 2 b, 3 a, 4 luminance
+    // The solid texture (solid.glsl; `render::uniforms::SolidUniforms` documents each field).
+    uvec4 solid_mode;       // x: pattern (0 wood, 1 marble, 2 noise), y: 1 = the volume holds colours,
+                            // z: 1 = band-limited
+    uvec4 solid_noise;      // x: period, y: octaves, z: seed, w: interp
+    vec4 solid_params;      // x: turbulence, y: ring_scale, z: noise scale, w: gain
+    vec4 solid_color0;      // rgb: the colour at v = 0, a: lacunarity
+    vec4 solid_color1;      // rgb: the colour at v = 1
+    vec4 solid_center;      // xyz: the bounds' centre (object space), w: 1 / the longest half-extent
+    vec4 solid_min;         // xyz: the bounds' lower corner, object space
+    vec4 solid_scale;       // xyz: per axis, (voxels - 1) / (extent * voxels), 0 on a flat axis
+    vec4 solid_offset;      // xyz: per axis, 0.5 / voxels
 } material;

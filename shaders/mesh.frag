@@ -6,10 +6,25 @@
 // the tangent streams, 3 a derivative bump map (also the shading of displaced surfaces), 4
 // parallax occlusion, 5 the height field's normal over a displaced surface; ALPHA_TEST = 1 discards alpha below 0.5 (cut-outs), kept out of the
 // other variants because a shader that can discard loses early depth testing on most GPUs.
+// SOLID = 1 evaluates a solid texture per fragment (solid.glsl, which alone brings noise.glsl
+// in), 2 samples one stored in a 3D image; either scales Kd and Ka at the object-space position.
 #include "frame.glsl"
 #include "material.glsl"
 #include "blinn_phong.glsl"
 #include "units.glsl"
+#ifndef SOLID
+#define SOLID 0
+#endif
+#if SOLID
+layout(location = 6) in vec3 v_object;
+#endif
+#if SOLID == 1
+#include "noise.glsl"
+#include "solid.glsl"
+#elif SOLID == 2
+layout(set = 1, binding = 20) uniform texture3D solid_tex;
+layout(set = 1, binding = 21) uniform sampler solid_samp;
+#endif
 #if ENV
 #include "environment.glsl"
 #include "reflection.glsl"
@@ -56,8 +71,25 @@ void main() {
 #else
     Surface surface = material_surface();
 #endif
+#if SOLID == 1
+    vec3 q = (v_object - material.solid_center.xyz) * material.solid_center.w;
+    // The pixel's footprint in pattern space, the square root of its area: terms finer than it
+    // fade (solid.glsl).
+    float footprint = material.solid_mode.z == 1u ? sqrt(length(cross(dFdx(q), dFdy(q)))) : 0.0;
+    float v = solid_value(q, footprint, material.solid_mode.x, material.solid_noise, material.solid_params, material.solid_color0.a);
+    vec3 solid = mix(material.solid_color0.rgb, material.solid_color1.rgb, v);
+#elif SOLID == 2
+    // Voxel centres span the bounds end to end (model::solid::SolidFrame::voxel_center).
+    vec3 uvw = (v_object - material.solid_min.xyz) * material.solid_scale.xyz + material.solid_offset.xyz;
+    vec4 texel = texture(sampler3D(solid_tex, solid_samp), uvw);
+    vec3 solid = material.solid_mode.y == 1u ? texel.rgb : mix(material.solid_color0.rgb, material.solid_color1.rgb, texel.r);
+#endif
+#if SOLID
+    surface.kd *= solid;
+    surface.ka *= solid;
+#endif
     vec4 color = material.flags.x == 1u
-        ? vec4(material.diffuse.rgb, surface.alpha)
+        ? vec4(surface.kd, surface.alpha)
         : vec4(blinn_phong(normal, v_world, surface), surface.alpha);
 #if UNITS > 0
     color = apply_units(color);

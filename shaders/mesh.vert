@@ -6,6 +6,7 @@
 // surface derivative bumps differentiate; 2 also moves it along a welded direction by a height
 // texture (displacement mapping on a subdivided mesh), sampled at a welded UV so that vertices
 // at one position, split by UV seams or hard edges, move identically and open no cracks.
+// SOLID passes the object-space position on, where solid textures are looked up.
 #include "frame.glsl"
 #if DISPLACE == 2
 #include "material.glsl"
@@ -33,6 +34,13 @@ layout(location = 3) in vec4 in_tangent;
 layout(location = 3) out vec4 v_tangent;
 #endif
 
+#ifndef SOLID
+#define SOLID 0
+#endif
+#if SOLID
+layout(location = 6) out vec3 v_object;
+#endif
+
 layout(location = 0) out vec3 v_world;
 layout(location = 1) out vec3 v_normal;
 
@@ -48,6 +56,9 @@ void main() {
     world.xyz += dir * (h * material.displacement.x + material.displacement.y);
 #endif
     v_world = world.xyz;
+#if SOLID
+    v_object = in_position;
+#endif
     v_normal = mat3(object.normal_matrix) * in_normal;
 #if HAS_UV
     v_uv = in_uv;

@@ -175,11 +175,15 @@ float noise_fraction(uint fh) {
     return float(fh) * 2.3283064365386963e-10; // 2^-32
 }
 
-// The plain-f32 fallback for a non-integer lacunarity: x reduced mod n in f32, as the CPU's
-// `g` does in f64. Returns (cell, fraction) with the CPU's clamp of the cell below n.
+// The plain-f32 fallback for a non-integer lacunarity (and solid textures' small positions):
+// x reduced mod n in f32, as the CPU's `g` does in f64. A tiny negative x reduces to n itself
+// by rounding, which is lattice point 0 again (cell n - 1 at fraction 0 would be a seam).
 vec2 noise_cell_f32(float x, uint n) {
     float fn = float(n);
     float t = max(x - fn * floor(x / fn), 0.0);
+    if (t >= fn) {
+        t = 0.0;
+    }
     float i = floor(t);
     return vec2(float(min(uint(i), n - 1u)), t - i);
 }

@@ -248,3 +248,81 @@ fn quick_bump_chart_orders_the_methods() {
         l => assert!(l.starts_with("adaptive (fell back to ") && pipelines.contains("+displacement (subdivided)"), "{l}: {pipelines}"),
     }
 }
+
+#[test]
+fn quick_noise_chart_keeps_far_coordinates_where_naive_f32_loses_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let started = std::time::Instant::now();
+    let o = common::ashlar(dir.path(), &["chart", "noise", "--quick", "--out-dir", "charts"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    eprintln!("ashlar chart noise --quick took {:.1} s", started.elapsed().as_secs_f64());
+    let out = dir.path().join("charts");
+    let svg = std::fs::read_to_string(out.join("noise.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.contains("naive f32, 2D") && svg.contains("GPU 3D"));
+    let png = image::open(out.join("noise.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (1280, 640), "two panels");
+    assert!(std::fs::read_to_string(out.join("index.html")).unwrap().contains("src=\"noise.svg\""));
+    let f = family(&out, "noise");
+    assert_eq!(f["quick"], true);
+    assert!(!f["note"].as_str().unwrap().is_empty() && !f["reference"].as_str().unwrap().is_empty());
+    // Every path, dimension, octave count (quick: 1, 4, 16) and interpolation.
+    for method in ["CPU 2D", "GPU 2D", "CPU 3D", "GPU 3D"] {
+        let series = points(&f, method);
+        assert_eq!(series.len(), 3 * 4, "{method}");
+        for p in series {
+            assert!(num(&p["time_ms"]) > 0.0 && num(&p["ratio"]) > 0.0 && num(&p["extra"]["ns_per_sample"]) > 0.0, "{p}");
+            let e = num(&p["flip"]);
+            // The CPU computes in f64: its error is the f32 rounding of a value below 1 (2^-25
+            // at most); the GPU is held to the 1e-6.
+            let bound = if method.starts_with("CPU") { 3.0e-8 } else { 1e-6 };
+            assert!(e.is_finite() && e <= bound, "{method} {}: error {e} above {bound}", p["params"]);
+        }
+    }
+    let base = points(&f, "CPU 2D").into_iter().find(|p| p["params"]["octaves"] == 1 && p["params"]["interp"] == "linear").unwrap().clone();
+    assert!((num(&base["ratio"]) - 1.0).abs() < 1e-9, "the baseline is CPU 2D, 1 octave, linear");
+    let lc = &f["measurements"]["large_coordinates"];
+    let magnitudes: Vec<f64> = lc["magnitudes"].as_array().unwrap().iter().map(num).collect();
+    assert_eq!(magnitudes.len(), 10);
+    assert_eq!((magnitudes[0], magnitudes[7], magnitudes[9]), (1.0, 1e7, 1e9));
+    let series = |method: &str, dims: u64| -> Vec<f64> {
+        let s = lc["series"].as_array().unwrap().iter().find(|s| s["method"] == method && s["dims"] == dims);
+        s.unwrap_or_else(|| panic!("no {method} {dims}D series"))["max_error"].as_array().unwrap().iter().map(num).collect()
+    };
+    for dims in [2, 3] {
+        let naive = series("naive f32", dims);
+        // f32 keeps no fraction at 1e7 (its spacing there is 1): the naive noise is far off.
+        assert!(naive[7] > 1e-2 && naive[9] > 1e-2, "{dims}D: naive f32 at 1e7 {} and 1e9 {}", naive[7], naive[9]);
+        // Near the origin it is the same definition, so it agrees.
+        assert!(naive[0] < 1e-5, "{dims}D: naive f32 at 1 is {}", naive[0]);
+        for method in ["GPU", "CPU"] {
+            for (m, e) in magnitudes.iter().zip(series(method, dims)) {
+                assert!(e < 1e-5, "{method} {dims}D at {m}: {e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn quick_solid_chart_weighs_stored_against_procedural() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = common::ashlar(dir.path(), &["chart", "solid", "--quick", "--out-dir", "charts"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let f = family(&dir.path().join("charts"), "solid");
+    assert_eq!(f["quick"], true);
+    let procedural = points(&f, "procedural");
+    let stored = points(&f, "stored 3D");
+    assert_eq!((procedural.len(), stored.len()), (1, 2), "quick: procedural, 32³ and 64³");
+    assert_eq!(num(&procedural[0]["ratio"]), 1.0);
+    assert_eq!(num(&procedural[0]["extra"]["bytes"]), 0.0, "procedural stores nothing");
+    let (s32, s64) = (stored[0], stored[1]);
+    assert_eq!((num(&s32["params"]["resolution"]), num(&s64["params"]["resolution"])), (32.0, 64.0));
+    // The cylinder's bounds are a cube, so 32 voxels a side: 32³ + 16³ + ... + 1 bytes.
+    assert_eq!(num(&s32["extra"]["bytes"]), 37449.0);
+    assert!(num(&s64["extra"]["bytes"]) > 7.0 * num(&s32["extra"]["bytes"]));
+    assert!(s32["params"]["label"].as_str().unwrap().contains("KiB"), "labelled with its memory");
+    // More voxels hold more of the wood: the error against the 4x procedural render falls.
+    assert!(num(&s64["flip"]) < num(&s32["flip"]), "64³ {} against 32³ {}", s64["flip"], s32["flip"]);
+    for p in procedural.iter().chain(&stored) {
+        assert!(num(&p["flip"]).is_finite() && num(&p["time_ms"]) > 0.0, "{p}");
+    }
+}

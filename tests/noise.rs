@@ -1,12 +1,13 @@
 //! Issue 12 §1 on the GPU: `shaders/noise.comp` against the f64 reference `model::noise`, far
-//! coordinates, the seed's properties on GPU values, and bad grids named. Run under the
+//! coordinates, the seed's properties on GPU values, and bad grids named; the same noise
+//! rendered into an R32_SFLOAT storage image (2D and 3D) and read back. Run under the
 //! validation layer (scripts/test); every test ends with `common::finish`.
 
 mod common;
 
 use ashlar::gpu::{Context, ShaderCompiler};
 use ashlar::model::noise::{Interp, Noise};
-use ashlar::{noise_gpu_exact, noise_on_cpu, noise_on_gpu};
+use ashlar::{noise_gpu_exact, noise_image_on_gpu, noise_on_cpu, noise_on_gpu};
 
 const ALL: [Interp; 4] = [Interp::Linear, Interp::Cosine, Interp::Smoothstep, Interp::Quintic];
 
@@ -195,4 +196,78 @@ fn the_cpu_grid_is_the_fractal_at_each_sample_x_fastest() {
             }
         }
     }
+}
+
+/// The issue's test: noise rendered into an R32_SFLOAT image (2D for a 1D or 2D grid of one
+/// slice, 3D otherwise) and read back equals the f64 reference within 1e-6, near the origin and
+/// at 1e7 and ±1e9, for every interpolation, 1 to 16 octaves and two lacunarity/gain sets; and
+/// it is the buffer path's grid bit for bit (both shaders call `noise_grid.glsl`'s one sample
+/// function, and lavapipe compiles it alike). Returns the largest difference from the CPU.
+fn image_matches_cpu_and_buffer(ctx: &Context, label: &str) -> f64 {
+    let origins = [[-3.7, 2.2, 5.1], [1e7 + 0.25, -1e7 + 0.5, 1e7 + 0.125], [1e9 + 0.731, -1e9 + 0.25, 1e9 - 0.375]];
+    let mut worst = 0.0f64;
+    let mut case = 0usize;
+    for (lacunarity, gain, period, scale) in [(2.0, 0.5, 8, 0.173), (3.0, 0.6, 13, 0.391)] {
+        for interp in ALL {
+            for (dims, size) in [(1, [64, 1, 1]), (2, [12, 10, 1]), (2, [5, 4, 3]), (3, [6, 5, 4]), (3, [9, 7, 1])] {
+                for octaves in [1, 5, 16] {
+                    // Every origin for every configuration would be 3x the submits; cycle them.
+                    let origin = origins[case % origins.len()];
+                    case += 1;
+                    let seed = dims * 31 + octaves * 3 + interp as u32;
+                    let noise = Noise { octaves, seed, lacunarity, gain, ..Noise::new(dims, period, interp) };
+                    let cpu = noise_on_cpu(&noise, size, origin, scale).unwrap();
+                    let image = noise_image_on_gpu(ctx, &noise, size, origin, scale).unwrap();
+                    let buffer = noise_on_gpu(ctx, &noise, size, origin, scale).unwrap();
+                    let d = max_diff(&image, &cpu);
+                    let what = format!("{label}: L={lacunarity} n={period} {interp:?} {dims}D {size:?} octaves {octaves} at {:e}", origin[0]);
+                    assert!(d < 1e-6, "{what}: max |image - cpu| = {d}");
+                    let differing = image.iter().zip(&buffer).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+                    assert_eq!(differing, 0, "{what}: {differing} samples differ between the image and the buffer");
+                    worst = worst.max(d);
+                }
+            }
+        }
+    }
+    eprintln!("{label}: {case} grids, image = buffer bit for bit, worst max |image - cpu| = {worst:.3e}");
+    worst
+}
+
+#[test]
+fn noise_rendered_into_an_r32_image_matches_the_cpu_and_the_buffer() {
+    let ctx = common::context(None);
+    image_matches_cpu_and_buffer(&ctx, "glslang");
+    common::finish(ctx);
+}
+
+#[test]
+fn naga_compiled_image_noise_matches_too() {
+    let ctx = common::context(Some(ShaderCompiler::Naga));
+    image_matches_cpu_and_buffer(&ctx, "naga");
+    common::finish(ctx);
+}
+
+#[test]
+fn image_sizes_above_the_device_limits_are_named() {
+    let ctx = common::context(None);
+    let limits = *ctx.device().limits();
+    let err = |noise: &Noise, size: [u32; 3]| {
+        let e = noise_image_on_gpu(&ctx, noise, size, [0.0; 3], 1.0).unwrap_err();
+        assert_eq!(e.exit_code(), ashlar::exit::BAD_INPUT, "{e}");
+        e.to_string()
+    };
+    let d3 = limits.max_image_dimension3_d;
+    let e = err(&Noise::new(3, 8, Interp::Linear), [d3 + 1, 2, 2]);
+    assert!(e.contains(&format!("`size` {}x2x2 exceeds this device's maxImageDimension3D of {d3}", d3 + 1)), "{e}");
+    // A 2D grid of several slices is a 3D image too.
+    let e = err(&Noise::new(2, 8, Interp::Linear), [2, 2, d3 + 1]);
+    assert!(e.contains("maxImageDimension3D"), "{e}");
+    let d2 = limits.max_image_dimension2_d;
+    let e = err(&Noise::new(1, 8, Interp::Linear), [d2 + 1, 1, 1]);
+    assert!(e.contains(&format!("`size` {}x1x1 exceeds this device's maxImageDimension2D of {d2}", d2 + 1)), "{e}");
+    // The grid's own checks come first, as on the other paths.
+    assert!(err(&Noise::new(2, 8, Interp::Linear), [0, 4, 1]).contains("`size`"));
+    assert!(err(&Noise { octaves: 0, ..Noise::new(2, 8, Interp::Linear) }, [4, 4, 1]).contains("octaves"));
+    eprintln!("maxImageDimension2D {d2}, maxImageDimension3D {d3}");
+    common::finish(ctx);
 }

@@ -1,6 +1,11 @@
 //! Where methods are known to break down: each test renders the failure case under validation,
 //! into a float target where NaN would show, and bounds the error against an independent
 //! reference (not merely that the code runs).
+//!
+//! The noise cases of issue 12 §4 (the period's wrap-around, far and negative coordinates, 16
+//! octaves, aliasing above the Nyquist limit) are in tests/stability_noise.rs, and the solid
+//! textures' (flat objects, octaves below the pixel, volumes read at their bounds) in
+//! tests/stability_solid.rs: this file is at its size limit.
 
 mod common;
 

@@ -7,10 +7,13 @@
 //! - `obj`: OBJ load-to-mesh time and peak memory against plain tobj, and obj2json throughput.
 //! - `cubemap`: equirectangular → cube conversion (GPU vs CPU) and cube mip chains (blit vs CPU).
 //! - `tangents`: MikkTSpace tangent frames against the seed's formula on a 2M-triangle grid.
+//! - `noise`: fractal value noise samples a second on the CPU (one thread, all) and the GPU,
+//!   against loops that only write the buffer.
 
 pub mod batch;
 pub mod cubemap;
 pub mod diff;
+pub mod noise;
 pub mod obj;
 pub mod render;
 pub mod tangents;
@@ -47,6 +50,8 @@ pub enum BenchCommand {
     Cubemap(cubemap::CubemapBenchArgs),
     /// Tangent frames on a generated 2M-triangle grid, MikkTSpace against the seed's formula
     Tangents(tangents::TangentsBenchArgs),
+    /// Fractal value noise over a grid, CPU (one thread, all) and GPU, against buffer-filling loops
+    Noise(noise::NoiseBenchArgs),
     /// One measured load in a fresh process (used by `bench obj`)
     #[command(hide = true)]
     ObjOne(obj::ObjOneArgs),
@@ -64,6 +69,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         Some(BenchCommand::Batch(a)) => batch::run(a),
         Some(BenchCommand::Cubemap(a)) => cubemap::run(a),
         Some(BenchCommand::Tangents(a)) => tangents::run(a),
+        Some(BenchCommand::Noise(a)) => noise::run(a),
     }
 }
 

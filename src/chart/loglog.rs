@@ -9,7 +9,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{Family, Point};
-use crate::{Error, Result};
+use crate::Result;
 
 const SIZE: (u32, u32) = (1280, 620);
 /// The figure the left panel shows, from `extra`, and its axis label.
@@ -108,14 +108,7 @@ where
     if !legend {
         return Ok(());
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 12))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(e)?;
+    super::plot::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
 
@@ -135,21 +128,10 @@ where
 
 /// The chart as SVG text.
 pub fn svg(f: &Family) -> Result<String> {
-    let mut out = String::new();
-    {
-        let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
-        draw(root, f).map_err(|e| Error::Usage(format!("drawing {}.svg: {e}", f.name)))?;
-    }
-    Ok(out)
+    super::plot::svg_of(f, SIZE, |root| draw(root, f))
 }
 
 /// The chart as PNG bytes.
 pub fn png(f: &Family) -> Result<Vec<u8>> {
-    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
-        draw(root, f).map_err(|e| Error::Usage(format!("drawing {}.png: {e}", f.name)))?;
-    }
-    let img = image::RgbImage::from_raw(SIZE.0, SIZE.1, rgb).ok_or_else(|| Error::Usage("chart buffer size".into()))?;
-    crate::diff::png_bytes(&img).map_err(|source| Error::Io { path: format!("{}.png", f.name).into(), source })
+    super::plot::png_of(f, SIZE, |root| draw(root, f))
 }

@@ -1,7 +1,7 @@
 //! `ashlar chart`: speed against accuracy for every method, each family a chart.
 //!
 //! A family sweeps one kind of method (`filters`, `mips`, `msaa`, `compilers`, `cubemaps`,
-//! `tangents`, `bump`).
+//! `tangents`, `bump`, `noise`, `solid`).
 //! Every point is timed in the same run as the family's baseline (shown as a ratio to it) and
 //! measured against an independent reference (`reference.rs`, or the family's own, as for
 //! `cubemaps`): FLIP mean on the y axis, RMSE and the rest in the JSON. Each family writes
@@ -9,7 +9,10 @@
 //! every chart with its method note. `tangents` sweeps mesh size over three decades, so its
 //! chart is drawn on log-log axes against absolute time (`loglog.rs`). `bump` is measured
 //! against two references, the renderer's finest displacement and a CPU ray-cast, so its
-//! chart has a panel for each.
+//! chart has a panel for each. `noise` times the fractal value noise on the CPU and the GPU
+//! against its own f64 reference, and charts the error far from the origin next to a naive f32
+//! implementation, both on log-log axes (`noise_plot.rs`). `solid` weighs the seed's claim for
+//! solid textures: stored 3D images of 32³ to 512³ against evaluation per fragment.
 
 mod bump;
 mod compilers;
@@ -18,6 +21,10 @@ pub(crate) mod filters;
 mod loglog;
 mod mips;
 mod msaa;
+mod noise;
+mod noise_naive;
+mod noise_plot;
+mod solid;
 // pub(crate): `ashlar noise` draws its 1D plot with the same font setup.
 pub(crate) mod plot;
 pub(crate) mod reference;
@@ -38,7 +45,7 @@ use crate::{Error, Result};
 /// Options of `ashlar chart`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ChartArgs {
-    /// Families to run (filters, mips, msaa, compilers, cubemaps, tangents, bump); none: all
+    /// Families to run (filters, mips, msaa, compilers, cubemaps, tangents, bump, noise, solid); none: all
     pub families: Vec<String>,
     /// Where the charts, JSON and index.html go
     #[arg(long, default_value = "docs/charts")]
@@ -52,7 +59,7 @@ pub struct ChartArgs {
 }
 
 /// The families, in the order they run and show.
-pub const FAMILIES: [&str; 7] = ["filters", "mips", "msaa", "compilers", "cubemaps", "tangents", "bump"];
+pub const FAMILIES: [&str; 9] = ["filters", "mips", "msaa", "compilers", "cubemaps", "tangents", "bump", "noise", "solid"];
 
 /// One measured method.
 #[derive(Clone, Debug, Serialize)]
@@ -65,7 +72,7 @@ pub struct Point {
     pub time_ms: f64,
     /// `time_ms` over the family baseline's, measured in the same run.
     pub ratio: f64,
-    /// FLIP mean against the reference: the y axis.
+    /// FLIP mean against the reference: the y axis (`noise`: the largest absolute error).
     pub flip: f64,
     /// RMSE against the reference, 0..1 of full scale.
     pub rmse: f64,
@@ -76,7 +83,7 @@ pub struct Point {
 /// One family's chart.
 #[derive(Clone, Debug, Serialize)]
 pub struct Family {
-    /// `filters`, `mips`, `msaa`, `compilers`, `cubemaps`, `tangents` or `bump`.
+    /// `filters`, `mips`, `msaa`, `compilers`, `cubemaps`, `tangents`, `bump`, `noise` or `solid`.
     pub name: String,
     /// The chart's title.
     pub title: String,
@@ -172,6 +179,8 @@ pub fn run(args: &ChartArgs) -> Result<()> {
             "cubemaps" => cubemaps::run(&ctx, args.quick, &progress)?,
             "tangents" => tangents::run(&ctx, args.quick, &progress)?,
             "bump" => bump::run(&ctx, args.quick, &progress)?,
+            "noise" => noise::run(&ctx, args.quick, &progress)?,
+            "solid" => solid::run(&ctx, args.quick, &progress)?,
             _ => compilers::run(args, args.quick, &progress)?,
         };
         write_family(&args.out_dir, &family)?;
@@ -194,6 +203,8 @@ fn steps(name: &str, ctx: &Context, quick: bool) -> u64 {
         "cubemaps" => cubemaps::steps(quick),
         "tangents" => tangents::steps(quick),
         "bump" => bump::steps(quick),
+        "noise" => noise::steps(quick),
+        "solid" => solid::steps(quick),
         _ => compilers::steps(),
     }
 }
@@ -207,6 +218,7 @@ fn write_family(dir: &Path, f: &Family) -> Result<()> {
     write(&dir.join(format!("{}.json", f.name)), json.as_bytes())?;
     let (svg, png) = match f.name.as_str() {
         "tangents" => (loglog::svg(f)?, loglog::png(f)?),
+        "noise" => (noise_plot::svg(f)?, noise_plot::png(f)?),
         "bump" => (plot::svg_with(f, Some(bump::SECOND))?, plot::png_with(f, Some(bump::SECOND))?),
         _ => (plot::svg(f)?, plot::png(f)?),
     };

@@ -175,6 +175,24 @@ fn label_of(p: &super::Point) -> String {
     }
 }
 
+/// Draws the series labels of `chart` at `position`, in the house style.
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> std::result::Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 12))
+        .position(position)
+        .draw()
+        .map_err(|x| x.to_string())
+}
+
 /// The chart as SVG text.
 pub fn svg(f: &Family) -> Result<String> {
     svg_with(f, None)
@@ -192,21 +210,30 @@ fn size_of(second: Option<Second>) -> (u32, u32) {
 
 /// As [`svg`], with a second panel when one is given.
 pub fn svg_with(f: &Family, second: Option<Second>) -> Result<String> {
-    let mut out = String::new();
-    {
-        let root = SVGBackend::with_string(&mut out, size_of(second)).into_drawing_area();
-        draw(root, f, second).map_err(|e| Error::Usage(format!("drawing {}.svg: {e}", f.name)))?;
-    }
-    Ok(out)
+    svg_of(f, size_of(second), |root| draw(root, f, second))
 }
 
 /// As [`png`], with a second panel when one is given.
 pub fn png_with(f: &Family, second: Option<Second>) -> Result<Vec<u8>> {
-    let size = size_of(second);
+    png_of(f, size_of(second), |root| draw(root, f, second))
+}
+
+/// `f`'s chart as SVG text, `size` pixels, drawn by `draw` (each chart module's own layout).
+pub(crate) fn svg_of(f: &Family, size: (u32, u32), draw: impl FnOnce(DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> std::result::Result<(), String>) -> Result<String> {
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, size).into_drawing_area();
+        draw(root).map_err(|e| Error::Usage(format!("drawing {}.svg: {e}", f.name)))?;
+    }
+    Ok(out)
+}
+
+/// `f`'s chart as PNG bytes, `size` pixels, drawn by `draw`.
+pub(crate) fn png_of(f: &Family, size: (u32, u32), draw: impl FnOnce(DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> std::result::Result<(), String>) -> Result<Vec<u8>> {
     let mut rgb = vec![0u8; (size.0 * size.1 * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
-        draw(root, f, second).map_err(|e| Error::Usage(format!("drawing {}.png: {e}", f.name)))?;
+        draw(root).map_err(|e| Error::Usage(format!("drawing {}.png: {e}", f.name)))?;
     }
     let img = image::RgbImage::from_raw(size.0, size.1, rgb).ok_or_else(|| Error::Usage("chart buffer size".into()))?;
     crate::diff::png_bytes(&img).map_err(|source| Error::Io { path: format!("{}.png", f.name).into(), source })

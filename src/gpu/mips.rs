@@ -31,6 +31,20 @@ fn corner(e: vk::Extent3D) -> [vk::Offset3D; 2] {
     [vk::Offset3D::default(), vk::Offset3D { x: e.width as i32, y: e.height as i32, z: e.depth as i32 }]
 }
 
+/// Records the chain of an image whose level 0 was just written in `level0` (a compute pass's
+/// [`Access::COMPUTE_WRITE`]) and whose other levels hold nothing yet: level 0 becomes the
+/// chain's first source, the rest its destinations, then [`record_blit_chain`]. A one-level
+/// image goes straight to SHADER_READ_ONLY.
+pub(crate) fn record_chain_after(device: &Device, cmd: vk::CommandBuffer, image: &Image, level0: Access) {
+    let levels = image.desc().mip_levels;
+    let mut to_blit = vec![(image, image.level_range(0), level0, Access::TRANSFER_DST)];
+    if levels > 1 {
+        to_blit.push((image, image.range().base_mip_level(1).level_count(levels - 1), Access::UNDEFINED, Access::TRANSFER_DST));
+    }
+    transition(device, cmd, &to_blit);
+    record_blit_chain(device, cmd, image);
+}
+
 /// Records the chain. Expects every level in TRANSFER_DST with level 0 written; leaves every
 /// level in SHADER_READ_ONLY for fragment and compute shaders (and the image's tracked state so).
 pub(crate) fn record_blit_chain(device: &Device, cmd: vk::CommandBuffer, image: &Image) {

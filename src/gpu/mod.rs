@@ -38,7 +38,7 @@ pub use image::{full_mip_count, Access, Image, ImageDesc, ImageKind};
 pub(crate) use image::transition as image_barrier;
 pub use instance::Validation;
 pub use mips::{can_blit, format_supports};
-pub(crate) use mips::record_blit_chain;
+pub(crate) use mips::{record_blit_chain, record_chain_after};
 pub use readback::Readback;
 pub use requirements::{DeviceRequirements, Features};
 pub use sampler::{SamplerCache, SamplerInfo};

@@ -13,6 +13,7 @@ use super::image::{full_mip_count, transition, Access, Image, ImageDesc, ImageKi
 use super::mips::{can_blit, record_blit_chain};
 use super::mips_cpu::{self, Encoding};
 use super::staging::Staging;
+use super::view::View;
 use super::Device;
 
 /// How the levels after 0 were made.
@@ -72,6 +73,9 @@ pub struct Texture {
     pub image: Image,
     /// How levels after 0 were made.
     pub path: MipPath,
+    /// The view shaders sample when it is not the image's own: a one-channel image shown as
+    /// grey (see [`View::swizzled`]). Dropped before the image (fields drop in order).
+    pub sampled: Option<View>,
 }
 
 /// The encoding and bytes per texel of the texture formats ashlar uploads.
@@ -81,6 +85,9 @@ pub fn encoding_of(format: vk::Format) -> Result<(Encoding, usize), GpuError> {
         vk::Format::R8G8B8A8_UNORM => (Encoding::Unorm8, 4),
         vk::Format::R32G32B32A32_SFLOAT => (Encoding::Float32, 16),
         vk::Format::R16G16B16A16_SFLOAT => (Encoding::Float16, 8),
+        // One channel: blitted chains only (the CPU chain reads four channels; callers ask for
+        // mips of it only where `can_blit`, which the format's mandatory features make always).
+        vk::Format::R8_UNORM => (Encoding::Unorm8, 1),
         f => return Err(GpuError::Config(format!("texture format {f:?} is not supported"))),
     })
 }
@@ -98,6 +105,16 @@ fn cpu_chain(desc: &ImageDesc, level0: &[u8], enc: Encoding, texel: usize) -> Ve
 }
 
 impl Texture {
+    /// An image made by some pass, sampled through its own view.
+    pub fn from_image(image: Image, path: MipPath) -> Self {
+        Self { image, path, sampled: None }
+    }
+
+    /// The view shaders sample: [`Texture::sampled`] if set, else the image's own.
+    pub fn view(&self) -> vk::ImageView {
+        self.sampled.as_ref().map_or_else(|| self.image.view(), View::raw)
+    }
+
     /// Makes the texture and stages its upload into `staging`; it is sampled once
     /// `staging` has been submitted (or recorded and executed).
     pub(crate) fn create(device: &Device, staging: &mut Staging, name: &str, desc: &TextureDesc) -> Result<std::sync::Arc<Self>, GpuError> {
@@ -124,6 +141,7 @@ impl Texture {
         let path = match (given, desc.mipmaps) {
             (1, false) => MipPath::None,
             (1, true) if !desc.force_cpu_mips && can_blit(device, desc.format) => MipPath::Blit,
+            (1, true) if texel == 1 => return Err(GpuError::Unsupported(format!("{name}: {:?} mips need blits, which this device lacks for it", desc.format))),
             (1, true) => MipPath::Cpu,
             _ => MipPath::Given,
         };
@@ -152,7 +170,7 @@ impl Texture {
             .collect();
         let bytes: Vec<u8> = levels.concat();
         let src = Buffer::with_data(device, &format!("{name} staging"), &bytes, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu)?;
-        let texture = std::sync::Arc::new(Self { image, path });
+        let texture = std::sync::Arc::new(Self::from_image(image, path));
         staging.push_texture(src, texture.clone(), regions);
         Ok(texture)
     }

@@ -30,6 +30,21 @@ impl View {
         Self::new(device, image, vk::ImageViewType::TYPE_2D_ARRAY, image.level_range(level), name)
     }
 
+    /// A view of every level and layer of `image` with `components` as its swizzle: a
+    /// one-channel image shown as grey is (R, R, R, ONE).
+    pub fn swizzled(device: &Device, image: &Image, components: vk::ComponentMapping, name: &str) -> Result<Self, GpuError> {
+        let info = vk::ImageViewCreateInfo::default()
+            .image(image.raw())
+            .view_type(image.desc().view_type())
+            .format(image.desc().format)
+            .components(components)
+            .subresource_range(image.range());
+        // SAFETY: the image is alive and bound to memory; the range is all of it.
+        let raw = unsafe { device.raw.create_image_view(&info, None) }.check("vkCreateImageView")?;
+        device.set_name(raw, name);
+        Ok(Self { device: device.clone(), raw })
+    }
+
     /// The `VkImageView`.
     pub fn raw(&self) -> vk::ImageView {
         self.raw

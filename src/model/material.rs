@@ -65,6 +65,9 @@ pub struct Material {
     /// material's own `refl`), the material mirrors it, weighted by the largest component of
     /// Ks. `illum` 0 to 2 all light with Blinn-Phong (exporters write 0 without meaning unlit).
     pub reflects: bool,
+    /// A solid (3D) texture (the scene's `[object.solid]`): its colour multiplies Kd and Ka
+    /// at every point of the object, in place of texture units and normal maps.
+    pub solid: Option<super::SolidTexture>,
 }
 
 impl Material {
@@ -86,6 +89,7 @@ impl Material {
             bump_map: None,
             displacement: None,
             reflects: false,
+            solid: None,
         }
     }
 
@@ -122,6 +126,7 @@ impl Material {
             bump_map: Self::mtl_bump(m),
             displacement: Self::mtl_displacement(m),
             reflects: m.illum.is_some_and(|i| (3..=7).contains(&i)),
+            solid: None,
         }
     }
 

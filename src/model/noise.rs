@@ -38,6 +38,18 @@ impl Interp {
     }
 }
 
+impl Interp {
+    /// The index the shaders switch on: 0 linear, 1 cosine, 2 smoothstep, 3 quintic.
+    pub fn code(self) -> u32 {
+        match self {
+            Self::Linear => 0,
+            Self::Cosine => 1,
+            Self::Smoothstep => 2,
+            Self::Quintic => 3,
+        }
+    }
+}
+
 impl std::str::FromStr for Interp {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
@@ -117,8 +129,12 @@ impl Noise {
         let mut base = [0u32; 3];
         let mut w = [0.0f64; 3];
         for a in 0..d {
-            // Reduce first: the fraction of 1e9 + x survives in f64, not in f32.
+            // Reduce first: the fraction of 1e9 + x survives in f64, not in f32. A tiny negative
+            // coordinate reduces to n itself by rounding (rem_euclid's documented edge), which
+            // is the lattice point 0 again, not cell n − 1 at fraction 0: a seam of
+            // |rand(n − 1) − rand(0)| at the origin otherwise (found by a flat solid texture).
             let t = p[a].rem_euclid(n);
+            let t = if t >= n { 0.0 } else { t };
             let i = t.floor();
             base[a] = (i as u32).min(self.period - 1);
             w[a] = self.interp.weight(t - i);
@@ -202,6 +218,18 @@ mod tests {
     use super::*;
 
     const ALL: [Interp; 4] = [Interp::Linear, Interp::Cosine, Interp::Smoothstep, Interp::Quintic];
+
+    #[test]
+    fn a_tiny_negative_coordinate_is_the_origin_not_a_seam() {
+        for dims in 1..=3 {
+            let noise = Noise { seed: 3, ..Noise::new(dims, 16, Interp::Linear) };
+            let o = noise.g([0.0; 3]);
+            for eps in [1e-17, 1e-12, 3e-8] {
+                let near = noise.g([-eps; 3]);
+                assert!((near - o).abs() < 1e-6, "{dims}D at -{eps}: {near} against {o}");
+            }
+        }
+    }
 
     #[test]
     fn g_is_rand_at_lattice_points_periodic_and_continuous() {

@@ -1,4 +1,5 @@
-//! Built-in meshes a scene can name instead of a file: `quad`, `plane`, `cube`, `sphere`.
+//! Built-in meshes a scene can name instead of a file: `quad`, `plane`, `cube`, `sphere`,
+//! `cylinder`.
 //! Each has texture coordinates and a white material, so textures show as they are.
 
 use std::f32::consts::PI;
@@ -7,7 +8,7 @@ use super::material::Material;
 use super::mesh::{DrawRange, GroupRange, Mesh};
 
 /// The built-in meshes a scene file can name as `mesh`.
-pub const NAMES: [&str; 4] = ["quad", "plane", "cube", "sphere"];
+pub const NAMES: [&str; 5] = ["quad", "plane", "cube", "sphere", "cylinder"];
 
 /// The built-in mesh called `name`, if there is one.
 pub fn by_name(name: &str) -> Option<Mesh> {
@@ -16,6 +17,7 @@ pub fn by_name(name: &str) -> Option<Mesh> {
         "plane" => plane(),
         "cube" => cube(),
         "sphere" => sphere(48, 24),
+        "cylinder" => cylinder(64, 8),
         _ => return None,
     })
 }
@@ -107,6 +109,52 @@ pub fn sphere(slices: u32, stacks: u32) -> Mesh {
     }
     let n = p.clone();
     finish(p, n, t, idx, "sphere")
+}
+
+/// The seed's wood cylinder: radius 1 about +Y from y = −1 to 1, `slices` round and `stacks`
+/// up the side, with flat caps. The side's u runs by longitude as the sphere's (0..1 from −x
+/// round through +z, the seam duplicated) and v up it; each cap is mapped flat, u along +x and
+/// v along −z seen from above, so a 2D image shows undistorted on it. Side and caps do not
+/// share vertices: the rim is a hard edge.
+pub fn cylinder(slices: u32, stacks: u32) -> Mesh {
+    let (mut p, mut n, mut t, mut idx) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for j in 0..=stacks {
+        let v = j as f32 / stacks as f32;
+        for i in 0..=slices {
+            let u = i as f32 / slices as f32;
+            let (s, c) = (u * 2.0 * PI).sin_cos();
+            p.push([-c, v * 2.0 - 1.0, s]);
+            n.push([-c, 0.0, s]);
+            t.push([u, v]);
+        }
+    }
+    let row = slices + 1;
+    for j in 0..stacks {
+        for i in 0..slices {
+            let a = j * row + i;
+            // As the sphere's quads: (a, a+1, a+row+1) winds outwards.
+            idx.extend_from_slice(&[a, a + 1, a + row + 1, a, a + row + 1, a + row]);
+        }
+    }
+    for (y, ny) in [(1.0f32, 1.0f32), (-1.0, -1.0)] {
+        let centre = p.len() as u32;
+        p.push([0.0, y, 0.0]);
+        n.push([0.0, ny, 0.0]);
+        t.push([0.5, 0.5]);
+        for i in 0..slices {
+            let (s, c) = (i as f32 / slices as f32 * 2.0 * PI).sin_cos();
+            p.push([-c, y, s]);
+            n.push([0.0, ny, 0.0]);
+            t.push([0.5 - 0.5 * c, 0.5 - 0.5 * s]);
+        }
+        for i in 0..slices {
+            let (a, b) = (centre + 1 + i, centre + 1 + (i + 1) % slices);
+            // The rim runs counter-clockwise seen from +y (longitude goes from -x towards +z):
+            // as is on top, reversed below.
+            if ny > 0.0 { idx.extend_from_slice(&[centre, a, b]) } else { idx.extend_from_slice(&[centre, b, a]) }
+        }
+    }
+    finish(p, n, t, idx, "cylinder")
 }
 
 /// A torus about +Y, ring radius `major` and tube radius `minor`, `rings` × `sides` quads.

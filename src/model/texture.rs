@@ -49,6 +49,15 @@ pub enum TextureSource {
         /// Bumps per side.
         cells: u32,
     },
+    /// The fractal noise over one period in each axis, `size` texels a side (`size` × 1 for
+    /// 1D noise), so that it tiles: texel (i, j) is N(i·n/size, j·n/size). Made on the GPU at
+    /// upload; its texels are the values themselves (linear) in either colour space.
+    Noise {
+        /// The noise, 1D or 2D.
+        noise: super::noise::Noise,
+        /// Texels per side.
+        size: u32,
+    },
     /// Raw RGBA8 texels, rows from v = 0 (the seed's `Uint8Array`).
     Texels {
         /// Texels across.
@@ -172,6 +181,7 @@ impl PartialEq for TextureSource {
             (Texels { width: a, height: b, rgba: c }, Texels { width: x, height: y, rgba: z }) => (a, b, c) == (x, y, z),
             (NormalBumps { size: a, cells: b }, NormalBumps { size: x, cells: y }) => (a, b) == (x, y),
             (HeightBumps { size: a, cells: b }, HeightBumps { size: x, cells: y }) => (a, b) == (x, y),
+            (Noise { noise: a, size: b }, Noise { noise: x, size: y }) => (a, b) == (x, y),
             _ => false,
         }
     }
@@ -240,11 +250,36 @@ pub fn load_source(source: &TextureSource, flip_y: bool, color_space: ColorSpace
         TextureSource::Texels { width, height, rgba } => {
             TexelImage { width: *width, height: *height, texels: Texels::Rgba8(rgba.clone()) }
         }
+        TextureSource::Noise { noise, size } => noise_texels(noise, *size, max_dim)?,
     };
     if flip_y {
         img.flip_rows();
     }
     Ok(img)
+}
+
+/// The CPU twin of a noise source's GPU texels (see [`TextureSource::Noise`]), in f64,
+/// quantised to 8 bits as the GPU's RGBA8 UNORM image stores them.
+pub fn noise_texels(noise: &super::noise::Noise, size: u32, max_dim: u32) -> Result<TexelImage, AssetError> {
+    if size == 0 || size > max_dim {
+        return Err(AssetError::new(Path::new("noise"), None, format!("a noise texture's `size` must be 1..={max_dim} on this device, got {size}")));
+    }
+    noise.check().map_err(|e| AssetError::new(Path::new("noise"), None, e))?;
+    let (w, h) = noise_extent(noise, size);
+    let step = noise.period as f64 / size as f64;
+    let mut texels = Vec::with_capacity(4 * (w * h) as usize);
+    for j in 0..h {
+        for i in 0..w {
+            let v = (noise.fractal([i as f64 * step, j as f64 * step, 0.0]).clamp(0.0, 1.0) * 255.0).round() as u8;
+            texels.extend_from_slice(&[v, v, v, 255]);
+        }
+    }
+    Ok(TexelImage { width: w, height: h, texels: Texels::Rgba8(texels) })
+}
+
+/// A noise source's texture size: `size`², or `size` × 1 for 1D noise.
+pub fn noise_extent(noise: &super::noise::Noise, size: u32) -> (u32, u32) {
+    (size, if noise.dims == 1 { 1 } else { size })
 }
 
 #[cfg(test)]

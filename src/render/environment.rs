@@ -20,7 +20,7 @@ use super::uniforms::EnvironmentUniforms;
 use crate::gpu::compute::ComputePipeline;
 use crate::gpu::descriptors::{write_image, write_sampler, write_uniform, DescriptorPool, PipelineLayout};
 use crate::gpu::mips_cpu::{self, Encoding};
-use crate::gpu::{can_blit, format_supports, full_mip_count, image_barrier as transition, record_blit_chain};
+use crate::gpu::{can_blit, format_supports, full_mip_count, image_barrier as transition, record_chain_after};
 use crate::gpu::{Access, Buffer, Context, Device, GpuError, Image, ImageDesc, ImageKind, MipPath, Pass};
 use crate::gpu::{SamplerCache, SamplerInfo, Staging, Texture, TextureDesc, View};
 use crate::model::cubemap::{equirect_to_cube, CubeFaces, RgbaF32};
@@ -226,7 +226,7 @@ fn stage_conversion(
     write_sampler(device, set, 1, sampler);
     write_image(device, set, 2, vk::DescriptorType::STORAGE_IMAGE, storage.raw(), vk::ImageLayout::GENERAL);
     let path = if levels > 1 { MipPath::Blit } else { MipPath::None };
-    let cube = Arc::new(Texture { image: cube, path });
+    let cube = Arc::new(Texture::from_image(cube, path));
     staging.push_pass(Box::new(ConvertPass {
         push: [size, image.width, image.height, MAX_SAMPLES],
         set,
@@ -262,14 +262,7 @@ impl Pass for ConvertPass {
         // copies); the set and pipeline are owned by this pass, which the batch keeps until
         // it has executed.
         unsafe { self.converter.pipeline.dispatch(cmd, &[self.set], bytemuck::bytes_of(&self.push), [n, n, 6], [8, 8, 1]) };
-        // Level 0 becomes the blit chain's first source; the other levels its destinations.
-        let mut to_blit = vec![(image, image.level_range(0), Access::COMPUTE_WRITE, Access::TRANSFER_DST)];
-        let levels = image.desc().mip_levels;
-        if levels > 1 {
-            to_blit.push((image, image.range().base_mip_level(1).level_count(levels - 1), Access::UNDEFINED, Access::TRANSFER_DST));
-        }
-        transition(device, cmd, &to_blit);
-        record_blit_chain(device, cmd, image);
+        record_chain_after(device, cmd, image, Access::COMPUTE_WRITE);
     }
 }
 

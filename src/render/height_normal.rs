@@ -9,7 +9,7 @@ use ash::vk;
 use super::shaders;
 use crate::gpu::compute::ComputePipeline;
 use crate::gpu::descriptors::{write_image, write_sampler, DescriptorPool};
-use crate::gpu::{can_blit, full_mip_count, image_barrier as transition, record_blit_chain, Access, Context, Device, GpuError, Image, ImageDesc};
+use crate::gpu::{can_blit, full_mip_count, image_barrier as transition, record_chain_after, Access, Context, Device, GpuError, Image, ImageDesc};
 use crate::gpu::{MipPath, Pass, SamplerCache, SamplerInfo, Staging, Texture};
 use crate::Result;
 
@@ -44,7 +44,7 @@ pub fn stage(device: &Device, conv: Arc<HeightToNormal>, samplers: &Arc<SamplerC
     write_sampler(device, set, 1, sampler);
     write_image(device, set, 2, vk::DescriptorType::STORAGE_IMAGE, storage.raw(), vk::ImageLayout::GENERAL);
     let path = if levels > 1 { MipPath::Blit } else { MipPath::None };
-    let out = Arc::new(Texture { image, path });
+    let out = Arc::new(Texture::from_image(image, path));
     let mut push = [0u8; 32];
     push[..16].copy_from_slice(bytemuck::bytes_of(&[e.width, e.height, 0, 0]));
     push[16..].copy_from_slice(bytemuck::bytes_of(&[scale, 0.0f32, 0.0, 0.0]));
@@ -72,20 +72,6 @@ impl Pass for NormalPass {
         // SAFETY: `cmd` is recording outside a render pass; what the dispatch uses is owned by
         // this pass, which the batch keeps until it has executed.
         unsafe { self.conv.pipeline.dispatch(cmd, &[self.set], &self.push, [e.width, e.height, 1], [8, 8, 1]) };
-        let levels = image.desc().mip_levels;
-        if levels == 1 {
-            transition(device, cmd, &[(image, image.range(), Access::COMPUTE_WRITE, Access::SHADER_SAMPLED)]);
-            image.set_state(Access::SHADER_SAMPLED);
-            return;
-        }
-        transition(
-            device,
-            cmd,
-            &[
-                (image, image.level_range(0), Access::COMPUTE_WRITE, Access::TRANSFER_DST),
-                (image, image.range().base_mip_level(1).level_count(levels - 1), Access::UNDEFINED, Access::TRANSFER_DST),
-            ],
-        );
-        record_blit_chain(device, cmd, image);
+        record_chain_after(device, cmd, image, Access::COMPUTE_WRITE);
     }
 }

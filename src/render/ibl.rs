@@ -63,7 +63,7 @@ pub fn stage_glossy(device: &Device, ibl: &Arc<IblPipelines>, samplers: &Arc<Sam
         views.push(view);
         sets.push(set);
     }
-    let glossy = Arc::new(Texture { image, path: MipPath::Given });
+    let glossy = Arc::new(Texture::from_image(image, MipPath::Given));
     staging.push_pass(Box::new(GlossyPass {
         sets,
         source_size: src.extent.width,

@@ -7,11 +7,13 @@ mod environment;
 mod height_normal;
 mod ibl;
 mod noise;
+mod noise_texture;
 mod pipelines;
 mod png;
 mod renderer;
 mod shaders;
 mod skybox;
+mod solid;
 mod streams;
 mod target;
 #[cfg(test)]
@@ -23,8 +25,12 @@ mod upload;
 pub use bake::BakedCube;
 pub use conv::TARGET_FORMATS;
 pub use environment::{Cube, CubeMade, CubeOptions, HDR_FORMAT, LDR_FORMAT};
-pub use noise::{noise_gpu_exact, noise_on_cpu, noise_on_gpu, NOISE_MAX_VOXELS};
+pub use noise::{noise_gpu_exact, noise_image_on_gpu, noise_on_cpu, noise_on_gpu, NOISE_MAX_VOXELS};
+// For `ashlar bench noise`'s GPU baseline.
+pub(crate) use noise::fill_on_gpu;
 pub use png::{encode as encode_png, write_png};
+pub use shaders::embedded_spirv;
+pub(crate) use solid::frame_of as solid_frame_of;
 pub use renderer::{render, Frame, Prepared, PreparedScene, RenderOptions, Renderer, Timings};
 pub use target::{HostDepth, HostTarget, Target, COLOR_FORMAT, DEPTH_FORMAT};
 pub use uniforms::ObjectPush;

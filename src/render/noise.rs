@@ -5,6 +5,11 @@
 //! A grid is `size` = [W, H, D] samples, x fastest: sample (i, j, k) sits at
 //! `origin + (i, j, k) · scale` and is at index `i + W·(j + H·k)`.
 //!
+//! The GPU writes a grid into a storage buffer ([`noise_on_gpu`]) or into a caller's R32_SFLOAT
+//! 2D or 3D storage image ([`NoiseImagePass`], which an upload batch can record; read back by
+//! [`noise_image_on_gpu`]). Both shaders call one sample function (`shaders/noise_grid.glsl`),
+//! so the two hold the same bits.
+//!
 //! Large coordinates: with an integer lacunarity the noise is periodic with the period n in
 //! every octave, so the origin is reduced modulo n in f64 before anything else. The GPU then
 //! receives it, and the scale, as an integer cell (mod n) plus a 64-bit fixed-point fraction, and
@@ -18,10 +23,13 @@ use ash::vk;
 use bytemuck::{Pod, Zeroable};
 use gpu_allocator::MemoryLocation;
 
+use std::sync::Arc;
+
 use super::shaders;
-use crate::gpu::descriptors::{write_buffer, DescriptorPool};
-use crate::gpu::{record_buffer_barrier, BufferAccess};
-use crate::gpu::{Buffer, Context, GpuError};
+use crate::gpu::compute::ComputePipeline;
+use crate::gpu::descriptors::{write_buffer, write_image, DescriptorPool};
+use crate::gpu::{format_supports, record_buffer_barrier, BufferAccess};
+use crate::gpu::{Access, Buffer, Context, Device, GpuError, Image, ImageDesc, ImageKind, Pass, Readback};
 use crate::model::noise::{Interp, Noise};
 use crate::{Error, Result};
 
@@ -89,6 +97,13 @@ pub fn noise_on_cpu(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64)
 /// device's `maxStorageBufferRange` ([`GpuError::Unsupported`], exit 2 in the CLI).
 pub fn noise_on_gpu(ctx: &Context, noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64) -> Result<Vec<f32>> {
     let total = check_grid(noise, size, origin, scale)?;
+    buffer_grid(ctx, "noise.comp", "ashlar noise", size, total, |row| bytemuck::bytes_of(&push(noise, size, origin, scale, row)).to_vec())
+}
+
+/// Runs `file` (a compute shader with `noise.comp`'s set 0 and dispatch shape) over a `size`
+/// grid of `total` samples into a host-visible f32 buffer, in one submit, and reads it back.
+/// `push` gets the invocations per dispatch row and gives the push constants.
+fn buffer_grid(ctx: &Context, file: &str, name: &str, size: [u32; 3], total: u64, push: impl Fn(u32) -> Vec<u8>) -> Result<Vec<f32>> {
     let device = ctx.device();
     let limits = device.limits();
     let bytes = total * 4;
@@ -110,28 +125,195 @@ pub fn noise_on_gpu(ctx: &Context, noise: &Noise, size: [u32; 3], origin: [f64; 
         return Err(GpuError::Unsupported(format!("`size` {}: needs {gx}x{gy} workgroups, above this device's maxComputeWorkGroupCount", show(size))).into());
     }
     let gx = gx as u32;
-    let push = push(noise, size, origin, scale, gx * LOCAL);
-
-    let pipeline = shaders::compute(ctx, "noise.comp", "ashlar noise")?;
-    pipeline.layout.expect_push_constant(std::mem::size_of::<Push>())?;
-    let buffer = Buffer::new(device, "ashlar noise values", bytes, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuToCpu)?;
+    let push = push(gx * LOCAL);
+    let pipeline = shaders::compute(ctx, file, name)?;
+    pipeline.layout.expect_push_constant(push.len())?;
+    let buffer = Buffer::new(device, &format!("{name} values"), bytes, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuToCpu)?;
     let pool = DescriptorPool::new(device, &pipeline.layout, &[(0, 1)])?;
     let set = pool.allocate(&pipeline.layout, 0)?;
     write_buffer(device, set, 0, vk::DescriptorType::STORAGE_BUFFER, buffer.raw(), 0, bytes);
     device.one_shot(|cmd| {
         // SAFETY: `one_shot` hands a recording command buffer outside a render pass and waits for
         // it before returning; the set, its buffer and the pipeline live past that.
-        unsafe { pipeline.dispatch(cmd, &[set], bytemuck::bytes_of(&push), [gx * LOCAL, gy as u32, 1], [LOCAL, 1, 1]) };
+        unsafe { pipeline.dispatch(cmd, &[set], &push, [gx * LOCAL, gy as u32, 1], [LOCAL, 1, 1]) };
         // SAFETY: `cmd` is recording outside a render pass; the buffer outlives the wait.
         unsafe { record_buffer_barrier(device, cmd, buffer.raw(), vk::WHOLE_SIZE, BufferAccess::COMPUTE_WRITE, BufferAccess::HOST_READ) };
         Ok(())
     })?;
-    let mapped = buffer.mapped().ok_or_else(|| GpuError::Config("the noise buffer is not host-visible".into()))?;
+    let mapped = buffer.mapped().ok_or_else(|| GpuError::Config(format!("the {name} buffer is not host-visible")))?;
     let values = mapped[..bytes as usize].chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
     // Drop order: the set's pool, then the buffer it points at, then the pipeline.
     drop(pool);
     drop(buffer);
     drop(pipeline);
+    Ok(values)
+}
+
+/// The image [`noise_image_on_gpu`] writes a `size` grid of `dims`-dimensional noise into: 2D
+/// for `dims` ≤ 2 with one slice (`size[2]` = 1), 3D otherwise.
+pub(crate) fn noise_image_kind(dims: u32, size: [u32; 3]) -> ImageKind {
+    if dims <= 2 && size[2] == 1 {
+        ImageKind::D2
+    } else {
+        ImageKind::D3
+    }
+}
+
+/// The pipeline that writes noise into a 2D or a 3D R32_SFLOAT storage image
+/// (`shaders/noise_image2d.comp`, `noise_image3d.comp`; both share `noise_grid.glsl`'s sample
+/// with `noise.comp`). Made once, it can fill any number of images of its kind.
+pub(crate) struct NoiseImagePipeline {
+    kind: ImageKind,
+    pipeline: ComputePipeline,
+}
+
+impl NoiseImagePipeline {
+    /// The pipeline for images of `kind`: [`ImageKind::D2`] or [`ImageKind::D3`].
+    pub(crate) fn new(ctx: &Context, kind: ImageKind) -> Result<Self> {
+        let file = match kind {
+            ImageKind::D2 => "noise_image2d.comp",
+            ImageKind::D3 => "noise_image3d.comp",
+            other => return Err(GpuError::Config(format!("noise is written into 2D or 3D images, not {other:?}")).into()),
+        };
+        let pipeline = shaders::compute(ctx, file, &format!("ashlar noise into a {kind:?} image"))?;
+        pipeline.layout.expect_push_constant(std::mem::size_of::<Push>())?;
+        Ok(Self { kind, pipeline })
+    }
+}
+
+/// A fill of a caller's R32_SFLOAT image with fractal noise, ready to be recorded into any
+/// command buffer (as a [`Pass`] of an upload batch, or by hand): texel (i, j, k) of level 0
+/// gets the sample [`noise_on_cpu`] puts at index i + W·(j + H·k), for the grid of the image's
+/// extent, `origin` and `scale`. The same bits as [`noise_on_gpu`]'s buffer.
+///
+/// The image must be [`ImageKind::D2`] or [`ImageKind::D3`] (the pipeline's kind),
+/// `R32_SFLOAT`, with `STORAGE` usage, one level and one layer. A 2D image holds the k = 0
+/// slice of any noise; a 3D one holds every slice.
+///
+/// Layouts (see [`Pass::record`]): at entry the image may be in whatever state its tracking
+/// says ([`Image::state`]: UNDEFINED for a new image); the pass first records one barrier from
+/// that state to [`Access::COMPUTE_WRITE`] (GENERAL layout, COMPUTE_SHADER stage,
+/// SHADER_STORAGE_WRITE access), which also orders earlier reads of the image before the writes,
+/// then the dispatch. At exit the image is in [`Access::COMPUTE_WRITE`] and tracked so: the
+/// caller's next barrier (`Image::transition_to`, e.g. to TRANSFER_SRC for a blit or a
+/// [`crate::gpu::Readback`]) must start from COMPUTE_SHADER / SHADER_STORAGE_WRITE in GENERAL.
+pub(crate) struct NoiseImagePass {
+    push: Push,
+    set: vk::DescriptorSet,
+    groups: [u32; 3],
+    local: [u32; 3],
+    // Drop order: the set's pool, then the image its set shows, then the pipeline.
+    _pool: DescriptorPool,
+    image: Arc<Image>,
+    pipeline: Arc<NoiseImagePipeline>,
+}
+
+impl NoiseImagePass {
+    /// The fill of `image` (see the type's requirements) with `noise` from `origin` at
+    /// spacing `scale`: the grid is the image's extent. Errors name the parameter, as
+    /// [`noise_on_cpu`]'s, and an image of the wrong shape, format or usage.
+    pub(crate) fn new(device: &Device, pipeline: Arc<NoiseImagePipeline>, image: Arc<Image>, noise: &Noise, origin: [f64; 3], scale: f64) -> Result<Self> {
+        let desc = *image.desc();
+        let e = desc.extent;
+        let size = [e.width, e.height, e.depth];
+        let wrong = |why: String| -> Result<Self> { Err(GpuError::Config(format!("noise into a {} image: {why}", show(size))).into()) };
+        if desc.kind != pipeline.kind {
+            return wrong(format!("a {:?} image for the {:?} pipeline", desc.kind, pipeline.kind));
+        }
+        if desc.format != vk::Format::R32_SFLOAT {
+            return wrong(format!("format {:?}, not R32_SFLOAT", desc.format));
+        }
+        if !desc.usage.contains(vk::ImageUsageFlags::STORAGE) {
+            return wrong("no STORAGE usage".into());
+        }
+        if desc.mip_levels != 1 || desc.layers != 1 {
+            return wrong(format!("{} levels and {} layers; a storage view has one of each", desc.mip_levels, desc.layers));
+        }
+        check_grid(noise, size, origin, scale)?;
+        let local = if desc.kind == ImageKind::D2 { [8, 8, 1] } else { [4, 4, 4] };
+        let groups = [0, 1, 2].map(|a| size[a].div_ceil(local[a]));
+        let max = device.limits().max_compute_work_group_count;
+        if (0..3).any(|a| groups[a] > max[a]) {
+            return Err(GpuError::Unsupported(format!(
+                "`size` {}: needs {}x{}x{} workgroups, above this device's maxComputeWorkGroupCount",
+                show(size),
+                groups[0],
+                groups[1],
+                groups[2]
+            ))
+            .into());
+        }
+        let layout = &pipeline.pipeline.layout;
+        let pool = DescriptorPool::new(device, layout, &[(0, 1)])?;
+        let set = pool.allocate(layout, 0)?;
+        write_image(device, set, 0, vk::DescriptorType::STORAGE_IMAGE, image.view(), vk::ImageLayout::GENERAL);
+        // The image variants read their grid from the push constants like noise.comp and
+        // ignore the row length (grid.w).
+        let push = push(noise, size, origin, scale, size[0]);
+        Ok(Self { push, set, groups, local, _pool: pool, image, pipeline })
+    }
+}
+
+impl Pass for NoiseImagePass {
+    /// Records the barrier into GENERAL and the dispatch; see [`NoiseImagePass`] for the
+    /// layouts, stages and accesses at entry and exit.
+    fn record(&self, _device: &Device, cmd: vk::CommandBuffer) {
+        // The image records its barrier on its own device (the one the pass was made on).
+        self.image.transition_to(cmd, Access::COMPUTE_WRITE);
+        let grid = [0, 1, 2].map(|a| self.groups[a] * self.local[a]);
+        // SAFETY: `Pass::record` is handed a command buffer recording outside a render pass; the
+        // set, the image it shows and the pipeline are owned by this pass, which its holder keeps
+        // until the commands have executed.
+        unsafe { self.pipeline.pipeline.dispatch(cmd, &[self.set], bytemuck::bytes_of(&self.push), grid, self.local) };
+    }
+}
+
+/// The same grid as [`noise_on_cpu`] and [`noise_on_gpu`] (same arguments, same x-fastest
+/// layout, the same bits as [`noise_on_gpu`]), computed on `ctx`'s device into an R32_SFLOAT
+/// storage image ([`noise_image_kind`]: 2D for `dims` ≤ 2 and one slice, else 3D), copied into
+/// a host-visible buffer in the same submit and read back.
+///
+/// Errors name the parameter, as [`noise_on_cpu`]'s, and also a `size` above the device's
+/// `maxImageDimension2D` or `maxImageDimension3D` ([`GpuError::Unsupported`], exit 2 in the
+/// CLI): core Vulkan guarantees only 4096 and 256.
+pub fn noise_image_on_gpu(ctx: &Context, noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64) -> Result<Vec<f32>> {
+    check_grid(noise, size, origin, scale)?;
+    let device = ctx.device();
+    let limits = device.limits();
+    let kind = noise_image_kind(noise.dims, size);
+    let (limit, name) = match kind {
+        ImageKind::D2 => (limits.max_image_dimension2_d, "maxImageDimension2D"),
+        _ => (limits.max_image_dimension3_d, "maxImageDimension3D"),
+    };
+    if size.iter().any(|&s| s > limit) {
+        return Err(GpuError::Unsupported(format!("`size` {} exceeds this device's {name} of {limit}", show(size))).into());
+    }
+    let format = vk::Format::R32_SFLOAT;
+    if !format_supports(device, format, vk::FormatFeatureFlags::STORAGE_IMAGE) {
+        return Err(GpuError::Unsupported("this device cannot write R32_SFLOAT storage images".into()).into());
+    }
+    let usage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
+    let desc = match kind {
+        ImageKind::D2 => ImageDesc::d2(format, size[0], size[1], usage),
+        _ => ImageDesc::d3(format, size[0], size[1], size[2], usage),
+    };
+    let image = Arc::new(Image::new(device, "ashlar noise image", desc)?);
+    let pipeline = Arc::new(NoiseImagePipeline::new(ctx, kind)?);
+    let pass = NoiseImagePass::new(ctx.device(), pipeline, image.clone(), noise, origin, scale)?;
+    let readback = Readback::layer(device, &image, 0, 0, 4)?;
+    device.one_shot(|cmd| {
+        pass.record(device, cmd);
+        // SAFETY: `one_shot` hands a recording command buffer of this device outside a render
+        // pass and waits for it; the readback was made for `image`, and both outlive the wait.
+        unsafe { readback.record(device, cmd, &image) };
+        Ok(())
+    })?;
+    let values = readback.bytes()?.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    // Drop order: the pass (its pool, then its share of the image, then the pipeline), the
+    // readback's buffer, then the image.
+    drop(pass);
+    drop(readback);
+    drop(image);
     Ok(values)
 }
 
@@ -218,6 +400,15 @@ fn push(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, row: u32) -
         p.origin_lo[a] = fixed as u32;
     }
     p
+}
+
+/// The baseline of `ashlar bench noise` on the GPU: the grid [`noise_on_gpu`] would make, with
+/// the same buffer, workgroup size, dispatch shape, submit and readback, but computed by
+/// `shaders/noise_fill.comp`, which writes a trivial value per sample (its index's low byte
+/// / 255) instead of noise. Errors as [`noise_on_gpu`]'s for `size`.
+pub(crate) fn fill_on_gpu(ctx: &Context, size: [u32; 3]) -> Result<Vec<f32>> {
+    let total = check_grid(&Noise::new(1, 1, Interp::Linear), size, [0.0; 3], 1.0)?;
+    buffer_grid(ctx, "noise_fill.comp", "ashlar noise fill", size, total, |row| bytemuck::bytes_of(&[size[0], size[1], size[2], row]).to_vec())
 }
 
 #[cfg(test)]

@@ -13,6 +13,8 @@ use ash::vk;
 
 use super::environment::{stage_cube, Converter, CubeOptions, EnvNeeds, GpuEnvironment, ENV_SET};
 use super::height_normal::HeightToNormal;
+use super::noise::NoiseImagePipeline;
+use super::solid::{SolidBake, SolidKind};
 use super::ibl::IblPipelines;
 use super::pipelines::{MeshPipeline, Permutation, PipelineSet};
 use super::skybox::SkyboxPipeline;
@@ -67,6 +69,8 @@ pub struct Renderer<'c> {
     converter: std::sync::Mutex<Option<Arc<Converter>>>,
     ibl: std::sync::Mutex<Option<Arc<IblPipelines>>>,
     height_to_normal: std::sync::Mutex<Option<Arc<HeightToNormal>>>,
+    solid_bake: std::sync::Mutex<Option<Arc<SolidBake>>>,
+    noise_image: std::sync::Mutex<Option<Arc<NoiseImagePipeline>>>,
     samplers: Arc<SamplerCache>,
     options: RenderOptions,
 }
@@ -99,6 +103,11 @@ impl PreparedScene {
         self.gpu.textures.len()
     }
 
+    /// How many 3D images it made for stored solid textures (none for procedural ones).
+    pub fn volume_count(&self) -> usize {
+        self.gpu.volumes.len()
+    }
+
     /// How many environment cubes it made: the scene's, and each MTL `refl` map's.
     pub fn environment_count(&self) -> usize {
         self.environments.len()
@@ -126,6 +135,8 @@ impl<'c> Renderer<'c> {
             converter: Default::default(),
             ibl: Default::default(),
             height_to_normal: Default::default(),
+            solid_bake: Default::default(),
+            noise_image: Default::default(),
             samplers: Arc::new(SamplerCache::new(ctx.device())),
             options,
         }
@@ -149,6 +160,17 @@ impl<'c> Renderer<'c> {
     /// The height-to-normal-map pipeline, compiled on first use.
     fn height_to_normal(&self) -> Result<Arc<HeightToNormal>, GpuError> {
         lazy(&self.height_to_normal, || HeightToNormal::new(self.ctx))
+    }
+
+    fn solid_bake(&self) -> Result<Arc<SolidBake>, GpuError> {
+        lazy(&self.solid_bake, || SolidBake::new(self.ctx))
+    }
+
+    fn noise_image(&self) -> Result<Arc<NoiseImagePipeline>, GpuError> {
+        lazy(&self.noise_image, || NoiseImagePipeline::new(self.ctx, crate::gpu::ImageKind::D2).map_err(|e| match e {
+            crate::Error::Gpu(g) => g,
+            other => GpuError::Config(other.to_string()),
+        }))
     }
 
     fn skybox(&self, format: vk::Format, samples: vk::SampleCountFlags) -> Result<Arc<SkyboxPipeline>, GpuError> {
@@ -260,7 +282,7 @@ impl<'c> Renderer<'c> {
         if pipelines.is_empty() && skybox.is_none() {
             return Err(crate::Error::Usage("the scene draws nothing: no objects and no skybox".into()));
         }
-        let mut gpu = GpuScene::upload(device, skybox.as_ref().map(|s| &s.layout), &pipelines, &self.samplers, scene, &envs, self.options.force_cpu_mips, staging, &|| self.height_to_normal())?;
+        let mut gpu = GpuScene::upload(device, skybox.as_ref().map(|s| &s.layout), &pipelines, &self.samplers, scene, &envs, self.options.force_cpu_mips, staging, &|| self.height_to_normal(), &|| self.solid_bake(), &|| self.noise_image())?;
         let extent = target.extent();
         let aspect = extent.width as f32 / extent.height as f32;
         let camera = scene.camera_for(aspect);
@@ -285,7 +307,12 @@ impl<'c> Renderer<'c> {
                     AlphaMode::Cutout => "+cutout",
                     AlphaMode::Blend => "+blend",
                 };
-                format!("units{}{}{normal}{alpha}", p.units, if p.env { "+env" } else { "" })
+                let solid = match p.solid {
+                    SolidKind::None => "",
+                    SolidKind::Procedural => "+solid (procedural)",
+                    SolidKind::Stored => "+solid (3D image)",
+                };
+                format!("units{}{}{normal}{alpha}{solid}", p.units, if p.env { "+env" } else { "" })
             })
             .collect();
         made.insert(0, format!("pipelines: {}{}", names.join(", "), if sky { ", skybox" } else { "" }));

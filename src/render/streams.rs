@@ -41,7 +41,7 @@ pub fn object_tangents(o: &Object) -> Option<TangentMethod> {
     o.mesh.texcoords.as_ref()?;
     o.mesh.ranges.iter().find_map(|r| {
         let m = &o.mesh.materials[r.material];
-        if m.displacement.is_some() {
+        if m.displacement.is_some() || m.solid.is_some() {
             return None;
         }
         match (&m.normal_map, &m.bump_map) {
@@ -55,6 +55,10 @@ pub fn object_tangents(o: &Object) -> Option<TangentMethod> {
 
 /// The normal map kind a draw of `m` on `o` uses.
 pub fn normal_kind(o: &Object, m: &Material) -> NormalKind {
+    // A solid texture's variants perturb no normals: its maps are not applied (upload warns).
+    if m.solid.is_some() {
+        return NormalKind::None;
+    }
     if o.mesh.texcoords.is_some() {
         match (&m.displacement, &m.bump_map) {
             (Some(d), _) if d.subdivide == Subdivision::Adaptive => return NormalKind::Tessellated,

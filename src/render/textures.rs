@@ -8,7 +8,8 @@ use ash::vk;
 use crate::asset::image::Texels;
 use crate::gpu::Staging;
 use crate::gpu::{Texture as GpuTexture, TextureDesc};
-use crate::gpu::Device;
+use crate::gpu::{Device, GpuError};
+use super::noise::NoiseImagePipeline;
 use crate::model::{load_source, ColorSpace, Texture, TextureSource};
 use crate::Error;
 
@@ -23,10 +24,12 @@ pub fn label(texture: &Texture) -> String {
         TextureSource::NormalBumps { size, cells } => format!("normal bumps {size} {cells}x{cells}"),
         TextureSource::HeightBumps { size, cells } => format!("height bumps {size} {cells}x{cells}"),
         TextureSource::Texels { width, height, .. } => format!("texels {width}x{height}"),
+        TextureSource::Noise { noise, size } => format!("noise {}D {size} period {} octaves {}", noise.dims, noise.period, noise.octaves),
     }
 }
 
-/// Stages `texture`'s upload, as `name`; `mipmaps` when its sampler uses them.
+/// Stages `texture`'s upload, as `name`; `mipmaps` when its sampler uses them. A noise source
+/// is made on the GPU by `noise`'s pipeline (see `noise_texture.rs`).
 pub fn stage(
     device: &Device,
     staging: &mut Staging,
@@ -34,7 +37,14 @@ pub fn stage(
     texture: &Texture,
     mipmaps: bool,
     force_cpu_mips: bool,
+    noise: &dyn Fn() -> Result<Arc<NoiseImagePipeline>, GpuError>,
 ) -> Result<Arc<GpuTexture>, Error> {
+    if let TextureSource::Noise { noise: n, size } = &texture.source {
+        if !texture.levels.is_empty() {
+            return Err(Error::Usage(format!("{name}: a noise source makes its own mip levels; give it no `levels`")));
+        }
+        return super::noise_texture::stage(device, noise()?, staging, name, n, *size, mipmaps);
+    }
     let max = device.limits().max_image_dimension2_d;
     let base = load_source(&texture.source, texture.flip_y, texture.color_space, max)?;
     let (format, to_bytes): (vk::Format, fn(Texels) -> Vec<u8>) = match (&base.texels, texture.color_space) {

@@ -95,6 +95,8 @@ pub struct MaterialUniforms {
     pub role: [u32; MAX_UNITS],
     /// Per unit, for scalar roles: 0 r, 1 g, 2 b, 3 a, 4 luminance.
     pub channel: [u32; MAX_UNITS],
+    /// The solid texture, if any (see `render::solid`).
+    pub solid: super::solid::SolidUniforms,
 }
 
 impl From<&Material> for MaterialUniforms {
@@ -116,6 +118,7 @@ impl From<&Material> for MaterialUniforms {
             emission: [m.emission[0], m.emission[1], m.emission[2], 0.0],
             role: [0; MAX_UNITS],
             channel: [0; MAX_UNITS],
+            solid: Zeroable::zeroed(),
         };
         for (i, unit) in m.units.iter().take(MAX_UNITS).enumerate() {
             let [ou, ov] = [0, 1].map(|a| wrap_offset(unit.uv_offset[a], unit.sampler.wrap[a]));

@@ -11,6 +11,8 @@ use gpu_allocator::MemoryLocation;
 
 use super::conv;
 use super::pipelines::{MeshPipeline, Permutation};
+use super::noise::NoiseImagePipeline;
+use super::solid::{self, SolidBake, SolidKind, SolidUniforms, Volume};
 use super::height_normal::{self, HeightToNormal};
 use super::streams::{self, normal_kind, NormalKind};
 use super::textures;
@@ -35,6 +37,8 @@ pub const MATERIAL_SET: u32 = 1;
 pub const NORMAL_MAP_BINDING: u32 = 17;
 /// The seam flags adaptive tessellation reads (shaders/tessellate.tesc), after the height map's.
 pub const SEAMS_BINDING: u32 = 19;
+/// A stored solid texture's 3D image (its sampler is the next binding; see shaders/mesh.frag).
+pub const SOLID_BINDING: u32 = 20;
 
 /// One draw range with its permutation, material set and environment set.
 pub struct Draw {
@@ -78,7 +82,9 @@ pub struct GpuScene {
     frame: Buffer,
     _materials: Option<Buffer>,
     pub(crate) textures: Vec<(Texture, bool, Arc<GpuTexture>)>,
-    /// What the upload found worth reporting (displacement seams).
+    /// Stored solid textures' 3D images.
+    pub(crate) volumes: Vec<Arc<GpuTexture>>,
+    /// What the upload found worth reporting (displacement seams, solid textures).
     pub(crate) notes: Vec<String>,
     // Last: the sets above are freed with the pools, and samplers outlive the sets.
     _pools: Vec<DescriptorPool>,
@@ -111,7 +117,34 @@ pub fn used_permutations(scene: &Scene) -> Vec<Permutation> {
 }
 
 fn permutation_of(o: &Object, m: &Material, scene_env: bool) -> Permutation {
-    Permutation { units: m.units.len() as u32, env: uses_environment(o, m, scene_env), normal: normal_kind(o, m), alpha: o.alpha_of(m) }
+    let env = uses_environment(o, m, scene_env);
+    match SolidKind::of(m.solid.as_ref()) {
+        SolidKind::None => Permutation { units: m.units.len() as u32, env, normal: normal_kind(o, m), alpha: o.alpha_of(m), solid: SolidKind::None },
+        // A solid texture's variants have no units and cut nothing out (see `solid_warnings`).
+        solid => {
+            let alpha = match o.alpha_of(m) {
+                AlphaMode::Cutout => AlphaMode::Opaque,
+                a => a,
+            };
+            Permutation { units: 0, env, normal: NormalKind::None, alpha, solid }
+        }
+    }
+}
+
+/// What a solid texture replaces on `m`, said once per material.
+fn solid_warnings(o: &Object, m: &Material) {
+    let mut dropped = Vec::new();
+    if !m.units.is_empty() {
+        dropped.push(format!("{} texture unit(s)", m.units.len()));
+    }
+    for (has, what) in [(m.normal_map.is_some(), "normal map"), (m.bump_map.is_some(), "bump map"), (m.displacement.is_some(), "displacement")] {
+        if has {
+            dropped.push(what.to_string());
+        }
+    }
+    if !dropped.is_empty() {
+        log::warn!("`{}`, material `{}`: its solid texture replaces its {}, which are not applied", o.name, m.name, dropped.join(", "));
+    }
 }
 
 impl GpuScene {
@@ -129,6 +162,8 @@ impl GpuScene {
         force_cpu_mips: bool,
         staging: &mut Staging,
         height_to_normal: &dyn Fn() -> Result<Arc<HeightToNormal>, crate::gpu::GpuError>,
+        solid_bake: &dyn Fn() -> Result<Arc<SolidBake>, crate::gpu::GpuError>,
+        noise: &dyn Fn() -> Result<Arc<NoiseImagePipeline>, crate::gpu::GpuError>,
     ) -> Result<Self> {
         // Every (object, material) pair that a draw range uses gets one uniform slot and set.
         let mut slots: BTreeMap<(usize, usize), usize> = BTreeMap::new();
@@ -207,6 +242,15 @@ impl GpuScene {
             };
             let mut u = u;
             u.flags[1] = (o.alpha_of(m) == AlphaMode::Blend) as u32;
+            if let Some(s) = &m.solid {
+                solid_warnings(o, m);
+                let voxels = match &s.storage {
+                    crate::model::SolidStorage::Procedural => None,
+                    crate::model::SolidStorage::Baked { resolution } => Some(solid::frame_of(&o.mesh).voxels(*resolution)),
+                    crate::model::SolidStorage::Raw { size, .. } => Some(*size),
+                };
+                u.solid = SolidUniforms::new(s, &solid::frame_of(&o.mesh), voxels);
+            }
             let at = slot * stride as usize;
             material_bytes[at..at + size as usize].copy_from_slice(bytemuck::bytes_of(&u));
         }
@@ -218,6 +262,8 @@ impl GpuScene {
         let mut textures: Vec<(Texture, bool, Arc<GpuTexture>)> = Vec::new();
         let mut generated: Vec<((Texture, u32), Arc<GpuTexture>)> = Vec::new();
         let mut sets = BTreeMap::new();
+        let mut volumes: Vec<((crate::model::SolidTexture, crate::model::SolidFrame), Volume)> = Vec::new();
+        let mut notes = Vec::new();
         for (&(oi, mi), &slot) in &slots {
             let material = &scene.objects[oi].mesh.materials[mi];
             let perm = perm_of(oi, mi);
@@ -231,15 +277,44 @@ impl GpuScene {
                     return Ok(g.clone());
                 }
                 let name = format!("ashlar {what} {}", textures::label(texture));
-                let gpu = textures::stage(device, staging, &name, texture, mips, force_cpu_mips)?;
+                let gpu = textures::stage(device, staging, &name, texture, mips, force_cpu_mips, noise)?;
                 textures.push((texture.clone(), mips, gpu.clone()));
                 Ok(gpu)
             };
+            if let Some(s) = material.solid.as_ref() {
+                let o = &scene.objects[oi];
+                let frame = solid::frame_of(&o.mesh);
+                let pattern = format!("{:?}", s.pattern).to_lowercase();
+                if perm.solid == SolidKind::Stored {
+                    let key = (s.clone(), frame);
+                    let at = match volumes.iter().position(|(k, _)| *k == key) {
+                        Some(at) => at,
+                        None => {
+                            let v = solid::stage_volume(device, solid_bake, staging, &format!("solid {pattern} of {}", o.name), s, &frame)?;
+                            notes.push(v.note.clone());
+                            volumes.push((key, v));
+                            volumes.len() - 1
+                        }
+                    };
+                    let info = crate::gpu::SamplerInfo { address: [vk::SamplerAddressMode::CLAMP_TO_EDGE; 3], ..Default::default() };
+                    let sampler = samplers.get(&info, "ashlar solid-texture sampler")?;
+                    write_image(device, set, SOLID_BINDING, vk::DescriptorType::SAMPLED_IMAGE, volumes[at].1.texture.view(), vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+                    write_sampler(device, set, SOLID_BINDING + 1, sampler);
+                } else {
+                    let note = format!("solid {pattern} of {}: procedural, per fragment; no image, 0 bytes", o.name);
+                    if !notes.contains(&note) {
+                        notes.push(note);
+                    }
+                }
+                let env = if perm.env { env_of(oi, mi).map(|e| e.0) } else { None };
+                sets.insert((oi, mi), (set, perm, env));
+                continue;
+            }
             for (i, unit) in material.units.iter().enumerate() {
                 let gpu = texture_of(&unit.texture, unit.sampler.min.uses_mips(), &format!("texture unit {i}"))?;
                 let name = format!("ashlar sampler {:?}/{} unit {i}", unit.sampler.mag, unit.sampler.min.name());
                 let sampler = samplers.get(&conv::sampler(&unit.sampler), &name)?;
-                write_unit(device, set, i as u32, gpu.image.view(), sampler);
+                write_unit(device, set, i as u32, gpu.view(), sampler);
             }
             // The texture in the normal map's bindings: the normal map, the normal map made
             // from a height field on the GPU, or the heights themselves (derivative bumps).
@@ -267,14 +342,13 @@ impl GpuScene {
                     };
                 }
                 let sampler = samplers.get(&conv::sampler(&SamplerDesc::default()), "ashlar normal-map sampler")?;
-                write_image(device, set, NORMAL_MAP_BINDING, vk::DescriptorType::SAMPLED_IMAGE, gpu.image.view(), vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+                write_image(device, set, NORMAL_MAP_BINDING, vk::DescriptorType::SAMPLED_IMAGE, gpu.view(), vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
                 write_sampler(device, set, NORMAL_MAP_BINDING + 1, sampler);
             }
             let env = if perm.env { env_of(oi, mi).map(|e| e.0) } else { None };
             sets.insert((oi, mi), (set, perm, env));
         }
         let mut objects = Vec::new();
-        let mut notes = Vec::new();
         let max_texture = device.limits().max_image_dimension2_d;
         for (oi, o) in scene.objects.iter().enumerate() {
             let m = &o.mesh;
@@ -306,7 +380,8 @@ impl GpuScene {
             objects.push(GpuObject { streams, indices, draws, push: ObjectPush::new(o.transform), _seams: seams });
         }
         textures.extend(generated.into_iter().map(|((t, _), g)| (t, true, g)));
-        Ok(Self { objects, frame_set, frame_sets, frame, _materials: materials, textures, notes, _pools: pools, _samplers: samplers.clone() })
+        let volumes = volumes.into_iter().map(|(_, v)| v.texture).collect();
+        Ok(Self { objects, frame_set, frame_sets, frame, _materials: materials, textures, volumes, notes, _pools: pools, _samplers: samplers.clone() })
     }
 
     /// Writes the frame uniforms (host-visible: seen by every later submit).
@@ -359,7 +434,7 @@ pub(crate) fn source_size(source: &crate::model::TextureSource) -> u32 {
     use crate::model::TextureSource::*;
     match source {
         Image { image, .. } => image.width.max(image.height),
-        Checkerboard { size, .. } | NormalBumps { size, .. } | HeightBumps { size, .. } => *size,
+        Checkerboard { size, .. } | NormalBumps { size, .. } | HeightBumps { size, .. } | Noise { size, .. } => *size,
         Texels { width, height, .. } => (*width).max(*height),
         // Not decoded yet (a scene built in code): the header says.
         File(p) => image::image_dimensions(p).map_or(1, |(w, h)| w.max(h)),

@@ -23,7 +23,7 @@
 //! exposure = 0.0                  # stops
 //! rotate_y = 0.0                  # degrees
 //! [[object]]                      # at least one, unless the environment draws a skybox
-//! mesh = "cube.obj"               # relative to the scene file, or quad, plane, cube, sphere
+//! mesh = "cube.obj"               # relative to the scene file, or quad, plane, cube, sphere, cylinder
 //! unlit = false                   # true: Kd and the textures only
 //! alpha = "blend"                 # opaque, cutout or blend: over MTL `d` (< 1 blends) and `map_d`
 //!                                 # (hard masks cut out, soft ones blend)
@@ -35,7 +35,9 @@
 //! scale = 1.0                     # or [sx, sy, sz]; never zero
 //! [[object.texture]]              # unit 0; more [[object.texture]] are units 1, 2, ...
 //! source = "brick.gif"            # or { checkerboard = { size = 64, rows = 8, cols = 8 } }
-//!                                 # or { color = [r, g, b, a] }
+//!                                 # or { color = [r, g, b, a] }, or fractal noise made on the GPU:
+//!                                 # { noise = { dims = 2, size = 256, period = 16, octaves = 5,
+//!                                 #   interp = "smoothstep", seed = 1, lacunarity = 2.0, gain = 0.5 } }
 //! flip_y = true                   # default: true for files, false for procedural sources
 //! mag_filter = "NEAREST"          # NEAREST, LINEAR (or lower case)
 //! min_filter = "LINEAR_MIPMAP_LINEAR" # NEAREST, LINEAR, {NEAREST,LINEAR}_MIPMAP_{NEAREST,LINEAR}
@@ -74,6 +76,8 @@
 //! bias = 0.0                      # world distance added to every height
 //! subdivide = "adaptive"          # hardware tessellation, or N: N levels of midpoint subdivision
 //!                                 # on the CPU (0..=8, at most 16M triangles)
+//! [object.solid]                  # a solid (3D) texture: wood, marble or noise; see `solid.rs`
+//! pattern = "wood"
 //! ```
 
 use std::path::Path;
@@ -94,6 +98,7 @@ use crate::asset::AssetError;
 
 mod env;
 mod maps;
+mod solid;
 
 /// The largest image side accepted from a scene file; the device limit is checked at render.
 pub const MAX_SIZE: u32 = 16384;
@@ -157,6 +162,8 @@ struct ObjectTable {
     displacement: Option<Spanned<maps::DisplacementTable>>,
     /// "opaque", "cutout" or "blend" for every material, over what MTL `d` and `map_d` say.
     alpha: Option<Spanned<String>>,
+    /// A solid (3D) texture on every material; see `solid.rs`.
+    solid: Option<Spanned<solid::SolidTable>>,
 }
 
 #[derive(Deserialize)]
@@ -195,6 +202,7 @@ struct SourceTable {
     color: Option<[f32; 4]>,
     normal_bumps: Option<maps::BumpsTable>,
     height_bumps: Option<maps::BumpsTable>,
+    noise: Option<solid::NoiseTable>,
 }
 
 #[derive(Deserialize)]
@@ -275,24 +283,27 @@ impl Ctx<'_> {
                 }
                 Ok(TextureSource::File(resolved))
             }
-            SourceSpec::Table(SourceTable { checkerboard: None, color: None, normal_bumps: Some(b), height_bumps: None }) => self.bumps(span, b),
-            SourceSpec::Table(SourceTable { checkerboard: None, color: None, normal_bumps: None, height_bumps: Some(b) }) => self.height_bumps(span, b),
-            SourceSpec::Table(SourceTable { checkerboard: Some(c), color: None, normal_bumps: None, height_bumps: None }) => {
-                if c.size == 0 || c.size > MAX_SIZE || c.rows == 0 || c.cols == 0 {
-                    return self.err(span.clone(), "`checkerboard` needs size in 1..=16384 and rows, cols >= 1");
+            SourceSpec::Table(t) => match t {
+                SourceTable { checkerboard: None, color: None, normal_bumps: Some(b), height_bumps: None, noise: None } => self.bumps(span, b),
+                SourceTable { checkerboard: None, color: None, normal_bumps: None, height_bumps: Some(b), noise: None } => self.height_bumps(span, b),
+                SourceTable { checkerboard: None, color: None, normal_bumps: None, height_bumps: None, noise: Some(n) } => self.noise_source(span, n),
+                SourceTable { checkerboard: Some(c), color: None, normal_bumps: None, height_bumps: None, noise: None } => {
+                    if c.size == 0 || c.size > MAX_SIZE || c.rows == 0 || c.cols == 0 {
+                        return self.err(span.clone(), "`checkerboard` needs size in 1..=16384 and rows, cols >= 1");
+                    }
+                    Ok(TextureSource::Checkerboard { size: c.size, rows: c.rows, cols: c.cols })
                 }
-                Ok(TextureSource::Checkerboard { size: c.size, rows: c.rows, cols: c.cols })
-            }
-            SourceSpec::Table(SourceTable { checkerboard: None, color: Some(c), normal_bumps: None, height_bumps: None }) => {
-                if c.iter().any(|x| !x.is_finite()) {
-                    return self.err(span.clone(), "`color` must be four finite numbers");
+                SourceTable { checkerboard: None, color: Some(c), normal_bumps: None, height_bumps: None, noise: None } => {
+                    if c.iter().any(|x| !x.is_finite()) {
+                        return self.err(span.clone(), "`color` must be four finite numbers");
+                    }
+                    Ok(TextureSource::Solid(*c))
                 }
-                Ok(TextureSource::Solid(*c))
-            }
-            SourceSpec::Table(_) => self.err(
-                span.clone(),
-                "texture `source` must be a file name, { checkerboard = {...} }, { color = [r, g, b, a] }, { normal_bumps = {...} } or { height_bumps = {...} }",
-            ),
+                _ => self.err(
+                    span.clone(),
+                    "texture `source` must be a file name, or one of { checkerboard = {...} }, { color = [r, g, b, a] }, { normal_bumps = {...} }, { height_bumps = {...} }, { noise = {...} }",
+                ),
+            },
         }
     }
 
@@ -510,6 +521,7 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
         let normal_map = o.normal_map.as_ref().map(|t| cx.normal_map(&root, dir, t)).transpose()?;
         let bump_map = o.bump_map.as_ref().map(|t| cx.bump_map(&root, dir, t)).transpose()?;
         let displacement = o.displacement.as_ref().map(|t| cx.displacement(&root, dir, t, mesh.indices.len() / 3)).transpose()?;
+        let solid = o.solid.as_ref().map(|t| cx.solid(&root, dir, t)).transpose()?;
         for m in &mut mesh.materials {
             if !o.texture.is_empty() {
                 // The scene's units replace the MTL's units of the roles they have (a scene
@@ -530,6 +542,9 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
             }
             if displacement.is_some() {
                 m.displacement = displacement.clone();
+            }
+            if solid.is_some() {
+                m.solid = solid.clone();
             }
         }
         // `subdivide = N` refines the whole mesh once, here (its limits were checked above);
