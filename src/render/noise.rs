@@ -270,7 +270,7 @@ impl Pass for NoiseImagePass {
 
 /// The same grid as [`noise_on_cpu`] and [`noise_on_gpu`] (same arguments, same x-fastest
 /// layout, the same bits as [`noise_on_gpu`]), computed on `ctx`'s device into an R32_SFLOAT
-/// storage image ([`noise_image_kind`]: 2D for `dims` ≤ 2 and one slice, else 3D), copied into
+/// storage image (2D for `dims` ≤ 2 and one slice, else 3D), copied into
 /// a host-visible buffer in the same submit and read back.
 ///
 /// Errors name the parameter, as [`noise_on_cpu`]'s, and also a `size` above the device's
