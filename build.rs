@@ -64,6 +64,24 @@ fn variants() -> Vec<Variant> {
             v.push(("mesh.frag", name, defines));
         }
     }
+    // Terrains: field normals only, a ramp, or layers; with or without a detail texture; with
+    // or without the environment. Named `units0[_env]_terrain_{plain,ramp,layers}[_detail]`.
+    for (kind, terrain) in [("plain", "1"), ("ramp", "2"), ("layers", "3")] {
+        for env in [false, true] {
+            for detail in [false, true] {
+                let name = format!("units0{}_terrain_{kind}{}", if env { "_env" } else { "" }, if detail { "_detail" } else { "" });
+                let defines = vec![
+                    ("UNITS", "0".into()),
+                    ("ENV", (env as u32).to_string()),
+                    ("NORMAL_MAP", "0".into()),
+                    ("ALPHA_TEST", "0".into()),
+                    ("TERRAIN", terrain.into()),
+                    ("DETAIL", (detail as u32).to_string()),
+                ];
+                v.push(("mesh.frag", name, defines));
+            }
+        }
+    }
     for (name, rgba8) in [("r8", "0"), ("rgba8", "1")] {
         v.push(("solid_bake.comp", name.into(), vec![("FORMAT_RGBA8", rgba8.into())]));
     }

@@ -30,4 +30,10 @@ layout(set = 1, binding = 0) uniform Material {
     vec4 solid_min;         // xyz: the bounds' lower corner, object space
     vec4 solid_scale;       // xyz: per axis, (voxels - 1) / (extent * voxels), 0 on a flat axis
     vec4 solid_offset;      // xyz: per axis, 0.5 / voxels
+    // A terrain (`render::terrain::TerrainUniforms`).
+    vec4 terrain_frame;     // xy: 1 / size (X, Z), zw: size / 2: uv = (xz + zw) * xy
+    vec4 terrain_detail;    // xy: the detail's tiles across the terrain
+    uvec4 terrain_mode;     // x: layer count
+    vec4 terrain_bands[4];  // per layer: min, max normalised height; min, max slope (degrees)
+    vec4 terrain_uv[4];     // per layer: xy tiles across the terrain
 } material;

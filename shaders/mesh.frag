@@ -6,7 +6,8 @@
 // the tangent streams, 3 a derivative bump map (also the shading of displaced surfaces), 4
 // parallax occlusion, 5 the height field's normal over a displaced surface; ALPHA_TEST = 1 discards alpha below 0.5 (cut-outs), kept out of the
 // other variants because a shader that can discard loses early depth testing on most GPUs.
-// SOLID = 1 evaluates a solid texture per fragment (solid.glsl, which alone brings noise.glsl
+// TERRAIN = 1 (field normals only), 2 (a height ramp) or 3 (layers), with DETAIL, shades a
+// height-map terrain (terrain.glsl). SOLID = 1 evaluates a solid texture per fragment (solid.glsl, which alone brings noise.glsl
 // in), 2 samples one stored in a 3D image; either scales Kd and Ka at the object-space position.
 #include "frame.glsl"
 #include "material.glsl"
@@ -15,8 +16,14 @@
 #ifndef SOLID
 #define SOLID 0
 #endif
-#if SOLID
+#if SOLID || TERRAIN
 layout(location = 6) in vec3 v_object;
+#endif
+#ifndef TERRAIN
+#define TERRAIN 0
+#endif
+#if TERRAIN
+#include "terrain.glsl"
 #endif
 #if SOLID == 1
 #include "noise.glsl"
@@ -62,6 +69,10 @@ void main() {
     vec3 normal = displaced_normal(v_normal, uv);
 #elif NORMAL_MAP
     vec3 normal = mapped_normal(v_normal, uv);
+#elif TERRAIN
+    // The field's own normal at this (x, z), whatever the patch's triangles are.
+    vec4 field = terrain_field(v_object);
+    vec3 normal = mat3(object.normal_matrix) * terrain_normal(field);
 #else
     vec3 normal = v_normal;
 #endif
@@ -88,6 +99,11 @@ void main() {
     surface.kd *= solid;
     surface.ka *= solid;
 #endif
+#if TERRAIN
+    vec3 ground = terrain_color(v_object, field);
+    surface.kd *= ground;
+    surface.ka *= ground;
+#endif
     vec4 color = material.flags.x == 1u
         ? vec4(surface.kd, surface.alpha)
         : vec4(blinn_phong(normal, v_world, surface), surface.alpha);
@@ -95,7 +111,7 @@ void main() {
     color = apply_units(color);
 #endif
 #if ENV
-    color.rgb = apply_environment(color.rgb, normal, v_world);
+    color.rgb = apply_environment(color.rgb, normal, v_world, surface.kd, surface.ka);
 #endif
     color.rgb += surface.ke;
 #if ALPHA_TEST

@@ -11,15 +11,16 @@ float schlick(float cos_theta, float ior) {
 
 // Mixes the environment into the lit colour by the material's mix (1: environment only).
 // With irradiance, the environment's diffuse light (Kd x E(n) / pi) replaces the scene's
-// constant ambient (Ka x ambient) in the lit colour first.
-vec3 apply_environment(vec3 lit, vec3 normal, vec3 position) {
+// constant ambient (Ka x ambient) in the lit colour first; kd and ka are the surface's (a solid
+// texture or a terrain scales them; texture units apply to the lit colour before this).
+vec3 apply_environment(vec3 lit, vec3 normal, vec3 position, vec3 kd, vec3 ka) {
     uint mode = material.env_mode.x;
     if (material.env_mode.z == 1u) {
         vec3 n = normalize(normal);
         if (dot(n, frame.eye.xyz - position) < 0.0) {
             n = -n;
         }
-        lit += material.diffuse.rgb * env_irradiance(n) - material.ambient.rgb * frame.ambient.rgb;
+        lit += kd * env_irradiance(n) - ka * frame.ambient.rgb;
     }
     if (mode == 4u) {
         // The object-space direction from the origin: normal_matrix is inverse(model)^T, so

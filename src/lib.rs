@@ -26,6 +26,7 @@ pub mod model;
 mod noise_cli;
 mod obj2json;
 pub mod render;
+mod terrain_cli;
 
 pub use ash::vk;
 pub use env::pipeline_cache_dir;
@@ -52,4 +53,5 @@ pub mod cli {
     pub use crate::diff::cli::{run as diff, DiffArgs};
     pub use crate::noise_cli::{run as noise, NoiseArgs, NoiseFormat};
     pub use crate::obj2json::{run as obj2json, Obj2JsonArgs};
+    pub use crate::terrain_cli::{run as terrain, TerrainArgs, TerrainNormalsArg};
 }

@@ -47,6 +47,9 @@ enum Command {
     /// Sample the fractal value noise on a grid and write it as PNG, 16-bit PNG, EXR or raw f32
     /// (with --dims 1 --format png: a plot of each octave and their sum)
     Noise(ashlar::cli::NoiseArgs),
+    /// Build a terrain mesh from a height map and write it as OBJ (v, vt, vn) with an MTL:
+    /// a plain grid (--resolution), the level of detail for a camera (--camera), or full resolution
+    Terrain(ashlar::cli::TerrainArgs),
 }
 
 #[derive(clap::Args)]
@@ -123,6 +126,7 @@ fn main() -> ExitCode {
         Command::Obj2json(args) => ashlar::cli::obj2json(&args),
         Command::Cubemap(args) => ashlar::cli::cubemap(&args),
         Command::Noise(args) => ashlar::cli::noise(&args),
+        Command::Terrain(args) => ashlar::cli::terrain(&args),
         Command::Diff(args) => ashlar::cli::diff(&args).map(|code| {
             if code != 0 {
                 std::process::exit(code);

@@ -3,6 +3,7 @@
 
 mod atomic;
 mod error;
+pub mod heightmap;
 pub mod image;
 pub mod mtl;
 pub mod obj;

@@ -68,6 +68,9 @@ pub struct Material {
     /// A solid (3D) texture (the scene's `[object.solid]`): its colour multiplies Kd and Ka
     /// at every point of the object, in place of texture units and normal maps.
     pub solid: Option<super::SolidTexture>,
+    /// A terrain's shading (`mesh = { terrain = ... }`): normals and heights from its field per
+    /// fragment, coloured by a ramp or layers (see [`super::terrain`]).
+    pub terrain: Option<super::terrain::TerrainShading>,
 }
 
 impl Material {
@@ -90,6 +93,7 @@ impl Material {
             displacement: None,
             reflects: false,
             solid: None,
+            terrain: None,
         }
     }
 
@@ -127,6 +131,7 @@ impl Material {
             displacement: Self::mtl_displacement(m),
             reflects: m.illum.is_some_and(|i| (3..=7).contains(&i)),
             solid: None,
+            terrain: None,
         }
     }
 

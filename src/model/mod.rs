@@ -19,7 +19,9 @@ pub mod solid;
 pub(crate) mod scene_file;
 pub mod subdivide;
 pub mod tangents;
-mod texture;
+pub mod terrain;
+pub mod terrain_lod;
+pub(crate) mod texture;
 mod transform;
 mod triangulate;
 

@@ -67,12 +67,15 @@ pub struct Object {
     pub environment: Option<ObjectEnvironment>,
     /// The scene file's `alpha`, which overrides every material's [`Material::alpha`].
     pub alpha: Option<super::AlphaMode>,
+    /// A terrain's field and level of detail: with `Resolution::Auto`, `mesh` is a coarse
+    /// stand-in the renderer replaces with the patches the camera needs.
+    pub terrain: Option<std::sync::Arc<super::terrain::Terrain>>,
 }
 
 impl Object {
     /// A mesh at the origin, unrotated and unscaled, with no environment lookup.
     pub fn new(name: String, mesh: Mesh) -> Self {
-        Self { name, mesh, transform: Mat4::IDENTITY, environment: None, alpha: None }
+        Self { name, mesh, transform: Mat4::IDENTITY, environment: None, alpha: None, terrain: None }
     }
 
     /// How `m` (one of this object's materials) is drawn: the object's override, or its own.

@@ -16,6 +16,7 @@ mod skybox;
 mod solid;
 mod streams;
 mod target;
+mod terrain;
 #[cfg(test)]
 mod tessellation_tests;
 mod textures;

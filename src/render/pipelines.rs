@@ -9,6 +9,7 @@ use ash::vk;
 use super::target::DEPTH_FORMAT;
 use super::environment::ENV_SET;
 use super::solid::SolidKind;
+use super::terrain::TerrainKind;
 use super::streams::NormalKind;
 use super::uniforms::{EnvironmentUniforms, FrameUniforms, MaterialUniforms, ObjectPush, MAX_UNITS};
 use super::upload::{FRAME_SET, MATERIAL_SET};
@@ -35,6 +36,10 @@ pub struct Permutation {
     /// A solid texture, evaluated or sampled from a 3D image (then `units` is 0, `normal`
     /// none and `alpha` not cut out: the solid variants are only those).
     pub solid: SolidKind,
+    /// A height-map terrain's shading (then `units` is 0, `normal` none, opaque or blended).
+    pub terrain: TerrainKind,
+    /// A terrain's detail texture.
+    pub detail: bool,
 }
 
 /// What a mesh pipeline is made for: its permutation and its target.
@@ -70,8 +75,8 @@ impl MeshPipeline {
     /// Compiles `permutation`, drawing into `format` at `samples`.
     pub fn new(ctx: &Context, permutation: Permutation, format: vk::Format, samples: vk::SampleCountFlags) -> Result<Self, GpuError> {
         let device = ctx.device();
-        let Permutation { units, env, normal, alpha, solid } = permutation;
-        if solid != SolidKind::None && (units > 0 || normal != NormalKind::None || alpha == AlphaMode::Cutout) {
+        let Permutation { units, env, normal, alpha, solid, terrain, detail } = permutation;
+        if (solid != SolidKind::None || terrain != TerrainKind::None) && (units > 0 || normal != NormalKind::None || alpha == AlphaMode::Cutout) {
             return Err(GpuError::Config(format!("no solid-texture variant for {permutation:?}: solid textures take no units, normal maps or cut-outs")));
         }
         if units as usize > MAX_UNITS {
@@ -85,7 +90,8 @@ impl MeshPipeline {
             )));
         }
         let (vertex, nsuffix, streams): (&str, &str, &[VertexStream]) = match (normal, units > 0) {
-            _ if solid != SolidKind::None => ("solid", "", &[POSITION, NORMAL]),
+            // The object-space position the solid and terrain lookups read.
+            _ if solid != SolidKind::None || terrain != TerrainKind::None => ("solid", "", &[POSITION, NORMAL]),
             (NormalKind::Seed, _) => ("uv_seed", "_nseed", &[POSITION, NORMAL, UV, TANGENT, BITANGENT]),
             (NormalKind::Mikk, _) => ("uv_mikk", "_nmikk", &[POSITION, NORMAL, UV, TANGENT_SIGN]),
             (NormalKind::Bump, _) => ("uv_base", "_bump", &[POSITION, NORMAL, UV]),
@@ -119,7 +125,8 @@ impl MeshPipeline {
             SolidKind::Procedural => "_solid",
             SolidKind::Stored => "_solid3d",
         };
-        let variant = format!("units{units}{}{nsuffix}{cutout}{solid_suffix}", if env { "_env" } else { "" });
+        let detail_suffix = if detail { "_detail" } else { "" };
+        let variant = format!("units{units}{}{nsuffix}{cutout}{solid_suffix}{}{detail_suffix}", if env { "_env" } else { "" }, terrain.suffix());
         let fs = ShaderModule::new(device, shaders::find("mesh.frag", &variant)?, compiler)?;
         device.set_name(fs.raw, &format!("ashlar shader mesh.frag {variant}"));
         modules.push(fs);
@@ -139,7 +146,7 @@ impl MeshPipeline {
             _ => unreachable!("two or four stages are made above"),
         };
         let pipeline = graphics(ctx, stages, &layout, streams, format, samples, depth, blend)?;
-        let name = format!("ashlar pipeline units={units} env={env} normal={normal:?} alpha={alpha:?} solid={solid:?} samples={} format={format:?}", samples.as_raw());
+        let name = format!("ashlar pipeline units={units} env={env} normal={normal:?} alpha={alpha:?} solid={solid:?} terrain={terrain:?} detail={detail} samples={} format={format:?}", samples.as_raw());
         device.set_name(pipeline.raw, &name);
         device.set_name(layout.raw, &format!("{name} layout"));
         Ok(Self { layout, pipeline, stream_count: streams.len(), _modules: modules })

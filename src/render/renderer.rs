@@ -71,6 +71,7 @@ pub struct Renderer<'c> {
     height_to_normal: std::sync::Mutex<Option<Arc<HeightToNormal>>>,
     solid_bake: std::sync::Mutex<Option<Arc<SolidBake>>>,
     noise_image: std::sync::Mutex<Option<Arc<NoiseImagePipeline>>>,
+    lod_trees: super::terrain::LodTrees,
     samplers: Arc<SamplerCache>,
     options: RenderOptions,
 }
@@ -137,6 +138,7 @@ impl<'c> Renderer<'c> {
             height_to_normal: Default::default(),
             solid_bake: Default::default(),
             noise_image: Default::default(),
+            lod_trees: Default::default(),
             samplers: Arc::new(SamplerCache::new(ctx.device())),
             options,
         }
@@ -216,6 +218,13 @@ impl<'c> Renderer<'c> {
 
     fn stage(&self, scene: &Scene, target: &Target, staging: &mut Staging) -> Result<PreparedScene> {
         let scene = &*super::displace::resolve(scene, self.tessellation())?;
+        // Terrains with `resolution = "auto"`: the patches this target's camera needs.
+        let extent = target.extent();
+        let lod = super::terrain::with_lod(scene, [extent.width, extent.height], &self.lod_trees);
+        let (scene, lod_notes) = match &lod {
+            Some((s, notes)) => (s, notes.clone()),
+            None => (scene, Vec::new()),
+        };
         if scene.lights.len() > MAX_LIGHTS {
             return Err(GpuError::Unsupported(format!(
                 "the scene has {} lights; at most {MAX_LIGHTS} are supported",
@@ -283,7 +292,7 @@ impl<'c> Renderer<'c> {
             return Err(crate::Error::Usage("the scene draws nothing: no objects and no skybox".into()));
         }
         let mut gpu = GpuScene::upload(device, skybox.as_ref().map(|s| &s.layout), &pipelines, &self.samplers, scene, &envs, self.options.force_cpu_mips, staging, &|| self.height_to_normal(), &|| self.solid_bake(), &|| self.noise_image())?;
-        let extent = target.extent();
+
         let aspect = extent.width as f32 / extent.height as f32;
         let camera = scene.camera_for(aspect);
         let max_level = device.limits().max_tessellation_generation_level as f32;
@@ -312,11 +321,16 @@ impl<'c> Renderer<'c> {
                     SolidKind::Procedural => "+solid (procedural)",
                     SolidKind::Stored => "+solid (3D image)",
                 };
-                format!("units{}{}{normal}{alpha}{solid}", p.units, if p.env { "+env" } else { "" })
+                let terrain = match (p.terrain, p.detail) {
+                    (super::terrain::TerrainKind::None, _) => String::new(),
+                    (k, d) => format!("+terrain ({}{})", &k.suffix()["_terrain_".len()..], if d { ", detail" } else { "" }),
+                };
+                format!("units{}{}{normal}{alpha}{solid}{terrain}", p.units, if p.env { "+env" } else { "" })
             })
             .collect();
         made.insert(0, format!("pipelines: {}{}", names.join(", "), if sky { ", skybox" } else { "" }));
         made.insert(1, format!("textures: {}", gpu.textures.len()));
+        made.extend(lod_notes);
         made.extend(gpu.notes.iter().cloned());
         let skybox = match (skybox, envs.scene) {
             (Some(p), Some((set, _))) => Some((p, set)),

@@ -99,7 +99,9 @@ pub fn stage(staging: &mut Staging, o: &Object) -> Result<(Vec<Buffer>, Buffer, 
     let name = |what: &str| format!("ashlar {what} {}", o.name);
     let uses_uv = m.ranges.iter().any(|r| {
         let mat = &m.materials[r.material];
-        !mat.units.is_empty() || mat.normal_map.is_some() || mat.bump_map.is_some() || mat.displacement.is_some()
+        // Solid textures and terrains read positions only (their variants ignore units and maps).
+        let own = mat.solid.is_none() && mat.terrain.is_none();
+        own && (!mat.units.is_empty() || mat.normal_map.is_some() || mat.bump_map.is_some() || mat.displacement.is_some())
     });
     let perturbs = |mat: &Material| mat.normal_map.is_some() || mat.bump_map.is_some() || mat.displacement.is_some();
     if m.ranges.iter().any(|r| perturbs(&m.materials[r.material])) && m.texcoords.is_none() {

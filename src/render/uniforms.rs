@@ -97,6 +97,8 @@ pub struct MaterialUniforms {
     pub channel: [u32; MAX_UNITS],
     /// The solid texture, if any (see `render::solid`).
     pub solid: super::solid::SolidUniforms,
+    /// The terrain, if any (see `render::terrain`).
+    pub terrain: super::terrain::TerrainUniforms,
 }
 
 impl From<&Material> for MaterialUniforms {
@@ -119,6 +121,7 @@ impl From<&Material> for MaterialUniforms {
             role: [0; MAX_UNITS],
             channel: [0; MAX_UNITS],
             solid: Zeroable::zeroed(),
+            terrain: Zeroable::zeroed(),
         };
         for (i, unit) in m.units.iter().take(MAX_UNITS).enumerate() {
             let [ou, ov] = [0, 1].map(|a| wrap_offset(unit.uv_offset[a], unit.sampler.wrap[a]));

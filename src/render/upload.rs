@@ -12,6 +12,7 @@ use gpu_allocator::MemoryLocation;
 use super::conv;
 use super::pipelines::{MeshPipeline, Permutation};
 use super::noise::NoiseImagePipeline;
+use super::terrain::{self as terrain_gpu, TerrainKind, TerrainUniforms};
 use super::solid::{self, SolidBake, SolidKind, SolidUniforms, Volume};
 use super::height_normal::{self, HeightToNormal};
 use super::streams::{self, normal_kind, NormalKind};
@@ -39,6 +40,9 @@ pub const NORMAL_MAP_BINDING: u32 = 17;
 pub const SEAMS_BINDING: u32 = 19;
 /// A stored solid texture's 3D image (its sampler is the next binding; see shaders/mesh.frag).
 pub const SOLID_BINDING: u32 = 20;
+/// A terrain's field texture; its colour (ramp or layers) and detail follow, each with its
+/// sampler (see shaders/terrain.glsl).
+pub const TERRAIN_BINDING: u32 = 22;
 
 /// One draw range with its permutation, material set and environment set.
 pub struct Draw {
@@ -84,6 +88,8 @@ pub struct GpuScene {
     pub(crate) textures: Vec<(Texture, bool, Arc<GpuTexture>)>,
     /// Stored solid textures' 3D images.
     pub(crate) volumes: Vec<Arc<GpuTexture>>,
+    /// Terrains' field, colour and detail textures.
+    _terrain_textures: Vec<Arc<GpuTexture>>,
     /// What the upload found worth reporting (displacement seams, solid textures).
     pub(crate) notes: Vec<String>,
     // Last: the sets above are freed with the pools, and samplers outlive the sets.
@@ -118,20 +124,25 @@ pub fn used_permutations(scene: &Scene) -> Vec<Permutation> {
 
 fn permutation_of(o: &Object, m: &Material, scene_env: bool) -> Permutation {
     let env = uses_environment(o, m, scene_env);
+    let (terrain, detail) = TerrainKind::of(m);
     match SolidKind::of(m.solid.as_ref()) {
-        SolidKind::None => Permutation { units: m.units.len() as u32, env, normal: normal_kind(o, m), alpha: o.alpha_of(m), solid: SolidKind::None },
-        // A solid texture's variants have no units and cut nothing out (see `solid_warnings`).
+        SolidKind::None if terrain == TerrainKind::None => {
+            Permutation { units: m.units.len() as u32, env, normal: normal_kind(o, m), alpha: o.alpha_of(m), solid: SolidKind::None, terrain, detail }
+        }
+        // Solid textures' and terrains' variants have no units and cut nothing out (see
+        // `solid_warnings`); a terrain's own shading wins over a solid texture.
         solid => {
             let alpha = match o.alpha_of(m) {
                 AlphaMode::Cutout => AlphaMode::Opaque,
                 a => a,
             };
-            Permutation { units: 0, env, normal: NormalKind::None, alpha, solid }
+            let solid = if terrain == TerrainKind::None { solid } else { SolidKind::None };
+            Permutation { units: 0, env, normal: NormalKind::None, alpha, solid, terrain, detail }
         }
     }
 }
 
-/// What a solid texture replaces on `m`, said once per material.
+/// What a solid texture or a terrain's shading replaces on `m`, said once per material.
 fn solid_warnings(o: &Object, m: &Material) {
     let mut dropped = Vec::new();
     if !m.units.is_empty() {
@@ -143,7 +154,8 @@ fn solid_warnings(o: &Object, m: &Material) {
         }
     }
     if !dropped.is_empty() {
-        log::warn!("`{}`, material `{}`: its solid texture replaces its {}, which are not applied", o.name, m.name, dropped.join(", "));
+        let what = if m.terrain.is_some() { "terrain shading" } else { "solid texture" };
+        log::warn!("`{}`, material `{}`: its {what} replaces its {}, which are not applied", o.name, m.name, dropped.join(", "));
     }
 }
 
@@ -242,7 +254,10 @@ impl GpuScene {
             };
             let mut u = u;
             u.flags[1] = (o.alpha_of(m) == AlphaMode::Blend) as u32;
-            if let Some(s) = &m.solid {
+            if let Some(t) = &m.terrain {
+                u.terrain = TerrainUniforms::new(t);
+            }
+            if let Some(s) = m.solid.as_ref().filter(|_| m.terrain.is_none()) {
                 solid_warnings(o, m);
                 let voxels = match &s.storage {
                     crate::model::SolidStorage::Procedural => None,
@@ -264,6 +279,7 @@ impl GpuScene {
         let mut sets = BTreeMap::new();
         let mut volumes: Vec<((crate::model::SolidTexture, crate::model::SolidFrame), Volume)> = Vec::new();
         let mut notes = Vec::new();
+        let mut terrain_textures = Vec::new();
         for (&(oi, mi), &slot) in &slots {
             let material = &scene.objects[oi].mesh.materials[mi];
             let perm = perm_of(oi, mi);
@@ -281,6 +297,26 @@ impl GpuScene {
                 textures.push((texture.clone(), mips, gpu.clone()));
                 Ok(gpu)
             };
+            if let Some(t) = material.terrain.as_ref() {
+                let o = &scene.objects[oi];
+                solid_warnings(o, material);
+                let made = terrain_gpu::stage(device, staging, &format!("ashlar terrain {}", o.name), t)?;
+                let clamp = crate::gpu::SamplerInfo { address: [vk::SamplerAddressMode::CLAMP_TO_EDGE; 3], ..Default::default() };
+                let repeat = crate::gpu::SamplerInfo::default();
+                let bindings = [(Some(&made.field), clamp, "field"), (made.color.as_ref(), if perm.terrain == TerrainKind::Ramp { clamp } else { repeat }, "colour"), (made.detail.as_ref(), repeat, "detail")];
+                for (k, (texture, info, what)) in bindings.into_iter().enumerate() {
+                    let Some(texture) = texture else { continue };
+                    let binding = TERRAIN_BINDING + 2 * k as u32;
+                    let sampler = samplers.get(&info, &format!("ashlar terrain {what} sampler"))?;
+                    write_image(device, set, binding, vk::DescriptorType::SAMPLED_IMAGE, texture.view(), vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+                    write_sampler(device, set, binding + 1, sampler);
+                    terrain_textures.push(texture.clone());
+                }
+                notes.push(format!("terrain {} ({}): {}x{} field, {} bytes of textures", o.name, o.terrain.as_ref().map_or("", |t| t.source.as_str()), t.field.width, t.field.height, made.bytes));
+                let env = if perm.env { env_of(oi, mi).map(|e| e.0) } else { None };
+                sets.insert((oi, mi), (set, perm, env));
+                continue;
+            }
             if let Some(s) = material.solid.as_ref() {
                 let o = &scene.objects[oi];
                 let frame = solid::frame_of(&o.mesh);
@@ -377,11 +413,15 @@ impl GpuScene {
                     }
                 }
             }
+            if o.terrain.is_some() {
+                let bytes: u64 = streams.iter().map(|b| b.size()).sum::<u64>() + indices.size();
+                notes.push(format!("terrain {}: {} vertices, {} triangles, {bytes} bytes of vertex and index buffers uploaded", o.name, m.positions.len(), m.indices.len() / 3));
+            }
             objects.push(GpuObject { streams, indices, draws, push: ObjectPush::new(o.transform), _seams: seams });
         }
         textures.extend(generated.into_iter().map(|((t, _), g)| (t, true, g)));
         let volumes = volumes.into_iter().map(|(_, v)| v.texture).collect();
-        Ok(Self { objects, frame_set, frame_sets, frame, _materials: materials, textures, volumes, notes, _pools: pools, _samplers: samplers.clone() })
+        Ok(Self { objects, frame_set, frame_sets, frame, _materials: materials, textures, volumes, _terrain_textures: terrain_textures, notes, _pools: pools, _samplers: samplers.clone() })
     }
 
     /// Writes the frame uniforms (host-visible: seen by every later submit).

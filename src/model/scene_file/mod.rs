@@ -23,7 +23,8 @@
 //! exposure = 0.0                  # stops
 //! rotate_y = 0.0                  # degrees
 //! [[object]]                      # at least one, unless the environment draws a skybox
-//! mesh = "cube.obj"               # relative to the scene file, or quad, plane, cube, sphere, cylinder
+//! mesh = "cube.obj"               # relative to the scene file, or quad, plane, cube, sphere, cylinder,
+//!                                 # or { terrain = {...} } with [object.terrain_texture]: see `terrain.rs`
 //! unlit = false                   # true: Kd and the textures only
 //! alpha = "blend"                 # opaque, cutout or blend: over MTL `d` (< 1 blends) and `map_d`
 //!                                 # (hard masks cut out, soft ones blend)
@@ -99,6 +100,7 @@ use crate::asset::AssetError;
 mod env;
 mod maps;
 mod solid;
+mod terrain;
 
 /// The largest image side accepted from a scene file; the device limit is checked at render.
 pub const MAX_SIZE: u32 = 16384;
@@ -145,7 +147,9 @@ struct LightTable {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ObjectTable {
-    mesh: Spanned<String>,
+    mesh: Spanned<terrain::MeshSpec>,
+    /// A terrain's ramp or layers and detail; see `terrain.rs`.
+    terrain_texture: Option<Spanned<terrain::TerrainTextureTable>>,
     /// Colour = Kd and the texture units, without lighting.
     #[serde(default)]
     unlit: bool,
@@ -496,14 +500,23 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
     }
     let mut objects = Vec::new();
     for o in &file.object {
-        let name = o.mesh.get_ref().clone();
         let normals = match &o.normals {
             Some(n) => n.get_ref().mode().or_else(|e| cx.err(n.span(), e))?,
             None => NormalMode::Auto,
         };
-        let mut mesh = match primitives::by_name(&name) {
-            Some(m) => m.with_normals(normals),
-            None => {
+        let (name, terrain) = match o.mesh.get_ref() {
+            terrain::MeshSpec::Name(n) => {
+                if let Some(t) = &o.terrain_texture {
+                    return cx.err(t.span(), "[object.terrain_texture] is for `mesh = { terrain = {...} }`");
+                }
+                (n.clone(), None)
+            }
+            terrain::MeshSpec::Terrain { terrain } => ("terrain".to_string(), Some(cx.terrain(&root, dir, o.mesh.span(), terrain, o.terrain_texture.as_ref())?)),
+        };
+        let mut mesh = match (terrain.as_ref().map(|(m, _)| m.clone()), primitives::by_name(&name)) {
+            (Some(m), _) => m,
+            (None, Some(m)) => m.with_normals(normals),
+            (None, None) => {
                 let mesh_path = match root.resolve(dir, &name) {
                     Ok(p) => p,
                     Err(e) => return cx.err(o.mesh.span(), format!("`mesh`: {e}")),
@@ -565,7 +578,7 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
             Some(a) => Some(a.get_ref().parse::<AlphaMode>().or_else(|e| cx.err(a.span(), e))?),
             None => None,
         };
-        objects.push(Object { name, mesh, transform, environment: object_env, alpha });
+        objects.push(Object { name, mesh, transform, environment: object_env, alpha, terrain: terrain.map(|(_, t)| t) });
     }
     Ok(Scene { output, ambient, camera, lights, objects, environment })
 }

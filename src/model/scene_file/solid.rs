@@ -31,7 +31,7 @@ use crate::model::solid::{SolidPattern, SolidStorage, SolidTexture, VolumeFormat
 pub(super) struct NoiseTable {
     dims: Option<u32>,
     /// Texels per side of a texture source.
-    size: Option<u32>,
+    pub(super) size: Option<u32>,
     period: Option<u32>,
     octaves: Option<u32>,
     interp: Option<String>,
@@ -39,7 +39,7 @@ pub(super) struct NoiseTable {
     lacunarity: Option<f64>,
     gain: Option<f64>,
     /// Lattice units per pattern unit (solid textures only).
-    scale: Option<f32>,
+    pub(super) scale: Option<f32>,
 }
 
 #[derive(Deserialize)]

@@ -1,0 +1,69 @@
+// A height-map terrain's shading (mesh.frag's TERRAIN variants; `render::terrain` documents the
+// textures). Everything is looked up at the fragment's object-space (x, z), so a coarse
+// level-of-detail patch is lit and coloured exactly like the full grid beneath it.
+// TERRAIN: 1 field normals and Kd, 2 a ramp by normalised height, 3 up to four layers blended
+// by height and slope. DETAIL 1 multiplies by 2 x a tiled detail texture.
+
+layout(set = 1, binding = 22) uniform texture2D terrain_field_tex;
+layout(set = 1, binding = 23) uniform sampler terrain_field_samp;
+#if TERRAIN == 2
+layout(set = 1, binding = 24) uniform texture2D terrain_ramp_tex;
+layout(set = 1, binding = 25) uniform sampler terrain_ramp_samp;
+#elif TERRAIN == 3
+layout(set = 1, binding = 24) uniform texture2DArray terrain_layers_tex;
+layout(set = 1, binding = 25) uniform sampler terrain_layers_samp;
+#endif
+#if DETAIL
+layout(set = 1, binding = 26) uniform texture2D terrain_detail_tex;
+layout(set = 1, binding = 27) uniform sampler terrain_detail_samp;
+#endif
+
+// The terrain's texture coordinate at object-space p: texel centres are grid points, so the
+// field's first and last texels sit on the terrain's edges.
+vec2 terrain_uv(vec3 p) {
+    return (p.xz + material.terrain_frame.zw) * material.terrain_frame.xy;
+}
+
+// rgb: the field's normal, (n + 1) / 2; a: the normalised height. The field texture is
+// W x H with texel centres at (i + 0.5) / W: the grid's 0..1 maps onto the centres.
+vec4 terrain_field(vec3 p) {
+    vec2 size = vec2(textureSize(sampler2D(terrain_field_tex, terrain_field_samp), 0));
+    vec2 uv = (terrain_uv(p) * (size - 1.0) + 0.5) / size;
+    return texture(sampler2D(terrain_field_tex, terrain_field_samp), uv);
+}
+
+vec3 terrain_normal(vec4 field) {
+    return normalize(field.rgb * 2.0 - 1.0);
+}
+
+// 1 inside [lo, hi], falling to 0 over `band` outside it.
+float terrain_band(float x, float lo, float hi, float band) {
+    return smoothstep(lo - band, lo, x) * (1.0 - smoothstep(hi, hi + band, x));
+}
+
+vec3 terrain_color(vec3 p, vec4 field) {
+    vec3 c = vec3(1.0);
+#if TERRAIN == 2
+    c = texture(sampler2D(terrain_ramp_tex, terrain_ramp_samp), vec2(field.a, 0.5)).rgb;
+#elif TERRAIN == 3
+    float h = field.a;
+    float slope = degrees(acos(clamp(terrain_normal(field).y, -1.0, 1.0)));
+    vec2 uv = terrain_uv(p);
+    vec3 sum = vec3(0.0);
+    float total = 0.0;
+    for (uint i = 0u; i < material.terrain_mode.x; i++) {
+        vec4 b = material.terrain_bands[i];
+        // Blended over 0.05 of the height range and 5 degrees of slope at each end.
+        float w = terrain_band(h, b.x, b.y, 0.05) * terrain_band(slope, b.z, b.w, 5.0);
+        sum += w * texture(sampler2DArray(terrain_layers_tex, terrain_layers_samp), vec3(uv * material.terrain_uv[i].xy, float(i))).rgb;
+        total += w;
+    }
+    // Where no layer claims the ground, layer 0 shows rather than black.
+    vec3 first = texture(sampler2DArray(terrain_layers_tex, terrain_layers_samp), vec3(uv * material.terrain_uv[0].xy, 0.0)).rgb;
+    c = (sum + 1e-3 * first) / (total + 1e-3);
+#endif
+#if DETAIL
+    c *= 2.0 * texture(sampler2D(terrain_detail_tex, terrain_detail_samp), terrain_uv(p) * material.terrain_detail.xy).rgb;
+#endif
+    return c;
+}

@@ -1,0 +1,404 @@
+//! `ashlar terrain`: a height map into a terrain mesh ([`crate::model::terrain`]), written as
+//! a Wavefront OBJ with `v`, `vt` and `vn` and an MTL beside it, so other tools can open the
+//! terrain and tests can measure it.
+//!
+//! - `--resolution N`: the plain N × N grid ([`Terrain::grid`]), no skirts.
+//! - `--camera EX,EY,EZ,TX,TY,TZ` (with `--pixel-error P`, default 1 pixel): the level-of-detail
+//!   selection for that camera ([`LodTree::select`]), skirts included.
+//! - neither: the full-resolution grid, one vertex per texel.
+//!
+//! Every argument is checked before anything is written, naming its flag or file, and the
+//! files are written atomically (ramp copy, then MTL, then OBJ), so bad input leaves no file.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use glam::{Mat4, Vec3};
+
+use crate::asset::heightmap;
+use crate::asset::write_atomic;
+use crate::model::terrain::{HeightField, Resolution, Terrain, TerrainNormals};
+use crate::model::terrain_lod::{LodCamera, LodTree};
+use crate::model::{Bounds, Camera, Mesh};
+use crate::{Error, Result};
+
+/// The largest `--resolution` (vertices a side).
+pub const MAX_RESOLUTION: u32 = 8193;
+
+/// How normals are taken from the height field.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TerrainNormalsArg {
+    /// Central differences of the neighbours (one-sided at the edges).
+    #[default]
+    Central,
+    /// The 3 × 3 Sobel operator.
+    Sobel,
+}
+
+impl From<TerrainNormalsArg> for TerrainNormals {
+    fn from(n: TerrainNormalsArg) -> Self {
+        match n {
+            TerrainNormalsArg::Central => TerrainNormals::Central,
+            TerrainNormalsArg::Sobel => TerrainNormals::Sobel,
+        }
+    }
+}
+
+/// The arguments of `ashlar terrain`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct TerrainArgs {
+    /// The height map: 8- or 16-bit greyscale PNG (kept exactly), any image (its luminance),
+    /// or EXR/HDR floats; at least 2 texels on each side
+    pub height: PathBuf,
+    /// The terrain's extent in X and Z, world units, centred on the origin
+    #[arg(long, value_name = "X,Z")]
+    pub size: String,
+    /// World height of normalised height 1.0 (y = h · H)
+    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    pub height_scale: f64,
+    /// Write the plain N × N grid (2..=8193), sampled bilinearly, no skirts [default: one
+    /// vertex per texel]
+    #[arg(long, value_name = "N", conflicts_with_all = ["pixel_error", "camera"], allow_negative_numbers = true)]
+    pub resolution: Option<i64>,
+    /// Level of detail: the largest projected geometric error, pixels (needs --camera)
+    /// [default with --camera: 1]
+    #[arg(long, value_name = "P", requires = "camera", allow_negative_numbers = true)]
+    pub pixel_error: Option<f64>,
+    /// Level of detail for this camera: eye and target, six numbers; writes the selected
+    /// patches with their skirts
+    #[arg(long, value_name = "EX,EY,EZ,TX,TY,TZ", allow_hyphen_values = true)]
+    pub camera: Option<String>,
+    /// With --camera: the viewport the pixel error is measured in
+    #[arg(long, value_name = "WxH", default_value = "1024x1024", requires = "camera")]
+    pub viewport: String,
+    /// With --camera: vertical field of view, degrees
+    #[arg(long, value_name = "DEG", default_value_t = 45.0, requires = "camera", allow_negative_numbers = true)]
+    pub fov: f64,
+    /// How normals are taken from the height field (in world units, not from the triangles)
+    #[arg(long, value_enum, default_value_t = TerrainNormalsArg::Central)]
+    pub normals: TerrainNormalsArg,
+    /// A colour ramp image indexed by normalised height: named by the MTL's map_Kd and copied
+    /// beside the OBJ
+    #[arg(long, value_name = "FILE")]
+    pub ramp: Option<PathBuf>,
+    /// The OBJ to write (.obj); the MTL goes beside it with the same stem
+    #[arg(short, long, value_name = "OUT.obj")]
+    pub output: PathBuf,
+}
+
+/// What is written: the mesh and how it was made.
+enum Kind {
+    Grid { nx: u32, nz: u32, full: bool },
+    Lod { eye: Vec3, target: Vec3, pixel_error: f32, viewport: [u32; 2], fov_y: f32 },
+}
+
+/// Runs `ashlar terrain`.
+pub fn run(args: &TerrainArgs) -> Result<()> {
+    let start = Instant::now();
+    let (size, height_scale) = (parse_size(&args.size)?, args.height_scale);
+    if !height_scale.is_finite() || !(height_scale as f32).is_finite() {
+        return Err(Error::Usage(format!("--height-scale must be a finite number, got {height_scale}")));
+    }
+    let mtl_path = outputs(&args.output)?;
+    let ramp = match &args.ramp {
+        Some(r) => Some(check_ramp(r)?),
+        None => None,
+    };
+    let mut kind = match (args.resolution, &args.camera) {
+        (Some(n), _) => {
+            if !(2..=MAX_RESOLUTION as i64).contains(&n) {
+                return Err(Error::Usage(format!("--resolution must be 2..={MAX_RESOLUTION} vertices a side, got {n}")));
+            }
+            Kind::Grid { nx: n as u32, nz: n as u32, full: false }
+        }
+        (None, Some(c)) => {
+            let (eye, target) = parse_camera(c)?;
+            let pixel_error = args.pixel_error.unwrap_or(1.0);
+            if !(pixel_error.is_finite() && pixel_error > 0.0) {
+                return Err(Error::Usage(format!("--pixel-error must be a finite number of pixels above 0, got {pixel_error}")));
+            }
+            let viewport = parse_viewport(&args.viewport)?;
+            if !(args.fov.is_finite() && args.fov > 0.0 && args.fov < 180.0) {
+                return Err(Error::Usage(format!("--fov must be between 0 and 180 degrees, got {}", args.fov)));
+            }
+            Kind::Lod { eye, target, pixel_error: pixel_error as f32, viewport, fov_y: args.fov as f32 }
+        }
+        (None, None) => Kind::Grid { nx: 0, nz: 0, full: true },
+    };
+    let heights = heightmap::load(&args.height)?;
+    let (bits, (w, h)) = (heights.bits, (heights.width, heights.height));
+    if let Kind::Grid { full: true, .. } = kind {
+        if w > MAX_RESOLUTION || h > MAX_RESOLUTION {
+            return Err(Error::Usage(format!(
+                "{}: the height map is {w}x{h}, and its full-resolution grid would be more than {MAX_RESOLUTION} vertices a side; give --resolution N or --camera for level of detail",
+                args.height.display()
+            )));
+        }
+        kind = Kind::Grid { nx: w, nz: h, full: true };
+    }
+    let terrain = Terrain {
+        source: args.height.display().to_string(),
+        field: HeightField::from_heights(heights),
+        size,
+        height_scale: height_scale as f32,
+        resolution: match kind {
+            Kind::Grid { nx, .. } => Resolution::Fixed(nx),
+            Kind::Lod { .. } => Resolution::Auto,
+        },
+        normals: args.normals.into(),
+        pixel_error: match kind {
+            Kind::Lod { pixel_error, .. } => pixel_error,
+            _ => 1.0,
+        },
+        skirts: true,
+    };
+    let full_triangles = 2 * (w as u64 - 1) * (h as u64 - 1);
+
+    let mut header = format!(
+        "# ashlar terrain from {} ({w}x{h} texels, {bits}-bit)\n# size {} x {} (X, Z, centred on the origin), height_scale {}, normals {}\n",
+        file_name(&args.height),
+        size[0],
+        size[1],
+        terrain.height_scale,
+        format!("{:?}", args.normals).to_lowercase()
+    );
+    let (mesh, summary) = match kind {
+        Kind::Grid { nx, nz, full } => {
+            let mesh = terrain.grid(nx, nz);
+            let what = if full { "the full-resolution grid, one vertex per texel" } else { "the plain grid, sampled bilinearly" };
+            writeln!(header, "# {nx}x{nz} vertices: {what}; no skirts").unwrap();
+            let summary = format!("grid {nx}x{nz}: {} vertices, {} triangles (full grid {full_triangles})", mesh.positions.len(), mesh.triangle_count());
+            (mesh, summary)
+        }
+        Kind::Lod { eye, target, pixel_error, viewport, fov_y } => {
+            let up = if (target - eye).normalize().cross(Vec3::Y).length() < 1e-4 { Vec3::NEG_Z } else { Vec3::Y };
+            let camera = Camera::looking_at(eye, target, up, fov_y, Some(bounds_of(&terrain)));
+            let lod = LodCamera::new(&camera, viewport);
+            let tree = LodTree::new(&terrain);
+            let (mesh, stats) = tree.select(&terrain, Mat4::IDENTITY, &lod, pixel_error);
+            writeln!(
+                header,
+                "# level of detail for a camera at {},{},{} looking at {},{},{} ({}x{} viewport, fov {fov_y} degrees), pixel error {pixel_error}",
+                eye.x, eye.y, eye.z, target.x, target.y, target.z, viewport[0], viewport[1]
+            )
+            .unwrap();
+            writeln!(
+                header,
+                "# skirts included: vertical strips hang below patch edges where patches of different levels meet, hiding the cracks between them; {} of the {} triangles are skirts",
+                stats.skirt_triangles,
+                mesh.triangle_count()
+            )
+            .unwrap();
+            writeln!(
+                header,
+                "# {} patches drawn, {} culled; {} triangles against {} for the full grid; largest projected error {} px",
+                stats.patches, stats.culled, stats.triangles, stats.full_triangles, stats.max_error_px
+            )
+            .unwrap();
+            let summary = format!(
+                "level of detail: {} vertices, {} triangles ({} of them skirts) against {} for the full grid; {} patches drawn, {} culled; largest projected error {:.3} px (limit {pixel_error})",
+                mesh.positions.len(),
+                mesh.triangle_count(),
+                stats.skirt_triangles,
+                stats.full_triangles,
+                stats.patches,
+                stats.culled,
+                stats.max_error_px
+            );
+            (mesh, summary)
+        }
+    };
+    if let Some((_, name)) = &ramp {
+        writeln!(header, "# coloured by the height ramp {name} (see the MTL)").unwrap();
+    }
+
+    let mtl_name = file_name(&mtl_path);
+    let obj = obj_text(&mesh, &header, &mtl_name);
+    let mtl = mtl_text(ramp.as_ref().map(|(_, n)| n.as_str()), &file_name(&args.height));
+
+    // Write: the ramp copy, the MTL, then the OBJ; undo the earlier ones if a later one fails.
+    let mut written: Vec<PathBuf> = Vec::new();
+    let undo = |written: &[PathBuf]| {
+        for p in written {
+            let _ = std::fs::remove_file(p);
+        }
+    };
+    if let Some((src, name)) = &ramp {
+        let dest = dir_of(&args.output).join(name);
+        if !same_file(src, &dest) {
+            let existed = dest.exists();
+            let bytes = std::fs::read(src).map_err(|source| Error::Io { path: src.clone(), source })?;
+            write_atomic(&dest, &bytes).map_err(|source| Error::Io { path: dest.clone(), source })?;
+            if !existed {
+                written.push(dest.clone());
+            }
+            eprintln!("copied the ramp {} to {}", src.display(), dest.display());
+        }
+    }
+    let mtl_existed = mtl_path.exists();
+    if let Err(source) = write_atomic(&mtl_path, mtl.as_bytes()) {
+        undo(&written);
+        return Err(Error::Io { path: mtl_path, source });
+    }
+    if !mtl_existed {
+        written.push(mtl_path.clone());
+    }
+    if let Err(source) = write_atomic(&args.output, obj.as_bytes()) {
+        undo(&written);
+        return Err(Error::Io { path: args.output.clone(), source });
+    }
+    println!("{summary}");
+    eprintln!("wrote {} and {} ({:.1} ms)", args.output.display(), mtl_path.display(), start.elapsed().as_secs_f64() * 1e3);
+    Ok(())
+}
+
+/// X,Z: two finite numbers above 0.
+fn parse_size(s: &str) -> Result<[f32; 2]> {
+    let bad = || Error::Usage(format!("--size `{s}`: expected X,Z, two finite numbers above 0 (the extent in X and Z)"));
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 2 {
+        return Err(bad());
+    }
+    let mut out = [0.0f32; 2];
+    for (o, p) in out.iter_mut().zip(&parts) {
+        let v = p.trim().parse::<f64>().map_err(|_| bad())?;
+        if !(v.is_finite() && v > 0.0 && (v as f32).is_finite() && v as f32 > 0.0) {
+            return Err(bad());
+        }
+        *o = v as f32;
+    }
+    Ok(out)
+}
+
+/// EX,EY,EZ,TX,TY,TZ: six finite numbers, eye and target apart.
+fn parse_camera(s: &str) -> Result<(Vec3, Vec3)> {
+    let bad = |why: &str| Error::Usage(format!("--camera `{s}`: {why}"));
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 6 {
+        return Err(bad("expected EX,EY,EZ,TX,TY,TZ, six finite numbers (the eye, then the target)"));
+    }
+    let mut v = [0.0f32; 6];
+    for (o, p) in v.iter_mut().zip(&parts) {
+        *o = p.trim().parse::<f32>().ok().filter(|x| x.is_finite()).ok_or_else(|| bad("expected EX,EY,EZ,TX,TY,TZ, six finite numbers (the eye, then the target)"))?;
+    }
+    let (eye, target) = (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
+    if (target - eye).length() < 1e-6 {
+        return Err(bad("the eye and the target are the same point"));
+    }
+    Ok((eye, target))
+}
+
+/// WxH, each side 1..=16384.
+fn parse_viewport(s: &str) -> Result<[u32; 2]> {
+    let bad = || Error::Usage(format!("--viewport `{s}`: expected WxH, each side 1..=16384 pixels"));
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let p = |v: &str| v.trim().parse::<u32>().ok().filter(|n| (1..=16384).contains(n));
+    match (p(w), p(h)) {
+        (Some(w), Some(h)) => Ok([w, h]),
+        _ => Err(bad()),
+    }
+}
+
+/// The MTL's path for OUT.obj (OUT.mtl); OUT must end in .obj.
+fn outputs(out: &Path) -> Result<PathBuf> {
+    let is_obj = out.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+    if !is_obj || out.file_stem().is_none() {
+        return Err(Error::Usage(format!("-o {}: the output must be an .obj file (its MTL goes beside it with the same stem)", out.display())));
+    }
+    Ok(out.with_extension("mtl"))
+}
+
+/// The ramp must be a readable image; returns it and the file name the MTL uses.
+fn check_ramp(path: &Path) -> Result<(PathBuf, String)> {
+    let bad = |why: String| Error::Usage(format!("--ramp {}: {why}", path.display()));
+    if !path.is_file() {
+        return Err(bad("no such file".into()));
+    }
+    image::ImageReader::open(path)
+        .and_then(|r| r.with_guessed_format())
+        .map_err(|e| bad(format!("cannot read it: {e}")))?
+        .into_dimensions()
+        .map_err(|e| bad(format!("not a readable image: {e}")))?;
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).ok_or_else(|| bad("has no file name".into()))?;
+    Ok((path.to_path_buf(), name))
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string())
+}
+
+fn dir_of(p: &Path) -> PathBuf {
+    p.parent().filter(|d| !d.as_os_str().is_empty()).map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
+/// The terrain's box: the extent in X and Z, the field's height range in Y.
+fn bounds_of(t: &Terrain) -> Bounds {
+    let (lo, hi) = t.field.values.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    let (a, b) = (lo * t.height_scale, hi * t.height_scale);
+    let (x, z) = (t.size[0] / 2.0, t.size[1] / 2.0);
+    Bounds { min: Vec3::new(-x, a.min(b), -z), max: Vec3::new(x, a.max(b), z) }
+}
+
+/// The OBJ: header, `mtllib`, then `v`, `vt`, `vn` (one of each per vertex, so every corner is
+/// `a/a/a`) and the triangles. Numbers are written in the shortest form that reads back to the
+/// same f32.
+fn obj_text(mesh: &Mesh, header: &str, mtl_name: &str) -> String {
+    let mut s = String::with_capacity(mesh.positions.len() * 80 + mesh.indices.len() * 12 + header.len() + 64);
+    s.push_str(header);
+    let n = mesh.positions.len();
+    writeln!(s, "# {n} vertices, {} triangles", mesh.indices.len() / 3).unwrap();
+    writeln!(s, "mtllib {}", mtl_name.replace(' ', "\\ ")).unwrap();
+    s.push_str("o terrain\nusemtl terrain\n");
+    for p in &mesh.positions {
+        writeln!(s, "v {} {} {}", p[0], p[1], p[2]).unwrap();
+    }
+    let uvs = mesh.texcoords.as_ref().filter(|t| t.len() == n);
+    if let Some(uvs) = uvs {
+        for t in uvs {
+            writeln!(s, "vt {} {}", t[0], t[1]).unwrap();
+        }
+    }
+    let normals = (mesh.normals.len() == n).then_some(&mesh.normals);
+    if let Some(normals) = normals {
+        for v in normals {
+            writeln!(s, "vn {} {} {}", v[0], v[1], v[2]).unwrap();
+        }
+    }
+    for tri in mesh.indices.chunks_exact(3) {
+        s.push('f');
+        for &i in tri {
+            let k = i + 1;
+            match (uvs.is_some(), normals.is_some()) {
+                (true, true) => write!(s, " {k}/{k}/{k}"),
+                (true, false) => write!(s, " {k}/{k}"),
+                (false, true) => write!(s, " {k}//{k}"),
+                (false, false) => write!(s, " {k}"),
+            }
+            .unwrap();
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// The MTL: one white material, with the ramp as map_Kd when given.
+fn mtl_text(ramp: Option<&str>, height: &str) -> String {
+    let mut s = format!("# ashlar terrain from {height}\nnewmtl terrain\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nillum 1\n");
+    if let Some(name) = ramp {
+        s.push_str(
+            "# map_Kd is a height ramp: its u is the normalised height (left column height 0), not a\n\
+             # texture over the terrain. MTL has no height lookup, so other tools show it spread over\n\
+             # the vt coordinates; ashlar's terrain object (`terrain_texture.ramp`) looks it up by height.\n",
+        );
+        writeln!(s, "map_Kd {name}").unwrap();
+    }
+    s
+}
