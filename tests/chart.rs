@@ -326,3 +326,47 @@ fn quick_solid_chart_weighs_stored_against_procedural() {
         assert!(num(&p["flip"]).is_finite() && num(&p["time_ms"]) > 0.0, "{p}");
     }
 }
+
+#[test]
+fn quick_terrain_chart_weighs_level_of_detail_against_full_grids() {
+    let dir = tempfile::tempdir().unwrap();
+    let started = std::time::Instant::now();
+    let o = common::ashlar(dir.path(), &["chart", "terrain", "--quick", "--out-dir", "charts"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    eprintln!("ashlar chart terrain --quick took {:.1} s", started.elapsed().as_secs_f64());
+    let out = dir.path().join("charts");
+    let svg = std::fs::read_to_string(out.join("terrain.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.contains("triangles drawn"), "terrain.svg");
+    assert!(image::open(out.join("terrain.png")).is_ok());
+    let f = family(&out, "terrain");
+    assert_eq!(f["quick"], true);
+    assert!(f["note"].as_str().unwrap().contains("tessellation"), "the note says tessellation is not built");
+    let tris = |p: &Value| num(&p["extra"]["triangles"]);
+    for terrain in ["noise", "dem"] {
+        let full = points(&f, &format!("full grid ({terrain})"));
+        let lod = points(&f, &format!("auto LOD ({terrain})"));
+        let res: Vec<f64> = full.iter().map(|p| num(&p["params"]["resolution"])).collect();
+        assert_eq!(res, [33.0, 65.0, 129.0], "{terrain}: quick grids");
+        let errs: Vec<f64> = lod.iter().map(|p| num(&p["params"]["pixel_error"])).collect();
+        assert_eq!(errs, [1.0, 4.0], "{terrain}: quick LOD points");
+        for p in full.iter().chain(&lod) {
+            assert!(num(&p["time_ms"]) > 0.0 && num(&p["ratio"]) > 0.0 && num(&p["flip"]).is_finite(), "{p}");
+            assert!(tris(p) > 0.0 && !p["params"]["label"].as_str().unwrap().is_empty(), "labelled with its triangles: {p}");
+        }
+        // The ratios are to the 65² grid of the same terrain; an N² grid draws 2(N − 1)².
+        assert_eq!(num(&full[1]["ratio"]), 1.0, "{terrain}");
+        for p in &full {
+            let n = num(&p["params"]["resolution"]);
+            assert_eq!(tris(p), 2.0 * (n - 1.0) * (n - 1.0), "{p}");
+        }
+        assert!(full.windows(2).all(|w| tris(w[0]) < tris(w[1])), "{terrain}: triangles grow with resolution");
+        // A looser error bound refines less.
+        let (at1, at4) = (lod[0], lod[1]);
+        assert!(tris(at4) < tris(at1), "{terrain}: LOD at 4 px draws {} triangles, at 1 px {}", tris(at4), tris(at1));
+        assert!(num(&at1["extra"]["max_error_px"]) <= 1.0 && num(&at4["extra"]["max_error_px"]) <= 4.0, "{terrain}: {at1} {at4}");
+        // Under a pixel of geometric error, LOD is no worse than the coarsest grid, whose 4
+        // texels a vertex miss many pixels' worth of relief; nor much worse than the full grid.
+        assert!(num(&at1["flip"]) <= num(&full[0]["flip"]), "{terrain}: LOD at 1 px FLIP {} against the 33² grid's {}", at1["flip"], full[0]["flip"]);
+        assert!(num(&at1["flip"]) <= num(&full[2]["flip"]) + 0.01, "{terrain}: LOD at 1 px {} against the full grid's {}", at1["flip"], full[2]["flip"]);
+    }
+}

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use image::{DynamicImage, ImageDecoder, ImageReader, Limits};
+use image::DynamicImage;
 
 use super::AssetError;
 
@@ -29,22 +29,13 @@ pub const MAX_SIDE: u32 = 16384;
 /// than 2 texels, larger than [`MAX_SIDE`], or a non-finite float.
 pub fn load(path: &Path) -> Result<Heights, AssetError> {
     let err = |m: String| AssetError::new(path, None, m);
-    let mut decoder = ImageReader::open(path)
-        .map_err(|e| err(format!("cannot read the height map: {e}")))?
-        .with_guessed_format()
-        .map_err(|e| err(format!("cannot read the height map: {e}")))?
-        .into_decoder()
-        .map_err(|e| err(format!("not a readable image (a height map is a greyscale PNG, any image, or EXR/HDR): {e}")))?;
-    let (w, h) = decoder.dimensions();
-    if w < 2 || h < 2 || w > MAX_SIDE || h > MAX_SIDE {
-        return Err(err(format!("the height map is {w}x{h}; it must be 2..={MAX_SIDE} texels on each side (a grid needs two points an axis)")));
-    }
-    let mut limits = Limits::default();
-    limits.max_image_width = Some(MAX_SIDE);
-    limits.max_image_height = Some(MAX_SIDE);
-    limits.max_alloc = Some(1 << 31);
-    decoder.set_limits(limits).map_err(|e| err(format!("cannot decode the height map: {e}")))?;
-    let img = DynamicImage::from_decoder(decoder).map_err(|e| err(format!("cannot decode the height map: {e}")))?;
+    let size_ok = |w: u32, h: u32| match w < 2 || h < 2 || w > MAX_SIDE || h > MAX_SIDE {
+        true => Err(format!("the height map is {w}x{h}; it must be 2..={MAX_SIDE} texels on each side (a grid needs two points an axis)")),
+        false => Ok(()),
+    };
+    let hint = " (a height map is a greyscale PNG, any image, or EXR/HDR)";
+    let img = super::image::decode(path, "the height map", hint, size_ok, MAX_SIDE, 1 << 31)?;
+    let w = img.width();
     let heights = from_dynamic(img);
     if let Some(i) = heights.values.iter().position(|v| !v.is_finite()) {
         return Err(err(format!("height at texel ({}, {}) is {}; heights must be finite", i as u32 % w, i as u32 / w, heights.values[i])));

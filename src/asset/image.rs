@@ -52,24 +52,34 @@ const MAX_ALLOC: u64 = 1 << 30;
 
 /// Decodes `path`, refusing images wider or taller than `max_dim` (the device's limit).
 pub fn load(path: &Path, max_dim: u32) -> Result<TexelImage, AssetError> {
+    let size_ok = |w: u32, h: u32| match w == 0 || h == 0 || w > max_dim || h > max_dim {
+        true => Err(format!("the image is {w}x{h}; textures must be 1..={max_dim} on each side on this device")),
+        false => Ok(()),
+    };
+    let img = decode(path, "texture", "", size_ok, max_dim, MAX_ALLOC)?;
+    Ok(from_dynamic(img))
+}
+
+/// Decodes `path` (a `what`), with its header's size checked by `size_ok` before anything is
+/// decoded and the decoder limited to `max_side` a side and `max_alloc` bytes, so an absurd
+/// size or a decompression bomb is an error naming the file, not an abort. `hint` follows
+/// "not a readable image" when the file is not one.
+pub(crate) fn decode(path: &Path, what: &str, hint: &str, size_ok: impl FnOnce(u32, u32) -> Result<(), String>, max_side: u32, max_alloc: u64) -> Result<DynamicImage, AssetError> {
     let err = |m: String| AssetError::new(path, None, m);
     let mut decoder = ImageReader::open(path)
-        .map_err(|e| err(format!("cannot read texture: {e}")))?
+        .map_err(|e| err(format!("cannot read {what}: {e}")))?
         .with_guessed_format()
-        .map_err(|e| err(format!("cannot read texture: {e}")))?
+        .map_err(|e| err(format!("cannot read {what}: {e}")))?
         .into_decoder()
-        .map_err(|e| err(format!("not a readable image: {e}")))?;
+        .map_err(|e| err(format!("not a readable image{hint}: {e}")))?;
     let (w, h) = decoder.dimensions();
-    if w == 0 || h == 0 || w > max_dim || h > max_dim {
-        return Err(err(format!("the image is {w}x{h}; textures must be 1..={max_dim} on each side on this device")));
-    }
+    size_ok(w, h).map_err(err)?;
     let mut limits = Limits::default();
-    limits.max_image_width = Some(max_dim);
-    limits.max_image_height = Some(max_dim);
-    limits.max_alloc = Some(MAX_ALLOC);
-    decoder.set_limits(limits).map_err(|e| err(format!("cannot decode image: {e}")))?;
-    let img = DynamicImage::from_decoder(decoder).map_err(|e| err(format!("cannot decode image: {e}")))?;
-    Ok(from_dynamic(img))
+    limits.max_image_width = Some(max_side);
+    limits.max_image_height = Some(max_side);
+    limits.max_alloc = Some(max_alloc);
+    decoder.set_limits(limits).map_err(|e| err(format!("cannot decode {what}: {e}")))?;
+    DynamicImage::from_decoder(decoder).map_err(|e| err(format!("cannot decode {what}: {e}")))
 }
 
 fn from_dynamic(img: DynamicImage) -> TexelImage {

@@ -9,6 +9,8 @@
 //! - `tangents`: MikkTSpace tangent frames against the seed's formula on a 2M-triangle grid.
 //! - `noise`: fractal value noise samples a second on the CPU (one thread, all) and the GPU,
 //!   against loops that only write the buffer.
+//! - `terrain`: a 4096² height field's mesh, full grid against auto LOD, build time and peak
+//!   memory as ratios.
 
 pub mod batch;
 pub mod cubemap;
@@ -17,6 +19,7 @@ pub mod noise;
 pub mod obj;
 pub mod render;
 pub mod tangents;
+pub mod terrain;
 pub mod texture;
 
 use std::path::{Path, PathBuf};
@@ -52,9 +55,14 @@ pub enum BenchCommand {
     Tangents(tangents::TangentsBenchArgs),
     /// Fractal value noise over a grid, CPU (one thread, all) and GPU, against buffer-filling loops
     Noise(noise::NoiseBenchArgs),
+    /// A 4096² height field's mesh, full grid against auto LOD: build time and peak memory
+    Terrain(terrain::TerrainBenchArgs),
     /// One measured load in a fresh process (used by `bench obj`)
     #[command(hide = true)]
     ObjOne(obj::ObjOneArgs),
+    /// One measured terrain build in a fresh process (used by `bench terrain`)
+    #[command(hide = true)]
+    TerrainOne(terrain::TerrainOneArgs),
 }
 
 /// Runs the chosen benchmark and prints its figures.
@@ -70,6 +78,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         Some(BenchCommand::Cubemap(a)) => cubemap::run(a),
         Some(BenchCommand::Tangents(a)) => tangents::run(a),
         Some(BenchCommand::Noise(a)) => noise::run(a),
+        Some(BenchCommand::Terrain(a)) => terrain::run(a),
+        Some(BenchCommand::TerrainOne(a)) => terrain::run_one(a),
     }
 }
 

@@ -1,7 +1,7 @@
 //! `ashlar chart`: speed against accuracy for every method, each family a chart.
 //!
 //! A family sweeps one kind of method (`filters`, `mips`, `msaa`, `compilers`, `cubemaps`,
-//! `tangents`, `bump`, `noise`, `solid`).
+//! `tangents`, `bump`, `noise`, `solid`, `terrain`).
 //! Every point is timed in the same run as the family's baseline (shown as a ratio to it) and
 //! measured against an independent reference (`reference.rs`, or the family's own, as for
 //! `cubemaps`): FLIP mean on the y axis, RMSE and the rest in the JSON. Each family writes
@@ -12,7 +12,10 @@
 //! chart has a panel for each. `noise` times the fractal value noise on the CPU and the GPU
 //! against its own f64 reference, and charts the error far from the origin next to a naive f32
 //! implementation, both on log-log axes (`noise_plot.rs`). `solid` weighs the seed's claim for
-//! solid textures: stored 3D images of 32³ to 512³ against evaluation per fragment.
+//! solid textures: stored 3D images of 32³ to 512³ against evaluation per fragment. `terrain`
+//! sets full grids of 65² to 2049² against level of detail at 0.5 to 8 pixels of error, on a
+//! noise terrain and a generated DEM-like one, with panels for frame time and triangles, both
+//! on log x (`terrain.rs` draws it).
 
 mod bump;
 mod compilers;
@@ -31,6 +34,9 @@ pub(crate) mod reference;
 mod tangent_bake;
 mod tangent_surfaces;
 mod tangents;
+mod terrain;
+// For `ashlar bench terrain`'s field.
+pub(crate) use terrain::dem_field;
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -45,7 +51,7 @@ use crate::{Error, Result};
 /// Options of `ashlar chart`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ChartArgs {
-    /// Families to run (filters, mips, msaa, compilers, cubemaps, tangents, bump, noise, solid); none: all
+    /// Families to run (filters, mips, msaa, compilers, cubemaps, tangents, bump, noise, solid, terrain); none: all
     pub families: Vec<String>,
     /// Where the charts, JSON and index.html go
     #[arg(long, default_value = "docs/charts")]
@@ -59,7 +65,7 @@ pub struct ChartArgs {
 }
 
 /// The families, in the order they run and show.
-pub const FAMILIES: [&str; 9] = ["filters", "mips", "msaa", "compilers", "cubemaps", "tangents", "bump", "noise", "solid"];
+pub const FAMILIES: [&str; 10] = ["filters", "mips", "msaa", "compilers", "cubemaps", "tangents", "bump", "noise", "solid", "terrain"];
 
 /// One measured method.
 #[derive(Clone, Debug, Serialize)]
@@ -83,7 +89,7 @@ pub struct Point {
 /// One family's chart.
 #[derive(Clone, Debug, Serialize)]
 pub struct Family {
-    /// `filters`, `mips`, `msaa`, `compilers`, `cubemaps`, `tangents`, `bump`, `noise` or `solid`.
+    /// `filters`, `mips`, `msaa`, `compilers`, `cubemaps`, `tangents`, `bump`, `noise`, `solid` or `terrain`.
     pub name: String,
     /// The chart's title.
     pub title: String,
@@ -181,6 +187,7 @@ pub fn run(args: &ChartArgs) -> Result<()> {
             "bump" => bump::run(&ctx, args.quick, &progress)?,
             "noise" => noise::run(&ctx, args.quick, &progress)?,
             "solid" => solid::run(&ctx, args.quick, &progress)?,
+            "terrain" => terrain::run(&ctx, args.quick, &progress)?,
             _ => compilers::run(args, args.quick, &progress)?,
         };
         write_family(&args.out_dir, &family)?;
@@ -205,6 +212,7 @@ fn steps(name: &str, ctx: &Context, quick: bool) -> u64 {
         "bump" => bump::steps(quick),
         "noise" => noise::steps(quick),
         "solid" => solid::steps(quick),
+        "terrain" => terrain::steps(quick),
         _ => compilers::steps(),
     }
 }
@@ -219,6 +227,7 @@ fn write_family(dir: &Path, f: &Family) -> Result<()> {
     let (svg, png) = match f.name.as_str() {
         "tangents" => (loglog::svg(f)?, loglog::png(f)?),
         "noise" => (noise_plot::svg(f)?, noise_plot::png(f)?),
+        "terrain" => (terrain::svg(f)?, terrain::png(f)?),
         "bump" => (plot::svg_with(f, Some(bump::SECOND))?, plot::png_with(f, Some(bump::SECOND))?),
         _ => (plot::svg(f)?, plot::png(f)?),
     };
