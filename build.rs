@@ -82,6 +82,11 @@ fn variants() -> Vec<Variant> {
             }
         }
     }
+    // Adaptive tessellation's last stage: displacement maps, and terrains (which also pass the
+    // object-space position on to mesh.frag's terrain variants).
+    for (name, terrain) in [("default", "0"), ("terrain", "1")] {
+        v.push(("tessellate.tese", name.into(), vec![("TERRAIN", terrain.into())]));
+    }
     for (name, rgba8) in [("r8", "0"), ("rgba8", "1")] {
         v.push(("solid_bake.comp", name.into(), vec![("FORMAT_RGBA8", rgba8.into())]));
     }

@@ -24,10 +24,20 @@ layout(location = 3) in vec2 e_disp_uv[];
 layout(location = 4) in vec3 e_disp_dir[];
 layout(location = 6) patch in uint e_seams;
 
+// TERRAIN (a height-map terrain's `method = "tessellation"`): the displaced object-space
+// position instead of the UV and the undisplaced position, where mesh.frag's terrain variants
+// look the field up.
+#ifndef TERRAIN
+#define TERRAIN 0
+#endif
 layout(location = 0) out vec3 v_world;
 layout(location = 1) out vec3 v_normal;
+#if TERRAIN
+layout(location = 6) out vec3 v_object;
+#else
 layout(location = 2) out vec2 v_uv;
 layout(location = 5) out vec3 v_base;
+#endif
 
 // Two patches meet at an edge with its corners in different slots, and must compute the same
 // bits for each vertex on it, or the displaced surface cracks. On an outer edge one tess
@@ -41,7 +51,9 @@ void main() {
     precise vec3 base = INTERPOLATE(e_position);
     precise vec3 normal = INTERPOLATE(e_normal);
     precise vec2 own_uv = INTERPOLATE(e_uv);
+#if !TERRAIN
     v_uv = own_uv;
+#endif
     // Points other patches share must move alike: on a seam edge (a UV seam or hard edge,
     // where the neighbour's vertices differ) and at corners, the welded UV and direction,
     // interpolated along the edge alone (a coordinate is exactly 0 there). Elsewhere, the
@@ -65,13 +77,19 @@ void main() {
     // World units, as mesh.vert's `uv_disp` and the bump shading of v_base read the scale. A
     // zero direction (a degenerate weld) stays put rather than becoming NaN.
     precise vec4 world = object.model * vec4(base, 1.0);
+#if !TERRAIN
     v_base = world.xyz;
+#endif
     precise vec3 world_dir = mat3(object.normal_matrix) * dir;
     float len2 = dot(world_dir, world_dir);
     if (len2 > 0.0) {
         world.xyz += world_dir * (inversesqrt(len2) * amount);
     }
     v_world = world.xyz;
+#if TERRAIN
+    // normal_matrix is inverse(model) transposed: its transpose takes world points back.
+    v_object = (transpose(object.normal_matrix) * vec4(world.xyz, 1.0)).xyz;
+#endif
     v_normal = mat3(object.normal_matrix) * normal;
     gl_Position = frame.view_proj * world;
 }

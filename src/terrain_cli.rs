@@ -152,6 +152,7 @@ pub fn run(args: &TerrainArgs) -> Result<()> {
             _ => 1.0,
         },
         skirts: true,
+        tessellated: false,
     };
     let full_triangles = 2 * (w as u64 - 1) * (h as u64 - 1);
 

@@ -340,7 +340,7 @@ fn quick_terrain_chart_weighs_level_of_detail_against_full_grids() {
     assert!(image::open(out.join("terrain.png")).is_ok());
     let f = family(&out, "terrain");
     assert_eq!(f["quick"], true);
-    assert!(f["note"].as_str().unwrap().contains("tessellation"), "the note says tessellation is not built");
+    assert!(f["note"].as_str().unwrap().contains("tessellation"), "the note describes the tessellation series");
     let tris = |p: &Value| num(&p["extra"]["triangles"]);
     for terrain in ["noise", "dem"] {
         let full = points(&f, &format!("full grid ({terrain})"));
@@ -368,5 +368,10 @@ fn quick_terrain_chart_weighs_level_of_detail_against_full_grids() {
         // texels a vertex miss many pixels' worth of relief; nor much worse than the full grid.
         assert!(num(&at1["flip"]) <= num(&full[0]["flip"]), "{terrain}: LOD at 1 px FLIP {} against the 33² grid's {}", at1["flip"], full[0]["flip"]);
         assert!(num(&at1["flip"]) <= num(&full[2]["flip"]) + 0.01, "{terrain}: LOD at 1 px {} against the full grid's {}", at1["flip"], full[2]["flip"]);
+        // Tessellation (lavapipe has tessellationShader): 65² patches raised and cut on the GPU
+        // land closer to the field than the 65² grid they start from.
+        let tess = points(&f, &format!("tessellation ({terrain})"));
+        assert_eq!(tess.len(), 1, "{terrain}: one tessellation point");
+        assert!(num(&tess[0]["flip"]) < num(&full[1]["flip"]), "{terrain}: tessellated {} against the 65² grid's {}", tess[0]["flip"], full[1]["flip"]);
     }
 }

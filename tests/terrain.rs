@@ -214,6 +214,22 @@ fn no_cracks_at_any_pixel_error_and_cracks_without_skirts() {
         }
     }
     assert!(inside_total > 0);
+    // Tessellation's edge levels depend on each edge's two ends alone, so patches agree on
+    // their shared edges: no cracks either (inside the full grid's silhouette eroded by the
+    // 8 px edge length plus one, where the cut surface may sit lower), and near the full grid.
+    let tess = view(&format!("{field}, method = \"tessellation\", resolution = 65"));
+    let r = 9;
+    let inside = |x: i64, y: i64| (-r..=r).all(|dy| (-r..=r).all(|dx| {
+        let (a, b) = (x + dx, y + dy);
+        a >= 0 && b >= 0 && a < w && b < h && !marker(&full, a, b)
+    }));
+    let cracks = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).filter(|&(x, y)| inside(x, y) && marker(&tess, x, y)).count();
+    let rgb = |f: &Frame| image::RgbImage::from_raw(f.width, f.height, f.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect()).unwrap();
+    let flip = ashlar::diff::flip(&rgb(&full), &rgb(&tess), ashlar::diff::defaults::PPD, &[]).0.mean;
+    eprintln!("tessellation from 65² patches: {cracks} marker pixels inside, FLIP {flip:.4} against the full grid");
+    assert_eq!(cracks, 0, "tessellation shows through");
+    // Measured 0.024 (33² patches: 0.138, their 8 px edges too coarse for these ridges).
+    assert!(flip < 0.05, "tessellation against the full grid: FLIP {flip}");
     common::finish(ctx);
 }
 

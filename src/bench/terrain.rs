@@ -69,6 +69,7 @@ fn terrain(size: u32, pixel_error: f32) -> Terrain {
         normals: TerrainNormals::Central,
         pixel_error,
         skirts: true,
+        tessellated: false,
     }
 }
 

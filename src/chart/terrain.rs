@@ -63,8 +63,11 @@ fn sweep(quick: bool) -> (&'static [u32], &'static [f32]) {
 /// Progress steps: per terrain, its field, reference, grids and LOD points.
 pub fn steps(quick: bool) -> u64 {
     let (full, lod) = sweep(quick);
-    2 * (2 + full.len() + lod.len()) as u64
+    2 * (3 + full.len() + lod.len()) as u64
 }
+
+/// The patches `method = "tessellation"` starts from, a side.
+const TESS_PATCHES: u32 = 65;
 
 /// The seed's fractal noise: period 6, 7 octaves, quintic.
 fn noise_field(side: u32) -> Result<HeightField> {
@@ -140,12 +143,26 @@ fn write_ramp(path: &Path) -> Result<()> {
 /// One scene of the sweep: `base`'s field as a grid of `resolution`, or auto LOD at
 /// `pixel_error`, coloured by the ramp, from the chart's camera.
 fn scene(base: &Terrain, ramp: &Path, resolution: Resolution, pixel_error: f32, image: [u32; 2]) -> Scene {
-    let t = Terrain { resolution, pixel_error, ..base.clone() };
-    let n = match resolution {
+    scene_of(Terrain { resolution, pixel_error, ..base.clone() }, ramp, image)
+}
+
+/// `method = "tessellation"` from 65² flat patches.
+fn tessellated(base: &Terrain, ramp: &Path, image: [u32; 2]) -> Scene {
+    scene_of(Terrain { resolution: Resolution::Fixed(TESS_PATCHES), tessellated: true, ..base.clone() }, ramp, image)
+}
+
+fn scene_of(t: Terrain, ramp: &Path, image: [u32; 2]) -> Scene {
+    let n = match t.resolution {
         Resolution::Fixed(n) => n,
         Resolution::Auto => 65,
     };
-    let mut mesh = t.grid(n, n);
+    let mut mesh = if t.tessellated {
+        let (mut m, d) = t.tessellation_patches(n);
+        m.materials[0].displacement = Some(d);
+        m
+    } else {
+        t.grid(n, n)
+    };
     mesh.materials[0].terrain = Some(TerrainShading {
         color: Some(TerrainColor::Ramp(TextureSource::File(ramp.to_path_buf()))),
         detail: None,
@@ -256,6 +273,21 @@ fn sweep_terrain(renderer: &Renderer, ctx: &Context, quick: bool, name: &str, ba
         });
         progress.step("terrain", &format!("{name}: LOD at {p} px"));
     }
+    // Hardware tessellation, where the device has it: edges of TESS_EDGE_PIXELS on screen.
+    if renderer.tessellation_available() {
+        let (frame, ms, d) = measure(renderer, &target, &tessellated(base, ramp, s.image), s.frames)?;
+        let (flip, rmse) = errors(&reference, &rgb(&frame));
+        points.push(Point {
+            method: format!("tessellation ({name})"),
+            params: json!({ "label": format!("{TESS_PATCHES}² patches"), "terrain": name, "patches": TESS_PATCHES }),
+            time_ms: ms,
+            ratio: 0.0,
+            flip,
+            rmse,
+            extra: json!({ "triangles": d.triangles, "vertices": d.vertices, "bytes": d.bytes, "note": "triangles are the patches; the tessellator's own are not counted" }),
+        });
+    }
+    progress.step("terrain", &format!("{name}: tessellation"));
     let base_ms = match points.iter().find(|p| p.params["resolution"] == BASELINE) {
         Some(b) => b.time_ms,
         None => measure(renderer, &target, &scene(base, ramp, Resolution::Fixed(BASELINE), 1.0, s.image), s.frames)?.1,
@@ -300,6 +332,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
         normals: TerrainNormals::Central,
         pixel_error: 1.0,
         skirts: true,
+        tessellated: false,
     };
     let noise = terrain("noise", noise_field(s.field)?);
     progress.step("terrain", &format!("noise: {}² field", s.field));
@@ -324,8 +357,9 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
              per texel) rendered at {FACTOR}x the size and box-averaged; the ramp and normals come from the field texture, so what \
              differs is geometry (silhouettes, and where each texel lands). Each point is labelled with its triangles (LOD's skirts \
              included); time is the median of {frames} draws as a ratio to its terrain's {BASELINE}² grid in the same run (left), \
-             and the right panel puts the triangles on x. Hardware tessellation (method = \"tessellation\") is not built: the \
-             scene rejects it, so it has no series.",
+             and the right panel puts the triangles on x (for tessellation, the 65² patch grid's: the tessellator's own \
+             triangles are not counted). Tessellation (method = \"tessellation\") raises 65² flat patches by the field in the \
+             evaluation stage, cut to edges of 8 px on screen; it is charted where the device has tessellationShader.",
             f = s.field,
             frames = s.frames,
         ),

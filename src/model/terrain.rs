@@ -205,6 +205,9 @@ pub struct Terrain {
     /// Hang skirts under LOD patch borders (the default), which hide the cracks between
     /// levels; `false` is a debugging aid that shows them.
     pub skirts: bool,
+    /// `method = "tessellation"`: a coarse flat patch grid raised by the field in the
+    /// tessellation stages ([`Terrain::tessellation_patches`]) instead of LOD patches.
+    pub tessellated: bool,
 }
 
 /// Where a terrain's heights come from in a scene file.
@@ -277,6 +280,29 @@ impl Terrain {
         out.map(|c| (c / len) as f32)
     }
 
+    /// The flat `n × n` patch grid of `method = "tessellation"`, with its displacement: y = 0
+    /// and normals up, and texture coordinates on the height texture's texel centres (u =
+    /// (x·(W−1) + ½)/W for the grid's fraction x, v likewise from the bottom, as the texture is
+    /// flipped on upload), so the displaced corners land exactly on the field's texels. The
+    /// tessellation stages raise every generated vertex by the field times `height_scale`.
+    pub fn tessellation_patches(&self, n: u32) -> (Mesh, super::Displacement) {
+        let mut mesh = self.grid(n, n);
+        let (w, h) = (self.field.width as f32, self.field.height as f32);
+        for (k, p) in mesh.positions.iter_mut().enumerate() {
+            p[1] = 0.0;
+            let (i, j) = ((k as u32 % n) as f32, (k as u32 / n) as f32);
+            let (fx, fz) = (i / (n - 1) as f32, j / (n - 1) as f32);
+            mesh.texcoords.as_mut().expect("grid has UVs")[k] = [(fx * (w - 1.0) + 0.5) / w, 1.0 - (fz * (h - 1.0) + 0.5) / h];
+        }
+        mesh.normals.iter_mut().for_each(|n| *n = [0.0, 1.0, 0.0]);
+        let texels = self.field.values.iter().flat_map(|&v| [v, v, v, 1.0]).collect();
+        let image = crate::asset::image::TexelImage { width: self.field.width, height: self.field.height, texels: crate::asset::image::Texels::Rgba32F(texels) };
+        let source = TextureSource::Image { path: PathBuf::from(format!("heights of {}", self.source)), image: Arc::new(image) };
+        let mut d = super::Displacement::new(source, self.height_scale, 0.0, super::Subdivision::Adaptive);
+        d.texture.flip_y = true;
+        (mesh, d)
+    }
+
     /// The full-resolution grid's vertex count a side: one per texel.
     pub fn full_grid(&self) -> (u32, u32) {
         (self.field.width, self.field.height)
@@ -306,7 +332,7 @@ mod tests {
         // h rises along +x by `slope` world units per world unit over a 10 × 10 terrain.
         let values = (0..w * h).map(|k| (k % w) as f32 / (w - 1) as f32).collect();
         let field = HeightField { width: w, height: h, values: Arc::new(values) };
-        Terrain { source: "tilted".into(), field, size: [10.0, 10.0], height_scale: 10.0 * slope, resolution: Resolution::Fixed(w), normals: TerrainNormals::Central, pixel_error: 1.0, skirts: true }
+        Terrain { source: "tilted".into(), field, size: [10.0, 10.0], height_scale: 10.0 * slope, resolution: Resolution::Fixed(w), normals: TerrainNormals::Central, pixel_error: 1.0, skirts: true, tessellated: false }
     }
 
     #[test]

@@ -9,7 +9,7 @@ use crate::model::terrain::{Resolution, TerrainNormals};
 fn terrain(w: u32, h: u32, f: impl Fn(u32, u32) -> f32) -> Terrain {
     let values = (0..w * h).map(|k| f(k % w, k / w)).collect();
     let field = HeightField { width: w, height: h, values: Arc::new(values) };
-    Terrain { source: "test".into(), field, size: [100.0, 100.0 * (h - 1) as f32 / (w - 1) as f32], height_scale: 20.0, resolution: Resolution::Auto, normals: TerrainNormals::Central, pixel_error: 1.0, skirts: true }
+    Terrain { source: "test".into(), field, size: [100.0, 100.0 * (h - 1) as f32 / (w - 1) as f32], height_scale: 20.0, resolution: Resolution::Auto, normals: TerrainNormals::Central, pixel_error: 1.0, skirts: true, tessellated: false }
 }
 
 fn bumpy(w: u32, h: u32) -> Terrain {
@@ -257,7 +257,7 @@ fn noise_4096_figures() {
     let t0 = Instant::now();
     let field = HeightField::from_noise(&noise, 4096).unwrap();
     let made = t0.elapsed();
-    let t = Terrain { source: "noise".into(), field, size: [100.0, 100.0], height_scale: 20.0, resolution: Resolution::Auto, normals: TerrainNormals::Central, pixel_error: 1.0, skirts: true };
+    let t = Terrain { source: "noise".into(), field, size: [100.0, 100.0], height_scale: 20.0, resolution: Resolution::Auto, normals: TerrainNormals::Central, pixel_error: 1.0, skirts: true, tessellated: false };
     let t1 = Instant::now();
     let tree = LodTree::new(&t);
     println!("noise 4096²: field {made:?}, LodTree::new {:?}", t1.elapsed());

@@ -76,7 +76,9 @@ impl MeshPipeline {
     pub fn new(ctx: &Context, permutation: Permutation, format: vk::Format, samples: vk::SampleCountFlags) -> Result<Self, GpuError> {
         let device = ctx.device();
         let Permutation { units, env, normal, alpha, solid, terrain, detail } = permutation;
-        if (solid != SolidKind::None || terrain != TerrainKind::None) && (units > 0 || normal != NormalKind::None || alpha == AlphaMode::Cutout) {
+        // A terrain may be tessellated (`method = "tessellation"`); nothing else perturbs them.
+        let terrain_normal_ok = normal == NormalKind::None || (terrain != TerrainKind::None && normal == NormalKind::Tessellated);
+        if (solid != SolidKind::None || terrain != TerrainKind::None) && (units > 0 || !terrain_normal_ok || alpha == AlphaMode::Cutout) {
             return Err(GpuError::Config(format!("no solid-texture variant for {permutation:?}: solid textures take no units, normal maps or cut-outs")));
         }
         if units as usize > MAX_UNITS {
@@ -91,6 +93,7 @@ impl MeshPipeline {
         }
         let (vertex, nsuffix, streams): (&str, &str, &[VertexStream]) = match (normal, units > 0) {
             // The object-space position the solid and terrain lookups read.
+            (NormalKind::Tessellated, _) if terrain != TerrainKind::None => ("", "", &[POSITION, NORMAL, UV, DISP_UV, DISP_DIR]),
             _ if solid != SolidKind::None || terrain != TerrainKind::None => ("solid", "", &[POSITION, NORMAL]),
             (NormalKind::Seed, _) => ("uv_seed", "_nseed", &[POSITION, NORMAL, UV, TANGENT, BITANGENT]),
             (NormalKind::Mikk, _) => ("uv_mikk", "_nmikk", &[POSITION, NORMAL, UV, TANGENT_SIGN]),
@@ -110,7 +113,8 @@ impl MeshPipeline {
                 return Err(GpuError::Unsupported("adaptive displacement needs the tessellationShader feature".into()));
             }
             for file in ["tessellate.vert", "tessellate.tesc", "tessellate.tese"] {
-                let m = ShaderModule::new(device, shaders::find(file, "default")?, compiler)?;
+                let variant = if file == "tessellate.tese" && terrain != TerrainKind::None { "terrain" } else { "default" };
+                let m = ShaderModule::new(device, shaders::find(file, variant)?, compiler)?;
                 device.set_name(m.raw, &format!("ashlar shader {file}"));
                 modules.push(m);
             }

@@ -164,6 +164,11 @@ impl<'c> Renderer<'c> {
         lazy(&self.height_to_normal, || HeightToNormal::new(self.ctx))
     }
 
+    /// Whether adaptive tessellation can run here: the device's feature and a glslang build.
+    pub fn tessellation_available(&self) -> bool {
+        self.tessellation().is_ok()
+    }
+
     fn solid_bake(&self) -> Result<Arc<SolidBake>, GpuError> {
         lazy(&self.solid_bake, || SolidBake::new(self.ctx))
     }
@@ -217,14 +222,14 @@ impl<'c> Renderer<'c> {
     }
 
     fn stage(&self, scene: &Scene, target: &Target, staging: &mut Staging) -> Result<PreparedScene> {
-        let scene = &*super::displace::resolve(scene, self.tessellation())?;
         // Terrains with `resolution = "auto"`: the patches this target's camera needs.
         let extent = target.extent();
-        let lod = super::terrain::with_lod(scene, [extent.width, extent.height], &self.lod_trees);
+        let lod = super::terrain::with_lod(scene, [extent.width, extent.height], &self.lod_trees, &self.tessellation());
         let (scene, lod_notes) = match &lod {
             Some((s, notes)) => (s, notes.clone()),
             None => (scene, Vec::new()),
         };
+        let scene = &*super::displace::resolve(scene, self.tessellation())?;
         if scene.lights.len() > MAX_LIGHTS {
             return Err(GpuError::Unsupported(format!(
                 "the scene has {} lights; at most {MAX_LIGHTS} are supported",

@@ -100,8 +100,9 @@ pub fn stage(staging: &mut Staging, o: &Object) -> Result<(Vec<Buffer>, Buffer, 
     let uses_uv = m.ranges.iter().any(|r| {
         let mat = &m.materials[r.material];
         // Solid textures and terrains read positions only (their variants ignore units and maps).
+        // A tessellated terrain reads its displacement streams, which come with the UVs.
         let own = mat.solid.is_none() && mat.terrain.is_none();
-        own && (!mat.units.is_empty() || mat.normal_map.is_some() || mat.bump_map.is_some() || mat.displacement.is_some())
+        (own && (!mat.units.is_empty() || mat.normal_map.is_some() || mat.bump_map.is_some())) || ((own || mat.terrain.is_some()) && mat.displacement.is_some())
     });
     let perturbs = |mat: &Material| mat.normal_map.is_some() || mat.bump_map.is_some() || mat.displacement.is_some();
     if m.ranges.iter().any(|r| perturbs(&m.materials[r.material])) && m.texcoords.is_none() {

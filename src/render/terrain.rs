@@ -204,8 +204,12 @@ impl LodTrees {
 
 /// `scene` with every `resolution = "auto"` terrain's stand-in replaced by the patches the
 /// camera framed for `viewport` needs, and a report line for each; `None` when there is none.
-pub fn with_lod(scene: &Scene, viewport: [u32; 2], trees: &LodTrees) -> Option<(Scene, Vec<String>)> {
-    let auto = |o: &crate::model::Object| o.terrain.as_ref().is_some_and(|t| t.resolution == Resolution::Auto);
+/// A tessellated terrain is left to the tessellation stages, unless `tessellation` says the
+/// device cannot run them: then it gets LOD patches too, with a warning.
+pub fn with_lod(scene: &Scene, viewport: [u32; 2], trees: &LodTrees, tessellation: &std::result::Result<(), String>) -> Option<(Scene, Vec<String>)> {
+    let auto = |o: &crate::model::Object| {
+        o.terrain.as_ref().is_some_and(|t| if t.tessellated { tessellation.is_err() } else { t.resolution == Resolution::Auto })
+    };
     if !scene.objects.iter().any(auto) {
         return None;
     }
@@ -216,6 +220,10 @@ pub fn with_lod(scene: &Scene, viewport: [u32; 2], trees: &LodTrees) -> Option<(
         let t = o.terrain.clone().expect("filtered");
         let (mut mesh, s) = trees.tree(&t).select(&t, o.transform, &camera, t.pixel_error);
         mesh.materials = std::mem::take(&mut o.mesh.materials);
+        if let (true, Err(why)) = (t.tessellated, tessellation) {
+            log::warn!("`{}`: `method = \"tessellation\"` needs tessellation, which {why}; drawn with level of detail instead", o.name);
+            mesh.materials.iter_mut().for_each(|m| m.displacement = None);
+        }
         o.mesh = mesh;
         notes.push(format!(
             "terrain {} level of detail: {} patches drawn ({} culled by the frustum), {} triangles ({} in skirts) of {} in the full {}x{} grid; largest projected error {:.2} px (limit {})",

@@ -137,7 +137,9 @@ fn permutation_of(o: &Object, m: &Material, scene_env: bool) -> Permutation {
                 a => a,
             };
             let solid = if terrain == TerrainKind::None { solid } else { SolidKind::None };
-            Permutation { units: 0, env, normal: NormalKind::None, alpha, solid, terrain, detail }
+            // A tessellated terrain (`method = "tessellation"`) is raised in the tessellation stages.
+            let normal = if terrain != TerrainKind::None && m.displacement.is_some() { normal_kind(o, m) } else { NormalKind::None };
+            Permutation { units: 0, env, normal, alpha, solid, terrain, detail }
         }
     }
 }
@@ -148,7 +150,9 @@ fn solid_warnings(o: &Object, m: &Material) {
     if !m.units.is_empty() {
         dropped.push(format!("{} texture unit(s)", m.units.len()));
     }
-    for (has, what) in [(m.normal_map.is_some(), "normal map"), (m.bump_map.is_some(), "bump map"), (m.displacement.is_some(), "displacement")] {
+    // A terrain's displacement is its own tessellation; a solid texture drops any.
+    let displaced = m.displacement.is_some() && m.terrain.is_none();
+    for (has, what) in [(m.normal_map.is_some(), "normal map"), (m.bump_map.is_some(), "bump map"), (displaced, "displacement")] {
         if has {
             dropped.push(what.to_string());
         }
@@ -300,6 +304,11 @@ impl GpuScene {
             if let Some(t) = material.terrain.as_ref() {
                 let o = &scene.objects[oi];
                 solid_warnings(o, material);
+                // Staged before the terrain's own textures: the texture cache borrows the batch.
+                let heights = match (perm.normal, &material.displacement) {
+                    (NormalKind::Tessellated, Some(d)) => Some(texture_of(&d.texture, true, "terrain heights")?),
+                    _ => None,
+                };
                 let made = terrain_gpu::stage(device, staging, &format!("ashlar terrain {}", o.name), t)?;
                 let clamp = crate::gpu::SamplerInfo { address: [vk::SamplerAddressMode::CLAMP_TO_EDGE; 3], ..Default::default() };
                 let repeat = crate::gpu::SamplerInfo::default();
@@ -313,6 +322,13 @@ impl GpuScene {
                     terrain_textures.push(texture.clone());
                 }
                 notes.push(format!("terrain {} ({}): {}x{} field, {} bytes of textures", o.name, o.terrain.as_ref().map_or("", |t| t.source.as_str()), t.field.width, t.field.height, made.bytes));
+                if let Some(heights) = heights {
+                    // The heights the evaluation stage raises the patches by, in the normal map's bindings.
+                    let sampler = samplers.get(&conv::sampler(&SamplerDesc::default()), "ashlar normal-map sampler")?;
+                    write_image(device, set, NORMAL_MAP_BINDING, vk::DescriptorType::SAMPLED_IMAGE, heights.view(), vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+                    write_sampler(device, set, NORMAL_MAP_BINDING + 1, sampler);
+                    notes.push(format!("terrain {}: tessellated from {} patches, edges of {} px", o.name, o.mesh.indices.len() / 3, super::renderer::TESS_EDGE_PIXELS));
+                }
                 let env = if perm.env { env_of(oi, mi).map(|e| e.0) } else { None };
                 sets.insert((oi, mi), (set, perm, env));
                 continue;

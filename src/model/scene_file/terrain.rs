@@ -7,6 +7,8 @@
 //! # resolution = 257 | "auto"      # grid vertices a side; default "auto" (level of detail)
 //! # pixel_error = 1.0              # "auto": the largest projected geometric error, pixels
 //! # normals = "central" | "sobel"
+//! # method = "mesh" | "tessellation"  # tessellation: `resolution` (default 65) flat patches,
+//! #                                   # raised and refined on the GPU by screen-space edge length
 //! [object.terrain_texture]
 //! ramp = "terrain-ramp.png"        # a colour ramp by normalised height (left = 0), or any source
 //! # layers = [ { source = "sand.png", max_height = 0.1, uv_scale = [16.0, 16.0] }, ... ]  # up to 4
@@ -144,19 +146,25 @@ impl Ctx<'_> {
         if !(pixel_error.is_finite() && pixel_error > 0.0) {
             return self.err(span, format!("terrain `pixel_error` must be a finite number of pixels above 0, got {pixel_error}"));
         }
-        match t.method.as_deref() {
-            None | Some("mesh") => {}
-            Some("tessellation") => {
-                return self.err(span, "terrain `method = \"tessellation\"` is not built yet; leave `method` out (level of detail by patches)");
-            }
-            Some(o) => return self.err(span, format!("unknown terrain `method` `{o}`; expected mesh")),
-        }
-        let terrain = Terrain { source, field, size: t.size, height_scale: t.height_scale, resolution, normals, pixel_error, skirts: t.skirts.unwrap_or(true) };
+        let tessellated = match t.method.as_deref() {
+            None | Some("mesh") => false,
+            Some("tessellation") => true,
+            Some(o) => return self.err(span, format!("unknown terrain `method` `{o}`; expected mesh or tessellation")),
+        };
+        let terrain = Terrain { source, field, size: t.size, height_scale: t.height_scale, resolution, normals, pixel_error, skirts: t.skirts.unwrap_or(true), tessellated };
         let n = match resolution {
             Resolution::Fixed(n) => n,
             Resolution::Auto => STAND_IN,
         };
-        let mut mesh = terrain.grid(n, n);
+        // Tessellation: `resolution` is the coarse patch grid the stages refine (default 65).
+        let (mut mesh, displacement) = match tessellated {
+            true => {
+                let (m, d) = terrain.tessellation_patches(n);
+                (m, Some(d))
+            }
+            false => (terrain.grid(n, n), None),
+        };
+        mesh.materials[0].displacement = displacement;
         let color = match texture {
             Some(tt) => self.terrain_texture(root, dir, tt)?,
             None => (None, None),
