@@ -116,14 +116,12 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Family) -> std::re
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|x| x.to_string())?;
-    let root = root.titled(&f.title, ("sans-serif", 22)).map_err(|x| x.to_string())?;
-    let panels = root.split_evenly((1, 2));
-    let left = |p: &Point| p.extra.get(LEFT.0).and_then(|v| v.as_f64()).unwrap_or(0.0);
-    panel(&panels[0], f, LEFT.1, &left, true)?;
-    // The same series as on the left, so one legend serves both.
-    panel(&panels[1], f, "FLIP mean vs analytic render (interior)", &|p: &Point| p.flip, false)?;
-    root.present().map_err(|x| x.to_string())
+    let x = |p: &Point| p.extra.get(LEFT.0).and_then(|v| v.as_f64()).unwrap_or(0.0);
+    super::plot::two_panels(root, f, |left, right| {
+        panel(left, f, LEFT.1, &x, true)?;
+        // The same series as on the left, so one legend serves both.
+        panel(right, f, "FLIP mean vs analytic render (interior)", &|p: &Point| p.flip, false)
+    })
 }
 
 /// The chart as SVG text.

@@ -196,12 +196,10 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Family) -> std::re
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|x| x.to_string())?;
-    let root = root.titled(&f.title, ("sans-serif", 22)).map_err(|x| x.to_string())?;
-    let panels = root.split_evenly((1, 2));
-    speed(&panels[0], f)?;
-    far(&panels[1], f)?;
-    root.present().map_err(|x| x.to_string())
+    super::plot::two_panels(root, f, |left, right| {
+        speed(left, f)?;
+        far(right, f)
+    })
 }
 
 /// The chart as SVG text.

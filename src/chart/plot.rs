@@ -175,6 +175,22 @@ fn label_of(p: &super::Point) -> String {
     }
 }
 
+/// A chart of two side-by-side panels under `f`'s title, each drawn by `panels`.
+pub(crate) fn two_panels<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    f: &Family,
+    panels: impl FnOnce(&DrawingArea<DB, plotters::coord::Shift>, &DrawingArea<DB, plotters::coord::Shift>) -> std::result::Result<(), String>,
+) -> std::result::Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|x| x.to_string())?;
+    let root = root.titled(&f.title, ("sans-serif", 22)).map_err(|x| x.to_string())?;
+    let halves = root.split_evenly((1, 2));
+    panels(&halves[0], &halves[1])?;
+    root.present().map_err(|x| x.to_string())
+}
+
 /// Draws the series labels of `chart` at `position`, in the house style.
 pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,

@@ -463,13 +463,11 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Family) -> std::re
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|x| x.to_string())?;
-    let root = root.titled(&f.title, ("sans-serif", 22)).map_err(|x| x.to_string())?;
-    let panels = root.split_evenly((1, 2));
     let label = |p: &Point| p.params.get("label").and_then(|l| l.as_str()).unwrap_or_default().to_string();
-    panel(&panels[0], f, &format!("frame time / {} (log)", f.baseline), &|p: &Point| p.ratio, &label, true)?;
-    panel(&panels[1], f, "triangles drawn (log)", &triangles, &setting, false)?;
-    root.present().map_err(|x| x.to_string())
+    super::plot::two_panels(root, f, |left, right| {
+        panel(left, f, &format!("frame time / {} (log)", f.baseline), &|p: &Point| p.ratio, &label, true)?;
+        panel(right, f, "triangles drawn (log)", &triangles, &setting, false)
+    })
 }
 
 /// The chart as SVG text.

@@ -263,12 +263,13 @@ impl GpuScene {
             }
             if let Some(s) = m.solid.as_ref().filter(|_| m.terrain.is_none()) {
                 solid_warnings(o, m);
+                let frame = solid::frame_of(&o.mesh);
                 let voxels = match &s.storage {
                     crate::model::SolidStorage::Procedural => None,
-                    crate::model::SolidStorage::Baked { resolution } => Some(solid::frame_of(&o.mesh).voxels(*resolution)),
+                    crate::model::SolidStorage::Baked { resolution } => Some(frame.voxels(*resolution)),
                     crate::model::SolidStorage::Raw { size, .. } => Some(*size),
                 };
-                u.solid = SolidUniforms::new(s, &solid::frame_of(&o.mesh), voxels);
+                u.solid = SolidUniforms::new(s, &frame, voxels);
             }
             let at = slot * stride as usize;
             material_bytes[at..at + size as usize].copy_from_slice(bytemuck::bytes_of(&u));
