@@ -15,6 +15,7 @@
 //! - tools: [`diff`] (image comparison), and the CLI's subcommands in [`cli`].
 
 pub mod asset;
+mod bake;
 mod bench;
 mod chart;
 mod cubemap_cli;
@@ -26,9 +27,11 @@ pub mod model;
 mod noise_cli;
 mod obj2json;
 pub mod render;
+mod simplify_cli;
 mod terrain_cli;
 
 pub use ash::vk;
+pub use bake::{bake as bake_normals, overlapping_texels, BakeError, BakeOptions, BakeTimes, Baked};
 pub use env::pipeline_cache_dir;
 pub use error::{exit, Error, Result};
 pub use gpu::{
@@ -47,11 +50,13 @@ pub mod reference {
 
 /// The `ashlar` binary's subcommands, for the CLI (`main.rs`) and tools built like it.
 pub mod cli {
+    pub use crate::bake::cli::{run as bake_normals, BakeNormalsArgs};
     pub use crate::bench::{run as bench, BenchArgs};
     pub use crate::chart::{run as chart, ChartArgs};
     pub use crate::cubemap_cli::{run as cubemap, CubeLayout, CubemapArgs};
     pub use crate::diff::cli::{run as diff, DiffArgs};
     pub use crate::noise_cli::{run as noise, NoiseArgs, NoiseFormat};
     pub use crate::obj2json::{run as obj2json, Obj2JsonArgs};
+    pub use crate::simplify_cli::{run as simplify, SimplifyArgs};
     pub use crate::terrain_cli::{run as terrain, TerrainArgs, TerrainNormalsArg};
 }

@@ -50,6 +50,12 @@ enum Command {
     /// Build a terrain mesh from a height map and write it as OBJ (v, vt, vn) with an MTL:
     /// a plain grid (--resolution), the level of detail for a camera (--camera), or full resolution
     Terrain(ashlar::cli::TerrainArgs),
+    /// Simplify an OBJ with meshoptimizer to a triangle budget, ratio or error, keeping UVs,
+    /// normals, seams and (with --lock-border) borders; writes OBJ plus a copy of its MTL
+    Simplify(ashlar::cli::SimplifyArgs),
+    /// Bake a dense mesh's normals into a normal map over a simplified mesh's UV layout, in the
+    /// tangent frame the renderer uses (MikkTSpace or the seed's formula), or in object space
+    BakeNormals(ashlar::cli::BakeNormalsArgs),
 }
 
 #[derive(clap::Args)]
@@ -127,6 +133,8 @@ fn main() -> ExitCode {
         Command::Cubemap(args) => ashlar::cli::cubemap(&args),
         Command::Noise(args) => ashlar::cli::noise(&args),
         Command::Terrain(args) => ashlar::cli::terrain(&args),
+        Command::Simplify(args) => ashlar::cli::simplify(&args),
+        Command::BakeNormals(args) => ashlar::cli::bake_normals(&args),
         Command::Diff(args) => ashlar::cli::diff(&args).map(|code| {
             if code != 0 {
                 std::process::exit(code);

@@ -20,6 +20,7 @@ use crate::asset::heightmap;
 use crate::asset::write_atomic;
 use crate::model::terrain::{HeightField, Resolution, Terrain, TerrainNormals};
 use crate::model::terrain_lod::{LodCamera, LodTree};
+use crate::model::obj_write::{self, ObjWrite};
 use crate::model::{Bounds, Camera, Mesh};
 use crate::{Error, Result};
 
@@ -349,45 +350,11 @@ fn bounds_of(t: &Terrain) -> Bounds {
 }
 
 /// The OBJ: header, `mtllib`, then `v`, `vt`, `vn` (one of each per vertex, so every corner is
-/// `a/a/a`) and the triangles. Numbers are written in the shortest form that reads back to the
-/// same f32.
+/// `a/a/a`) and the triangles, by the shared writer ([`obj_write`]).
 fn obj_text(mesh: &Mesh, header: &str, mtl_name: &str) -> String {
-    let mut s = String::with_capacity(mesh.positions.len() * 80 + mesh.indices.len() * 12 + header.len() + 64);
-    s.push_str(header);
-    let n = mesh.positions.len();
-    writeln!(s, "# {n} vertices, {} triangles", mesh.indices.len() / 3).unwrap();
-    writeln!(s, "mtllib {}", mtl_name.replace(' ', "\\ ")).unwrap();
-    s.push_str("o terrain\nusemtl terrain\n");
-    for p in &mesh.positions {
-        writeln!(s, "v {} {} {}", p[0], p[1], p[2]).unwrap();
-    }
-    let uvs = mesh.texcoords.as_ref().filter(|t| t.len() == n);
-    if let Some(uvs) = uvs {
-        for t in uvs {
-            writeln!(s, "vt {} {}", t[0], t[1]).unwrap();
-        }
-    }
-    let normals = (mesh.normals.len() == n).then_some(&mesh.normals);
-    if let Some(normals) = normals {
-        for v in normals {
-            writeln!(s, "vn {} {} {}", v[0], v[1], v[2]).unwrap();
-        }
-    }
-    for tri in mesh.indices.chunks_exact(3) {
-        s.push('f');
-        for &i in tri {
-            let k = i + 1;
-            match (uvs.is_some(), normals.is_some()) {
-                (true, true) => write!(s, " {k}/{k}/{k}"),
-                (true, false) => write!(s, " {k}/{k}"),
-                (false, true) => write!(s, " {k}//{k}"),
-                (false, false) => write!(s, " {k}"),
-            }
-            .unwrap();
-        }
-        s.push('\n');
-    }
-    s
+    let (mtllibs, names) = ([mtl_name.to_string()], [Some("terrain".to_string())]);
+    let w = ObjWrite { header, mtllibs: &mtllibs, object: Some("terrain"), material_names: &names, texcoords: true, normals: true, weld_positions: false };
+    obj_write::obj_text(mesh, &w)
 }
 
 /// The MTL: one white material, with the ramp as map_Kd when given.

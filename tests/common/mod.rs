@@ -1,6 +1,7 @@
 //! Shared test setup: lavapipe pinned to 2 threads, validation on, and golden-image checks.
 #![allow(dead_code)]
 
+pub mod bake;
 pub mod envmaps;
 pub mod golden;
 pub mod normal_maps;

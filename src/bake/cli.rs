@@ -1,0 +1,187 @@
+//! `ashlar bake-normals HIGH.obj LOW.obj -o normal.png`: the baker on the command line. Both
+//! meshes load as the renderer loads them (so LOW's normals and tangents are the ones it will
+//! shade with), the map is written atomically, and every refusal exits 2 naming the file.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::{bake, unwrap, BakeError, BakeOptions, Baked, MAX_SIZE};
+use crate::asset::obj::ObjOptions;
+use crate::asset::write_atomic;
+use crate::model::obj_write::{obj_text, ObjWrite};
+use crate::model::{load_mesh, Mesh, NormalSpace, TangentMethod};
+use crate::{Error, Result};
+
+/// Arguments of `ashlar bake-normals`.
+#[derive(clap::Args, Debug)]
+pub struct BakeNormalsArgs {
+    /// The dense mesh whose normals are baked
+    pub high: PathBuf,
+    /// The simplified mesh whose UV layout the map follows (it must have vt, or use --unwrap)
+    pub low: PathBuf,
+    /// The normal map to write (PNG, 8-bit RGB, (n + 1) / 2)
+    #[arg(short, long, value_name = "OUT.png")]
+    pub output: PathBuf,
+    /// The map's side in texels (1..=16384)
+    #[arg(long, default_value_t = 1024)]
+    pub size: u32,
+    /// tangent (LOW's tangent frame) or object (LOW's own coordinates)
+    #[arg(long, default_value = "tangent", value_parser = parse_space)]
+    pub space: NormalSpace,
+    /// The tangent frame the renderer will read the map with: mikktspace or seed
+    #[arg(long, default_value = "mikktspace", value_parser = parse_tangents)]
+    pub tangents: TangentMethod,
+    /// How far from LOW, either way along its normal, HIGH is searched [default: 5% of the
+    /// bounds' diagonal]
+    #[arg(long, value_name = "D")]
+    pub max_distance: Option<f64>,
+    /// Samples per texel (1..=256), averaged
+    #[arg(long, default_value_t = 1)]
+    pub samples: u32,
+    /// Pad each UV island by this many texels, so filtering and mips at seams read the island
+    #[arg(long, value_name = "PX", default_value_t = 4)]
+    pub dilate: u32,
+    /// LOW has no UVs: give every triangle its own cell of a grid atlas, write LOW with those
+    /// UVs to this OBJ, and bake against it
+    #[arg(long, value_name = "LOW-UV.obj")]
+    pub unwrap: Option<PathBuf>,
+}
+
+fn parse_space(s: &str) -> std::result::Result<NormalSpace, String> {
+    s.parse()
+}
+
+fn parse_tangents(s: &str) -> std::result::Result<TangentMethod, String> {
+    match s.parse::<TangentMethod>()? {
+        TangentMethod::SeedGramSchmidt => Err("--tangents takes mikktspace or seed".into()),
+        t => Ok(t),
+    }
+}
+
+fn named(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Usage(format!("{}: {e}", path.display()))
+}
+
+/// Runs `ashlar bake-normals`.
+pub fn run(args: &BakeNormalsArgs) -> Result<()> {
+    // Options first: a bad size should not wait for a 4M-triangle load.
+    if args.size == 0 || args.size > MAX_SIZE {
+        return Err(Error::Usage(format!("--size must be 1..={MAX_SIZE}, got {}", args.size)));
+    }
+    let options = BakeOptions {
+        size: args.size,
+        space: args.space,
+        tangents: args.tangents,
+        max_distance: args.max_distance,
+        samples: args.samples,
+        dilate: args.dilate,
+    };
+    if args.output.extension().is_none_or(|e| !e.eq_ignore_ascii_case("png")) {
+        return Err(Error::Usage(format!("{}: the normal map is written as PNG; name it .png", args.output.display())));
+    }
+    let t = Instant::now();
+    let obj = ObjOptions::default();
+    let high = load_mesh(&args.high, &obj)?;
+    let mut low = load_mesh(&args.low, &obj)?;
+    if high.triangle_count() == 0 {
+        return Err(named(&args.high, "the mesh has no triangles"));
+    }
+    if low.triangle_count() == 0 {
+        return Err(named(&args.low, "the mesh has no triangles"));
+    }
+    let load = t.elapsed();
+    match (&args.unwrap, low.texcoords.is_some()) {
+        (Some(_), true) => return Err(named(&args.low, "the mesh already has texture coordinates; drop --unwrap to bake on its layout")),
+        (Some(path), false) => {
+            low = unwrap::unwrap(&low, args.size).map_err(|e| named(&args.low, e))?;
+            write_obj(path, &low)?;
+            eprintln!("unwrap: {} triangles laid out one per half grid cell; wrote {}", low.triangle_count(), path.display());
+        }
+        (None, false) => return Err(named(&args.low, BakeError::NoUvs)),
+        (None, true) => {}
+    }
+    eprintln!(
+        "bake: {} ({} triangles) onto {} ({} triangles), {s}x{s}, {} sample(s) a texel, {} space{}",
+        args.high.display(),
+        high.triangle_count(),
+        args.low.display(),
+        low.triangle_count(),
+        args.samples,
+        match args.space {
+            NormalSpace::Tangent => "tangent",
+            NormalSpace::Object => "object",
+        },
+        match args.space {
+            NormalSpace::Tangent => format!(" ({} frame)", args.tangents),
+            NormalSpace::Object => String::new(),
+        },
+        s = args.size
+    );
+    let bar = progress(args.size as u64);
+    let baked = bake(&high, &low, &options, &|n| bar.inc(n)).map_err(|e| match e {
+        BakeError::Overlap { .. } | BakeError::NoUvs | BakeError::Tangents(_) => named(&args.low, e),
+        e => Error::Usage(e.to_string()),
+    })?;
+    bar.finish_and_clear();
+    report(&baked, load.as_secs_f64());
+    if baked.covered > 0 && baked.no_hit == baked.covered {
+        return Err(Error::Usage(format!(
+            "{}: no texel hit {} within --max-distance {:.6}: every texel would be flat; nothing written (raise --max-distance, or check that the meshes overlap)",
+            args.low.display(),
+            args.high.display(),
+            baked.max_distance
+        )));
+    }
+    write_png(&args.output, &baked)?;
+    eprintln!("wrote {}", args.output.display());
+    Ok(())
+}
+
+fn progress(rows: u64) -> indicatif::ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(rows);
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} rows, {eta} left") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+fn report(b: &Baked, load: f64) {
+    let t = &b.times;
+    let cast = t.cast.as_secs_f64();
+    eprintln!(
+        "load {load:.2} s, tangents {:.2} s, layout {:.2} s, BVH {:.2} s, rays {cast:.2} s ({:.2} M rays, {:.2} M rays/s), dilate {:.2} s",
+        t.frames.as_secs_f64(),
+        t.layout.as_secs_f64(),
+        t.bvh.as_secs_f64(),
+        b.rays as f64 / 1e6,
+        b.rays as f64 / 1e6 / cast.max(1e-9),
+        t.dilate.as_secs_f64()
+    );
+    eprintln!("max distance: {:.6}", b.max_distance);
+    if b.degenerate_uv_triangles > 0 {
+        eprintln!("degenerate in UV: {} triangles (they cover no texel)", b.degenerate_uv_triangles);
+    }
+    let total = (b.size as u64 * b.size as u64).max(1);
+    eprintln!("covered: {} texels ({:.1}%)", b.covered, 100.0 * b.covered as f64 / total as f64);
+    println!("no hit: {} texels", b.no_hit);
+}
+
+fn write_png(path: &Path, b: &Baked) -> Result<()> {
+    let io = |source| Error::Io { path: path.to_path_buf(), source };
+    let mut bytes = Vec::new();
+    let encoder = image::codecs::png::PngEncoder::new(&mut bytes);
+    image::ImageEncoder::write_image(encoder, &b.rgb8(), b.size, b.size, image::ExtendedColorType::Rgb8).map_err(|e| io(std::io::Error::other(e)))?;
+    write_atomic(path, &bytes).map_err(io)
+}
+
+/// LOW with its new UVs, welded by position (so other tools see one surface), without
+/// materials: the layout is what matters here, and LOW's MTL still applies by hand.
+fn write_obj(path: &Path, mesh: &Mesh) -> Result<()> {
+    let header = "# ashlar bake-normals --unwrap: one triangle per half grid cell\n";
+    let text = obj_text(mesh, &ObjWrite { header, texcoords: true, normals: true, weld_positions: true, ..Default::default() });
+    write_atomic(path, text.as_bytes()).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+}
