@@ -40,7 +40,7 @@ enum Command {
     Obj2json(ashlar::cli::Obj2JsonArgs),
     /// Measure render time (cold and warm pipeline cache), its split, and draw rate
     Bench(ashlar::cli::BenchArgs),
-    /// Chart speed against accuracy for every method (filters, mips, msaa, compilers, cubemaps, tangents, bump, noise, solid, terrain)
+    /// Chart speed against accuracy for every method (filters, mips, msaa, compilers, cubemaps, tangents, bump, noise, solid, terrain, bake)
     Chart(ashlar::cli::ChartArgs),
     /// Convert an equirectangular image, cross or faces into a cube, written as a cross or faces
     Cubemap(ashlar::cli::CubemapArgs),

@@ -483,5 +483,5 @@ fn chart_index_loads_in_chromium() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let Some(r) = assert_page_ok(TEST, &dir.path().join("index.html"), "chart-index.png") else { return };
-    assert_eq!(r.images.len(), 10, "one chart a family (filters, mips, msaa, compilers, cubemaps, tangents, bump, noise, solid, terrain): {r:?}");
+    assert_eq!(r.images.len(), 11, "one chart a family (filters, mips, msaa, compilers, cubemaps, tangents, bump, noise, solid, terrain, bake): {r:?}");
 }

@@ -11,7 +11,10 @@
 //!   against loops that only write the buffer.
 //! - `terrain`: a 4096² height field's mesh, full grid against auto LOD, build time and peak
 //!   memory as ratios.
+//! - `bake`: the normal-mapping demo on the dense torus: rays a second and BVH build on one
+//!   thread against all cores, and simplifying the 4M-triangle mesh against loading it.
 
+pub mod bake;
 pub mod batch;
 pub mod cubemap;
 pub mod diff;
@@ -57,6 +60,8 @@ pub enum BenchCommand {
     Noise(noise::NoiseBenchArgs),
     /// A 4096² height field's mesh, full grid against auto LOD: build time and peak memory
     Terrain(terrain::TerrainBenchArgs),
+    /// Baking the 4M-triangle torus onto 500: rays/s and BVH on one thread against all, simplify against load
+    Bake(bake::BakeBenchArgs),
     /// One measured load in a fresh process (used by `bench obj`)
     #[command(hide = true)]
     ObjOne(obj::ObjOneArgs),
@@ -80,6 +85,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         Some(BenchCommand::Noise(a)) => noise::run(a),
         Some(BenchCommand::Terrain(a)) => terrain::run(a),
         Some(BenchCommand::TerrainOne(a)) => terrain::run_one(a),
+        Some(BenchCommand::Bake(a)) => bake::run(a),
     }
 }
 

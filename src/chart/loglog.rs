@@ -1,6 +1,6 @@
-//! The chart of a sweep family (`tangents`): two log-log panels side by side, a figure from
-//! each point's `extra` on the left and its FLIP on the right, both against its absolute
-//! time. Each series (method × params.shape) is a line through its points in sweep order,
+//! The chart of a sweep family (`tangents`, `bake`): two log-log panels side by side, each a
+//! figure of every point (for `tangents`, one from `extra` on the left and FLIP on the right),
+//! both against its absolute time. Each series (method × params.shape) is a line through its points in sweep order,
 //! coloured by method and marked by shape; the first and last points carry their triangle
 //! counts. The time/accuracy scatter of `plot.rs` fits families whose times are comparable;
 //! a sweep over three decades of mesh size needs logarithmic axes.
@@ -15,8 +15,12 @@ const SIZE: (u32, u32) = (1280, 620);
 /// The figure the left panel shows, from `extra`, and its axis label.
 const LEFT: (&str, &str) = ("angle_mean_deg", "mean angle to the exact normal (degrees)");
 
+/// The tangents chart's four colours (its methods, in order), then the shared palette.
 fn colour(i: usize) -> RGBColor {
-    [RGBColor(214, 39, 40), RGBColor(255, 127, 14), RGBColor(31, 119, 180), RGBColor(44, 160, 44)][i % 4]
+    match i {
+        0..4 => [RGBColor(214, 39, 40), RGBColor(255, 127, 14), RGBColor(31, 119, 180), RGBColor(44, 160, 44)][i],
+        _ => super::plot::palette(i),
+    }
 }
 
 fn shape_of(p: &Point) -> String {
@@ -42,7 +46,17 @@ fn tick(v: &f64) -> String {
     }
 }
 
-fn panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family, y_desc: &str, y: &dyn Fn(&Point) -> f64, legend: bool) -> std::result::Result<(), String>
+/// What the two panels show: the x axis's label, and each panel's label and figure.
+pub(crate) struct Axes<'a> {
+    /// The x axis's label (x is each point's absolute time, ms).
+    pub x_desc: String,
+    /// The left panel's y label and figure.
+    pub left: (&'a str, &'a dyn Fn(&Point) -> f64),
+    /// The right panel's.
+    pub right: (&'a str, &'a dyn Fn(&Point) -> f64),
+}
+
+fn panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: &Family, x_desc: &str, y_desc: &str, y: &dyn Fn(&Point) -> f64, legend: bool) -> std::result::Result<(), String>
 where
     DB::ErrorType: 'static,
 {
@@ -58,7 +72,7 @@ where
         .map_err(e)?;
     chart
         .configure_mesh()
-        .x_desc(format!("time to build the frame, ms (CPU; baseline {})", f.baseline))
+        .x_desc(x_desc)
         .y_desc(y_desc)
         .label_style(("sans-serif", 13))
         .x_label_formatter(&tick)
@@ -90,7 +104,7 @@ where
         let xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.time_ms.max(xr.start), y(p).max(floor))).collect();
         let dashed = shapes.iter().position(|s| s == shape).unwrap_or(0) % 2 == 1;
         let style = c.stroke_width(if dashed { 1 } else { 2 });
-        chart.draw_series(LineSeries::new(xy.clone(), style)).map_err(e)?.label(format!("{method}, {shape}")).legend(move |(x, y)| {
+        chart.draw_series(LineSeries::new(xy.clone(), style)).map_err(e)?.label(if shape.is_empty() { method.clone() } else { format!("{method}, {shape}") }).legend(move |(x, y)| {
             PathElement::new([(x, y), (x + 18, y)], c.stroke_width(if dashed { 1 } else { 2 }))
         });
         if dashed {
@@ -112,24 +126,44 @@ where
     Ok(())
 }
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Family) -> std::result::Result<(), String>
+fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Family, axes: &Axes) -> std::result::Result<(), String>
 where
     DB::ErrorType: 'static,
 {
-    let x = |p: &Point| p.extra.get(LEFT.0).and_then(|v| v.as_f64()).unwrap_or(0.0);
     super::plot::two_panels(root, f, |left, right| {
-        panel(left, f, LEFT.1, &x, true)?;
+        panel(left, f, &axes.x_desc, axes.left.0, axes.left.1, true)?;
         // The same series as on the left, so one legend serves both.
-        panel(right, f, "FLIP mean vs analytic render (interior)", &|p: &Point| p.flip, false)
+        panel(right, f, &axes.x_desc, axes.right.0, axes.right.1, false)
     })
 }
 
-/// The chart as SVG text.
-pub fn svg(f: &Family) -> Result<String> {
-    super::plot::svg_of(f, SIZE, |root| draw(root, f))
+fn tangent_axes(f: &Family, draw: impl FnOnce(&Axes) -> Result<Vec<u8>>) -> Result<Vec<u8>> {
+    let x = |p: &Point| p.extra.get(LEFT.0).and_then(|v| v.as_f64()).unwrap_or(0.0);
+    let flip = |p: &Point| p.flip;
+    draw(&Axes {
+        x_desc: format!("time to build the frame, ms (CPU; baseline {})", f.baseline),
+        left: (LEFT.1, &x),
+        right: ("FLIP mean vs analytic render (interior)", &flip),
+    })
 }
 
-/// The chart as PNG bytes.
+/// The `tangents` chart as SVG text.
+pub fn svg(f: &Family) -> Result<String> {
+    let bytes = tangent_axes(f, |axes| svg_with(f, axes).map(String::into_bytes))?;
+    Ok(String::from_utf8(bytes).expect("SVG is text"))
+}
+
+/// The `tangents` chart as PNG bytes.
 pub fn png(f: &Family) -> Result<Vec<u8>> {
-    super::plot::png_of(f, SIZE, |root| draw(root, f))
+    tangent_axes(f, |axes| png_with(f, axes))
+}
+
+/// Any family's two log-log panels as SVG text.
+pub(crate) fn svg_with(f: &Family, axes: &Axes) -> Result<String> {
+    super::plot::svg_of(f, SIZE, |root| draw(root, f, axes))
+}
+
+/// Any family's two log-log panels as PNG bytes.
+pub(crate) fn png_with(f: &Family, axes: &Axes) -> Result<Vec<u8>> {
+    super::plot::png_of(f, SIZE, |root| draw(root, f, axes))
 }

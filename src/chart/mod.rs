@@ -1,7 +1,7 @@
 //! `ashlar chart`: speed against accuracy for every method, each family a chart.
 //!
 //! A family sweeps one kind of method (`filters`, `mips`, `msaa`, `compilers`, `cubemaps`,
-//! `tangents`, `bump`, `noise`, `solid`, `terrain`).
+//! `tangents`, `bump`, `noise`, `solid`, `terrain`, `bake`).
 //! Every point is timed in the same run as the family's baseline (shown as a ratio to it) and
 //! measured against an independent reference (`reference.rs`, or the family's own, as for
 //! `cubemaps`): FLIP mean on the y axis, RMSE and the rest in the JSON. Each family writes
@@ -15,8 +15,11 @@
 //! solid textures: stored 3D images of 32³ to 512³ against evaluation per fragment. `terrain`
 //! sets full grids of 65² to 2049² against level of detail at 0.5 to 8 pixels of error, on a
 //! noise terrain and a generated DEM-like one, with panels for frame time and triangles, both
-//! on log x (`terrain.rs` draws it).
+//! on log x (`terrain.rs` draws it). `bake` weighs simplified meshes of 100 to 100k
+//! triangles, plain and with a normal map baked from a 4M-triangle mesh, against that mesh's
+//! render from three views, one of them grazing (its own panel).
 
+mod bake;
 mod bump;
 mod compilers;
 mod cubemaps;
@@ -51,7 +54,7 @@ use crate::{Error, Result};
 /// Options of `ashlar chart`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ChartArgs {
-    /// Families to run (filters, mips, msaa, compilers, cubemaps, tangents, bump, noise, solid, terrain); none: all
+    /// Families to run (filters, mips, msaa, compilers, cubemaps, tangents, bump, noise, solid, terrain, bake); none: all
     pub families: Vec<String>,
     /// Where the charts, JSON and index.html go
     #[arg(long, default_value = "docs/charts")]
@@ -65,7 +68,7 @@ pub struct ChartArgs {
 }
 
 /// The families, in the order they run and show.
-pub const FAMILIES: [&str; 10] = ["filters", "mips", "msaa", "compilers", "cubemaps", "tangents", "bump", "noise", "solid", "terrain"];
+pub const FAMILIES: [&str; 11] = ["filters", "mips", "msaa", "compilers", "cubemaps", "tangents", "bump", "noise", "solid", "terrain", "bake"];
 
 /// One measured method.
 #[derive(Clone, Debug, Serialize)]
@@ -89,7 +92,7 @@ pub struct Point {
 /// One family's chart.
 #[derive(Clone, Debug, Serialize)]
 pub struct Family {
-    /// `filters`, `mips`, `msaa`, `compilers`, `cubemaps`, `tangents`, `bump`, `noise`, `solid` or `terrain`.
+    /// `filters`, `mips`, `msaa`, `compilers`, `cubemaps`, `tangents`, `bump`, `noise`, `solid`, `terrain` or `bake`.
     pub name: String,
     /// The chart's title.
     pub title: String,
@@ -188,6 +191,7 @@ pub fn run(args: &ChartArgs) -> Result<()> {
             "noise" => noise::run(&ctx, args.quick, &progress)?,
             "solid" => solid::run(&ctx, args.quick, &progress)?,
             "terrain" => terrain::run(&ctx, args.quick, &progress)?,
+            "bake" => bake::run(&ctx, args.quick, &progress)?,
             _ => compilers::run(args, args.quick, &progress)?,
         };
         write_family(&args.out_dir, &family)?;
@@ -213,6 +217,7 @@ fn steps(name: &str, ctx: &Context, quick: bool) -> u64 {
         "noise" => noise::steps(quick),
         "solid" => solid::steps(quick),
         "terrain" => terrain::steps(quick),
+        "bake" => bake::steps(quick),
         _ => compilers::steps(),
     }
 }
@@ -229,6 +234,7 @@ fn write_family(dir: &Path, f: &Family) -> Result<()> {
         "noise" => (noise_plot::svg(f)?, noise_plot::png(f)?),
         "terrain" => (terrain::svg(f)?, terrain::png(f)?),
         "bump" => (plot::svg_with(f, Some(bump::SECOND))?, plot::png_with(f, Some(bump::SECOND))?),
+        "bake" => (bake::svg(f)?, bake::png(f)?),
         _ => (plot::svg(f)?, plot::png(f)?),
     };
     write(&dir.join(format!("{}.svg", f.name)), svg.as_bytes())?;

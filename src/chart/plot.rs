@@ -32,7 +32,7 @@ pub fn load_font() -> Result<()> {
         .map_err(Error::Usage)
 }
 
-fn palette(i: usize) -> RGBColor {
+pub(crate) fn palette(i: usize) -> RGBColor {
     const C: [RGBColor; 8] = [
         RGBColor(31, 119, 180),
         RGBColor(255, 127, 14),
