@@ -142,8 +142,19 @@ pub fn run(args: &SimplifyArgs) -> Result<()> {
         simplified.as_secs_f64(),
         (start.elapsed() - loaded - simplified).as_secs_f64()
     );
+    let folds = crate::model::simplify::uv_foldovers(&s.mesh);
+    if s.mesh.texcoords.is_some() {
+        println!("uv fold-overs: {folds} triangles");
+    }
     if let Some(why) = shortfall {
         eprintln!("warning: {}: {why}", input.display());
+    }
+    if folds > 0 {
+        eprintln!(
+            "warning: {}: {folds} triangles are folded over in UV (meshoptimizer keeps 3D windings, not UV ones); their texels overlap, \
+             which `ashlar bake-normals` refuses unless --allow-overlap",
+            out.display()
+        );
     }
     eprintln!("wrote {}", out.display());
     Ok(())

@@ -122,4 +122,9 @@ fn bad_input_exits_2_naming_the_file_and_writes_no_map() {
     let (_, _, err) = bake(d, &["m.obj", "overlap.obj", "-o", "n.png", "--size", "64"]);
     let count: usize = err.split("overlap: ").nth(1).and_then(|s| s.split(' ').next()).and_then(|n| n.parse().ok()).unwrap_or_else(|| panic!("{err}"));
     assert!((1100..1500).contains(&count), "{count}: {err}");
+    // --allow-overlap bakes anyway and says how much it let through.
+    let (ok, _, err) = bake(d, &["m.obj", "overlap.obj", "-o", "n.png", "--size", "64", "--allow-overlap"]);
+    assert!(ok, "{err}");
+    assert!(err.contains(&format!("overlap: {count} texels")), "{err}");
+    assert!(d.join("n.png").exists());
 }

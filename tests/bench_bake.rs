@@ -72,11 +72,17 @@ fn bench_bake_prints_every_figure_and_its_ratios() {
         quotient(r[4], rays / 1e6, r[3] / 1e3, "M rays/s as rays over cast");
     }
 
+    // Where /proc says, how many cores the bakes kept busy.
+    if out.contains("cores busy") {
+        let busy = after(&out, "during the bakes: ");
+        assert!(busy > 0.0 && busy.is_finite(), "{out}");
+    }
+
     // The summary restates the ratios, each relative to what it says.
-    let n = pool as usize;
-    let rate = after(&out, &format!("rays/s on {n} threads over rays/s on 1 thread = "));
+    let n = if pool == 1.0 { "1 thread".to_string() } else { format!("{pool} threads") };
+    let rate = after(&out, &format!("rays/s on {n} over rays/s on 1 thread = "));
     quotient(rate, all[4], one[4], "summary rays/s ratio");
-    let bvh = after(&out, &format!("BVH build time on 1 thread over on {n} threads = "));
+    let bvh = after(&out, &format!("BVH build time on 1 thread over on {n} = "));
     quotient(bvh, one[1], all[1], "summary BVH ratio");
     let simp = after(&out, "simplify time over load time (simplify's load) = ");
     quotient(simp, simplify[0], load[0], "summary simplify ratio");

@@ -375,3 +375,43 @@ fn quick_terrain_chart_weighs_level_of_detail_against_full_grids() {
         assert!(num(&tess[0]["flip"]) < num(&full[1]["flip"]), "{terrain}: tessellated {} against the 65² grid's {}", tess[0]["flip"], full[1]["flip"]);
     }
 }
+
+#[test]
+fn quick_bake_chart_shows_what_a_normal_map_recovers_and_what_a_mismatched_frame_costs() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = common::ashlar(dir.path(), &["chart", "bake", "--quick", "--out-dir", "charts"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = dir.path().join("charts");
+    let svg = std::fs::read_to_string(out.join("bake.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("grazing view"), "bake.svg has the grazing panel");
+    assert!(image::open(out.join("bake.png")).is_ok());
+    let f = family(&out, "bake");
+    assert_eq!(f["quick"], true);
+    let plain = points(&f, "simplified");
+    let mapped = points(&f, "simplified + normal map");
+    let tris = |p: &Value| num(&p["params"]["triangles"]);
+    assert_eq!(plain.iter().map(|p| tris(p)).collect::<Vec<_>>(), [100.0, 500.0, 5000.0], "quick budgets, met exactly");
+    assert_eq!(mapped.len(), 3);
+    for (p, m) in plain.iter().zip(&mapped) {
+        assert_eq!(p["extra"]["flip_views"].as_array().unwrap().len(), 3, "three views");
+        assert!(num(&m["time_ms"]) > 0.0 && num(&m["ratio"]) > 0.0, "{m}");
+        // The map recovers shading the simplified mesh lost, in every view but at the
+        // silhouette; from 500 triangles up, by a clear margin.
+        if tris(p) >= 500.0 {
+            assert!(num(&m["flip"]) < 0.8 * num(&p["flip"]), "{} triangles: mapped {} vs plain {}", tris(p), m["flip"], p["flip"]);
+        }
+        // 100 triangles stray further from the torus than the default search (5% of the
+        // bounds) in a few places; from 500 up every texel finds it.
+        let missed = num(&m["extra"]["detail"]["no_hit"]);
+        assert!(if tris(p) >= 500.0 { missed == 0.0 } else { missed < 0.01 * 256.0 * 256.0 }, "{m}");
+    }
+    // More triangles, less error, with or without the map.
+    assert!(num(&plain[2]["flip"]) < num(&plain[1]["flip"]) && num(&plain[1]["flip"]) < num(&plain[0]["flip"]));
+    // On the grid atlas, reading a map in the other frame than it was baked in is worse than
+    // either matched pair.
+    let one = |m: &str| num(&points(&f, m)[0]["flip"]);
+    let matched = one("grid atlas: MikkTSpace bake and render").max(one("grid atlas: seed bake and render"));
+    for m in ["mismatch: grid atlas, seed bake, MikkTSpace render", "mismatch: grid atlas, MikkTSpace bake, seed render"] {
+        assert!(one(m) > 1.1 * matched, "{m}: {} vs matched {matched}", one(m));
+    }
+}

@@ -105,6 +105,8 @@ fn the_demo_mesh_reaches_500_triangles_keeps_uvs_and_round_trips_through_obj2jso
     let reached = printed(&out, "output:");
     assert!((reached - 500.0).abs() <= 25.0, "{reached} triangles");
     assert!(printed(&out, "error:") > 0.0);
+    // Fold-overs are counted (the chart's larger budgets have some); at 500 there are none.
+    assert_eq!(printed(&out, "uv fold-overs:"), 0.0);
 
     let low = read_obj(&d.join("low.obj"));
     assert_eq!(low.faces.len() as f64, reached);

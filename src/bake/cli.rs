@@ -46,6 +46,10 @@ pub struct BakeNormalsArgs {
     /// UVs to this OBJ, and bake against it
     #[arg(long, value_name = "LOW-UV.obj")]
     pub unwrap: Option<PathBuf>,
+    /// Bake even where LOW's UV islands overlap (as a simplifier's UV fold-overs make them):
+    /// the first triangle to claim a texel keeps it, and the count is printed
+    #[arg(long)]
+    pub allow_overlap: bool,
 }
 
 fn parse_space(s: &str) -> std::result::Result<NormalSpace, String> {
@@ -76,6 +80,7 @@ pub fn run(args: &BakeNormalsArgs) -> Result<()> {
         max_distance: args.max_distance,
         samples: args.samples,
         dilate: args.dilate,
+        allow_overlap: args.allow_overlap,
     };
     if args.output.extension().is_none_or(|e| !e.eq_ignore_ascii_case("png")) {
         return Err(Error::Usage(format!("{}: the normal map is written as PNG; name it .png", args.output.display())));
@@ -164,6 +169,9 @@ fn report(b: &Baked, load: f64) {
     eprintln!("max distance: {:.6}", b.max_distance);
     if b.degenerate_uv_triangles > 0 {
         eprintln!("degenerate in UV: {} triangles (they cover no texel)", b.degenerate_uv_triangles);
+    }
+    if b.overlapping > 0 {
+        eprintln!("overlap: {} texels claimed by two triangles (allowed; the first keeps each)", b.overlapping);
     }
     let total = (b.size as u64 * b.size as u64).max(1);
     eprintln!("covered: {} texels ({:.1}%)", b.covered, 100.0 * b.covered as f64 / total as f64);

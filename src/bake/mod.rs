@@ -50,11 +50,14 @@ pub struct BakeOptions {
     pub samples: u32,
     /// Texels each island is padded by.
     pub dilate: u32,
+    /// Bake even where LOW's islands overlap (the first triangle to claim a sample keeps it),
+    /// reporting the count in [`Baked::overlapping`]; otherwise an overlap is an error.
+    pub allow_overlap: bool,
 }
 
 impl Default for BakeOptions {
     fn default() -> Self {
-        Self { size: 1024, space: NormalSpace::Tangent, tangents: TangentMethod::MikkTSpace, max_distance: None, samples: 1, dilate: 4 }
+        Self { size: 1024, space: NormalSpace::Tangent, tangents: TangentMethod::MikkTSpace, max_distance: None, samples: 1, dilate: 4, allow_overlap: false }
     }
 }
 
@@ -113,6 +116,8 @@ pub struct Baked {
     pub max_distance: f64,
     /// LOW's triangles with no area in UV.
     pub degenerate_uv_triangles: usize,
+    /// Texels two of LOW's triangles claim (non-zero only with `allow_overlap`).
+    pub overlapping: usize,
     /// Where the time went.
     pub times: BakeTimes,
 }
@@ -179,7 +184,7 @@ pub fn bake(high: &Mesh, low: &Mesh, o: &BakeOptions, tick: &(dyn Fn(u64) + Sync
     let layout = Layout::new(&frames, o.size, o.samples);
     let overlap: usize = (0..o.size).into_par_iter().map(|y| layout.row(y).1).sum();
     times.layout = t.elapsed();
-    if overlap > 0 {
+    if overlap > 0 && !o.allow_overlap {
         return Err(BakeError::Overlap { texels: overlap });
     }
 
@@ -249,6 +254,7 @@ pub fn bake(high: &Mesh, low: &Mesh, o: &BakeOptions, tick: &(dyn Fn(u64) + Sync
         rays: rays.into_inner() as u64,
         max_distance: max,
         degenerate_uv_triangles: layout.degenerate,
+        overlapping: overlap,
         times,
     })
 }

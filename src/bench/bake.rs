@@ -103,6 +103,21 @@ fn check(args: &BakeBenchArgs) -> Result<()> {
     Ok(())
 }
 
+/// CPU time (user and system, all threads) this process has used, from /proc (Linux; `None`
+/// elsewhere). The kernel reports it in USER_HZ ticks, 100 a second.
+fn cpu_time() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The fields after the command name, which is in parentheses and may hold spaces: the
+    // third field (state) first, so utime (the 14th) and stime (the 15th) are 11th and 12th.
+    let mut f = stat.get(stat.rfind(')')? + 1..)?.split_whitespace().skip(11);
+    let (user, system): (f64, f64) = (f.next()?.parse().ok()?, f.next()?.parse().ok()?);
+    Some((user + system) / 100.0)
+}
+
+fn n_threads(n: usize) -> String {
+    if n == 1 { "1 thread".into() } else { format!("{n} threads") }
+}
+
 /// One load as `ashlar simplify` does it: the file's own vertices, the model dropped.
 fn load_as_simplify(path: &Path) -> Result<Mesh> {
     let model = obj::load(path, &ObjOptions::default())?;
@@ -212,9 +227,14 @@ pub fn run(args: &BakeBenchArgs) -> Result<()> {
         }
     };
     let mut samples: [Vec<Baked>; 2] = Default::default();
+    // CPU time and wall time of each thread count's bakes, summed.
+    let mut busy = [(Some(0.0), 0.0); 2];
     for _ in 0..repeats {
         for (k, all) in [false, true].into_iter().enumerate() {
+            let (cpu, t) = (cpu_time(), Instant::now());
             let mut b = run_bake(all)?;
+            let wall = t.elapsed().as_secs_f64();
+            busy[k] = (busy[k].0.zip(cpu_time().zip(cpu)).map(|(sum, (after, before))| sum + after - before), busy[k].1 + wall);
             // The map itself is not needed; only its counts and times.
             b.normals = Vec::new();
             samples[k].push(b);
@@ -259,9 +279,19 @@ pub fn run(args: &BakeBenchArgs) -> Result<()> {
         ms(pick(1, |b| b.times.layout)),
         ms(pick(1, |b| b.times.dilate)),
     );
+    if let [(Some(one_cpu), one_wall), (Some(all_cpu), all_wall)] = busy {
+        // On a shared machine the pool's threads may not all get a core: this says how many did.
+        println!(
+            "   cores busy (this process's CPU time over wall time) during the bakes: {:.2} on one thread, {:.2} on {}",
+            one_cpu / one_wall.max(1e-9),
+            all_cpu / all_wall.max(1e-9),
+            n_threads(pool_threads)
+        );
+    }
     let (all_bvh, all_cast) = (rows[1].2, rows[1].3);
+    let n = n_threads(pool_threads);
     println!(
-        "\n   ratios: rays/s on {pool_threads} threads over rays/s on 1 thread = {:.3}x; BVH build time on 1 thread over on {pool_threads} threads = {:.3}x; \
+        "\n   ratios: rays/s on {n} over rays/s on 1 thread = {:.3}x; BVH build time on 1 thread over on {n} = {:.3}x; \
          simplify time over load time (simplify's load) = {:.3}x; load_mesh time over simplify's load time = {:.3}x",
         rate(all_cast) / rate(base_cast),
         ratio(base_bvh, all_bvh),

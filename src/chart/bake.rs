@@ -25,7 +25,7 @@ use crate::bake::unwrap::unwrap;
 use crate::bake::{bake, BakeOptions};
 use crate::gpu::Context;
 use crate::model::dense_torus::DenseTorus;
-use crate::model::simplify::{simplify, NormalsOut, SimplifyOptions, Target as Budget};
+use crate::model::simplify::{simplify, uv_foldovers, NormalsOut, SimplifyOptions, Target as Budget};
 use crate::model::{CameraSpec, Light, Mesh, NormalMap, Scene, TangentMethod, TextureSource};
 use crate::render::{RenderOptions, Renderer, Target};
 use crate::{Error, Result};
@@ -120,7 +120,9 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
     }
     let base = dense_ms.max(1e-6);
     progress.step("bake", &format!("dense {} triangles", dense.triangle_count()));
-    let bake_options = |tangents| BakeOptions { size: map_size, samples, tangents, ..BakeOptions::default() };
+    // meshoptimizer leaves a few slivers folded over in UV at the larger budgets; the chart
+    // bakes through them and records the overlap.
+    let bake_options = |tangents| BakeOptions { size: map_size, samples, tangents, allow_overlap: true, ..BakeOptions::default() };
     let mut points = Vec::new();
     let mut simplified = Vec::new();
     for b in budgets(quick) {
@@ -144,7 +146,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
         let baked = bake(&dense, &low.mesh, &bake_options(TangentMethod::MikkTSpace), &|_| {}).map_err(|e| Error::Usage(format!("chart bake: {e}")))?;
         let img = image_of(&baked);
         let (m, per) = views(&renderer, &target, &refs, &low.mesh, Some((&img, TangentMethod::MikkTSpace)), side, frames)?;
-        point("simplified + normal map", m, per, json!({ "no_hit": baked.no_hit, "bake_ms": baked.times.cast.as_secs_f64() * 1e3 }));
+        point("simplified + normal map", m, per, json!({ "no_hit": baked.no_hit, "overlapping_texels": baked.overlapping, "uv_foldovers": uv_foldovers(&low.mesh), "bake_ms": baked.times.cast.as_secs_f64() * 1e3 }));
         if b == MISMATCH_AT {
             // On the torus's own layout the two frames barely differ (u and v run along
             // orthogonal directions); on the grid atlas of `--unwrap`, every triangle is sheared
@@ -175,7 +177,8 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
              (above, side, grazing): y is FLIP averaged over them, the right panel the grazing view alone, where the silhouette \
              shows what a normal map cannot fix. x is the frame time (median of {frames}, mean over the views) as a ratio to the \
              dense mesh's. At {MISMATCH_AT} triangles the map is also read in the other tangent frame than it was baked in \
-             (the mismatch points): on the torus's own layout, whose u and v run along orthogonal directions, and on the \
+             (the mismatch points). meshoptimizer folds a few slivers over in UV at the larger budgets; the bake \
+             goes through them (each point's `overlapping_texels`). The mismatch points: on the torus's own layout, whose u and v run along orthogonal directions, and on the \
              grid atlas of `--unwrap`, which shears every triangle, so that the frames differ.",
             dense.triangle_count(),
             budgets(quick).iter().map(|b| human(*b)).collect::<Vec<_>>().join(", "),
