@@ -43,7 +43,7 @@ pub struct BakeOptions {
     pub space: NormalSpace,
     /// The tangent frame the renderer will read the map with.
     pub tangents: TangentMethod,
-    /// How far from LOW, either way, HIGH is searched; `None`: [`DEFAULT_DISTANCE_FRACTION`]
+    /// How far from LOW, either way, HIGH is searched; `None`: 5%
     /// of the bounds' diagonal.
     pub max_distance: Option<f64>,
     /// Samples per texel.

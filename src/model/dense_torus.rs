@@ -11,7 +11,7 @@
 use rayon::prelude::*;
 
 use super::material::Material;
-use super::mesh::{DrawRange, GroupRange, Mesh};
+use super::mesh::Mesh;
 use super::noise::{Interp, Noise};
 
 /// Major radius R.
@@ -141,23 +141,14 @@ impl DenseTorus {
                 c.copy_from_slice(&[a, av, au, au, av, auv]);
             }
         });
-        let count = indices.len() as u32;
-        Mesh {
-            positions,
-            normals,
-            normals_from_file: true,
-            texcoords: Some(texcoords),
-            indices,
-            ranges: vec![DrawRange { first: 0, count, material: 0 }],
-            groups: vec![GroupRange { object: "dense_torus".into(), group: String::new(), material: 0, first: 0, count: count / 3 }],
-            materials: vec![Material::grey()],
-        }
+        Mesh::one_material(positions, normals, texcoords, indices, "dense_torus", Material::grey())
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::DrawRange;
     use glam::Vec3;
 
     fn small() -> DenseTorus {

@@ -82,6 +82,22 @@ impl Bounds {
 }
 
 impl Mesh {
+    /// A mesh of these streams (normals and UVs one per vertex, as a generator makes them)
+    /// with one draw range and one group, `name`, in `material`.
+    pub fn one_material(positions: Vec<[f32; 3]>, normals: Vec<[f32; 3]>, texcoords: Vec<[f32; 2]>, indices: Vec<u32>, name: &str, material: Material) -> Mesh {
+        let count = indices.len() as u32;
+        Mesh {
+            positions,
+            normals,
+            normals_from_file: true,
+            texcoords: Some(texcoords),
+            indices,
+            ranges: vec![DrawRange { first: 0, count, material: 0 }],
+            groups: vec![GroupRange { object: name.into(), group: String::new(), material: 0, first: 0, count: count / 3 }],
+            materials: vec![material],
+        }
+    }
+
     /// Triangulates the polygons (fans for convex ones, ear-clipping for the rest), makes the
     /// draw ranges and the normals of [`NormalMode::Auto`]. Groups without a material, or whose
     /// material is missing, use a grey fallback.

@@ -5,7 +5,7 @@
 use std::f32::consts::PI;
 
 use super::material::Material;
-use super::mesh::{DrawRange, GroupRange, Mesh};
+use super::mesh::Mesh;
 
 /// The built-in meshes a scene file can name as `mesh`.
 pub const NAMES: [&str; 5] = ["quad", "plane", "cube", "sphere", "cylinder"];
@@ -23,17 +23,7 @@ pub fn by_name(name: &str) -> Option<Mesh> {
 }
 
 fn finish(positions: Vec<[f32; 3]>, normals: Vec<[f32; 3]>, texcoords: Vec<[f32; 2]>, indices: Vec<u32>, name: &str) -> Mesh {
-    let count = indices.len() as u32;
-    Mesh {
-        positions,
-        normals,
-        normals_from_file: true,
-        texcoords: Some(texcoords),
-        indices,
-        ranges: vec![DrawRange { first: 0, count, material: 0 }],
-        groups: vec![GroupRange { object: name.into(), group: String::new(), material: 0, first: 0, count: count / 3 }],
-        materials: vec![Material::white()],
-    }
+    Mesh::one_material(positions, normals, texcoords, indices, name, Material::white())
 }
 
 /// The seed's square: ±0.7 in XY facing +Z, UVs 0..1, indices [0,1,2, 0,2,3].

@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use super::material::Material;
-use super::mesh::{DrawRange, GroupRange, Mesh};
+use super::mesh::Mesh;
 use super::noise::Noise;
 use super::texture::TextureSource;
 use crate::asset::heightmap::Heights;
@@ -311,17 +311,7 @@ impl Terrain {
 
 /// A one-material mesh of these streams (a terrain's or a patch set's).
 pub fn mesh_of(positions: Vec<[f32; 3]>, normals: Vec<[f32; 3]>, uvs: Vec<[f32; 2]>, indices: Vec<u32>) -> Mesh {
-    let count = indices.len() as u32;
-    Mesh {
-        positions,
-        normals,
-        normals_from_file: true,
-        texcoords: Some(uvs),
-        indices,
-        ranges: vec![DrawRange { first: 0, count, material: 0 }],
-        groups: vec![GroupRange { object: "terrain".into(), group: String::new(), material: 0, first: 0, count: count / 3 }],
-        materials: vec![Material::white()],
-    }
+    Mesh::one_material(positions, normals, uvs, indices, "terrain", Material::white())
 }
 
 #[cfg(test)]
