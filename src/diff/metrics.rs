@@ -1,5 +1,5 @@
-//! The metrics. FLIP comes from `nv-flip` (NVIDIA's reference C++), SSIM from
-//! `image-compare`; the per-pixel and fuzzy comparisons are a few loops written here.
+//! The metrics. FLIP comes from `nv-flip` (NVIDIA's reference C++); SSIM (`ssim.rs`), VTK's
+//! Lab SSIM (`vtk_ssim.rs`), the per-pixel and the fuzzy comparisons are written here.
 
 use image::{Rgb, RgbImage};
 use serde::Serialize;
@@ -41,30 +41,40 @@ pub fn flip(expected: &RgbImage, actual: &RgbImage, ppd: f32, extra: &[f64]) -> 
     (f, map)
 }
 
-/// SSIM results.
+/// SSIM results (Wang et al. 2004, as scikit-image computes it: [`super::ssim`]).
 #[derive(Clone, Debug, Serialize)]
 pub struct SsimFigures {
-    /// Mean SSIM score; 1 for identical images.
+    /// Mean SSIM over the channels; 1 for identical images.
     pub ssim: f64,
     /// 1 − `ssim`, the figure held against the threshold.
     pub one_minus_ssim: f64,
+    /// Mean SSIM of R, G and B.
+    pub channels: [f64; 3],
 }
 
-/// Mean SSIM of the RGB images, and a heat map of 1 − similarity (worst channel).
+/// The heat map of 1 − SSIM, the worst of three channel maps per pixel.
+fn ssim_heat(w: u32, h: u32, maps: &[Vec<f64>; 3]) -> RgbImage {
+    RgbImage::from_fn(w, h, |x, y| {
+        let i = (y * w + x) as usize;
+        let worst = maps.iter().map(|m| 1.0 - m[i]).fold(0.0, f64::max);
+        heat(worst.clamp(0.0, 1.0))
+    })
+}
+
+/// Mean SSIM of the RGB images (each side at least [`super::ssim::MIN_SIDE`]), and a heat map
+/// of 1 − SSIM (worst channel).
 pub fn ssim(expected: &RgbImage, actual: &RgbImage) -> (SsimFigures, RgbImage) {
-    let sim = image_compare::rgb_similarity_structure(&image_compare::Algorithm::MSSIMSimple, expected, actual)
-        .expect("sizes were checked");
-    let score = sim.score;
-    // The similarity map is 1 where equal: show 1 − similarity as heat.
-    let map = sim.image.to_color_map().into_rgb8();
-    let (w, h) = expected.dimensions();
-    let mut out = RgbImage::new(w, h);
-    for (x, y, p) in out.enumerate_pixels_mut() {
-        let s = map.get_pixel(x, y);
-        let worst = s.0.iter().map(|&c| 255 - c).max().unwrap_or(0);
-        *p = heat(worst as f64 / 255.0);
-    }
-    (SsimFigures { ssim: score, one_minus_ssim: 1.0 - score }, out)
+    let s = super::ssim::ssim(expected, actual);
+    let map = ssim_heat(expected.width(), expected.height(), &s.maps);
+    (SsimFigures { ssim: s.mean, one_minus_ssim: 1.0 - s.mean, channels: s.channels }, map)
+}
+
+/// VTK's Lab SSIM and f3d's tight error (each side at least [`super::vtk_ssim::MIN_SIDE`]),
+/// and a heat map of 1 − SSIM (worst of L, a, b).
+pub fn vtk_ssim(expected: &RgbImage, actual: &RgbImage) -> (super::vtk_ssim::VtkSsim, RgbImage) {
+    let s = super::vtk_ssim::vtk_ssim(expected, actual);
+    let map = ssim_heat(expected.width(), expected.height(), &s.maps);
+    (s, map)
 }
 
 /// Per-pixel absolute-difference results; differences are 0..1 (1 is 255 levels).

@@ -7,6 +7,8 @@ pub(crate) mod cli;
 mod load;
 mod metrics;
 mod output;
+pub mod ssim;
+pub mod vtk_ssim;
 
 use std::path::{Path, PathBuf};
 
@@ -15,7 +17,8 @@ use serde::Serialize;
 
 pub use batch::{html_report, json_report, run as compare_dirs, Entry};
 pub use load::{composite, load};
-pub use metrics::{abs, flip, fuzzy, ssim, AbsFigures, FlipFigures, FuzzyFigures, SsimFigures};
+pub use metrics::{abs, flip, fuzzy, ssim, vtk_ssim, AbsFigures, FlipFigures, FuzzyFigures, SsimFigures};
+pub use vtk_ssim::VtkSsim;
 pub use output::{heat, json as report_json, png_bytes, triptych, write_png};
 
 /// Which metric decides a comparison's verdict.
@@ -25,8 +28,12 @@ pub enum Metric {
     /// NVIDIA's FLIP (mean, weighted percentiles)
     #[default]
     Flip,
-    /// Mean SSIM, reported as 1 − SSIM
+    /// SSIM as Wang et al. 2004 define it (scikit-image's figure), reported as 1 − SSIM
     Ssim,
+    /// f3d's comparison: VTK's vtkImageSSIM in Lab space, its "tight" error
+    #[value(name = "vtk-ssim")]
+    #[serde(rename = "vtk-ssim")]
+    VtkSsim,
     /// Per-channel absolute difference: max, RMSE, PSNR, fraction over tolerance
     Abs,
     /// Absolute difference forgiving one-pixel shifts (VK-GL-CTS fuzzyCompare style)
@@ -39,6 +46,7 @@ impl Metric {
         match self {
             Metric::Flip => "flip mean",
             Metric::Ssim => "1-ssim",
+            Metric::VtkSsim => "vtk-ssim tight error",
             Metric::Abs => "abs failing fraction",
             Metric::Fuzzy => "fuzzy failing fraction",
         }
@@ -51,8 +59,12 @@ pub mod defaults {
     pub const PPD: f32 = 67.0;
     /// FLIP mean: ashlar's own golden-image default.
     pub const FLIP_MEAN: f64 = 0.01;
-    /// 1 − SSIM: f3d's default threshold (0.04).
+    /// 1 − SSIM (Wang et al.): 0.04, the figure ashlar has used since its first SSIM; it is
+    /// not f3d's, whose error is a different quantity (see [`VTK_SSIM`]).
     pub const SSIM: f64 = 0.04;
+    /// vtk-ssim's tight error: f3d's default `--reference-threshold` (0.04), which since f3d
+    /// 3.0 is held against exactly this figure (`vtkImageSSIM::ComputeErrorMetrics`, tight).
+    pub const VTK_SSIM: f64 = 0.04;
     /// Per-channel tolerance and the fraction of pixels allowed over it: Filament's renderdiff
     /// rules (maxAbsDiff 5/255, failing fraction 0.001).
     pub const PIXEL_TOLERANCE: f64 = 5.0 / 255.0;
@@ -110,6 +122,18 @@ pub enum DiffError {
     /// The images differ in size and `resize` is off: expected width, height, then actual width, height.
     #[error("image sizes differ: expected {0}x{1}, actual {2}x{3} (use --resize to compare anyway)")]
     SizeMismatch(u32, u32, u32, u32),
+    /// The images are smaller than the metric's window.
+    #[error("the images are {width}x{height}, smaller than {what}: each side must be at least {side}")]
+    TooSmall {
+        /// Width.
+        width: u32,
+        /// Height.
+        height: u32,
+        /// The least side.
+        side: u32,
+        /// The window.
+        what: String,
+    },
 }
 
 /// One thing that must hold for a pass.
@@ -134,6 +158,9 @@ pub struct Figures {
     /// Set for [`Metric::Ssim`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ssim: Option<metrics::SsimFigures>,
+    /// Set for [`Metric::VtkSsim`].
+    #[serde(skip_serializing_if = "Option::is_none", rename = "vtk-ssim")]
+    pub vtk_ssim: Option<VtkSsim>,
     /// Set for [`Metric::Abs`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub abs: Option<metrics::AbsFigures>,
@@ -147,7 +174,8 @@ pub struct Figures {
 pub struct Report {
     /// The metric that was used.
     pub metric: Metric,
-    /// The metric's main figure (FLIP mean, 1 − SSIM, or the failing fraction for abs and fuzzy).
+    /// The metric's main figure (FLIP mean, 1 − SSIM, vtk-ssim's tight error, or the failing
+    /// fraction for abs and fuzzy).
     pub value: f64,
     /// The limit on `value`: the given threshold or the metric's default.
     pub threshold: f64,
@@ -180,6 +208,14 @@ fn check(name: &str, value: f64, limit: f64) -> Check {
     Check { name: name.into(), value, limit, passed: value <= limit }
 }
 
+/// Refuses images with a side below what the metric's window needs.
+fn too_small(img: &RgbImage, side: u32, what: &str) -> Result<(), DiffError> {
+    match img.width().min(img.height()) >= side {
+        true => Ok(()),
+        false => Err(DiffError::TooSmall { width: img.width(), height: img.height(), side, what: what.into() }),
+    }
+}
+
 /// Compares two loaded images under `options`.
 pub fn compare(expected: &RgbImage, actual: &RgbImage, options: &DiffOptions) -> Result<Report, DiffError> {
     let resized;
@@ -209,11 +245,21 @@ pub fn compare(expected: &RgbImage, actual: &RgbImage, options: &DiffOptions) ->
             (f.mean, t, map)
         }
         Metric::Ssim => {
+            too_small(expected, ssim::MIN_SIDE, "ssim's Gaussian window (11x11)")?;
             let (s, map) = metrics::ssim(expected, actual);
             let t = options.threshold.unwrap_or(defaults::SSIM);
             checks.push(check("1-ssim", s.one_minus_ssim, t));
             figures.ssim = Some(s.clone());
             (s.one_minus_ssim, t, map)
+        }
+        Metric::VtkSsim => {
+            too_small(expected, vtk_ssim::MIN_SIDE, "vtk-ssim's patch (radius 6, 13x13)")?;
+            let (s, map) = metrics::vtk_ssim(expected, actual);
+            let t = options.threshold.unwrap_or(defaults::VTK_SSIM);
+            checks.push(check("tight", s.tight, t));
+            let tight = s.tight;
+            figures.vtk_ssim = Some(s);
+            (tight, t, map)
         }
         Metric::Abs => {
             let (a, map) = metrics::abs(expected, actual, options.pixel_tolerance);
