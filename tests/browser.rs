@@ -452,22 +452,41 @@ fn batch_diff_report_loads_in_chromium() {
     assert_eq!(out.status.code(), Some(2), "the corrupt pair is unusable (2), the worst verdict\nstdout:\n{stdout}\nstderr:\n{stderr}");
     let html = std::fs::read_to_string(&report).unwrap();
     for (name, verdict) in [("same.png", "pass"), ("differ.png", "fail"), ("corrupt.png", "unusable")] {
-        assert!(html.contains(&format!("<tr class=\"{verdict}\"><td>{name}</td>")), "{name} is not {verdict} in the report:\n{stdout}");
+        assert!(html.contains(&format!("<tr class=\"{verdict}\" data-overshoot=")) && html.contains(&format!("<td>{name}</td>")), "{name} is not {verdict} in the report:\n{stdout}");
     }
 
     let Some(r) = assert_page_ok(TEST, &report, "diff-report.png") else { return };
-    // A triptych for each pair that could be compared; none for the corrupt one.
-    assert_eq!(r.images_found(), 2, "{r:#?}");
-    assert!(r.images.iter().all(|i| (i.width, i.height) == (3 * 48, 32)), "expected | diff | actual, 48×32 each: {r:#?}");
+    // Expected, diff and actual thumbnails for each pair that could be compared; none for the
+    // corrupt one.
+    assert_eq!(r.images_found(), 6, "{r:#?}");
+    assert!(r.images.iter().all(|i| (i.width, i.height) == (48, 32)), "48×32 each: {r:#?}");
 
-    // The same report with one triptych's PNG bytes spoilt and a script error is caught, so
+    // In the browser: the summary is there, the failing row comes first, and the toggle hides
+    // the passes (and only them).
+    let chromium = find_chromium().unwrap();
+    let probe = "<script>window.addEventListener('load',function(){var rows=[].slice.call(document.querySelectorAll('tr[class]'));\
+        var vis=function(){return rows.map(function(r){return r.className+':'+(getComputedStyle(r).display!=='none')}).join(',')};\
+        var before=vis();var t=document.getElementById('failures-only');t.click();var after=vis();\
+        var p=document.createElement('pre');p.id='toggle-result';p.textContent=[document.getElementById('summary').textContent,before,after].join('|');document.body.appendChild(p);});</script></body>";
+    let page = dir.path().join("toggled.html");
+    std::fs::write(&page, html.replace("</body>", probe)).unwrap();
+    let run = run_chromium(&chromium, &["--dump-dom".into()], &page, CHROMIUM_TIMEOUT).unwrap();
+    let at = run.stdout.find("id=\"toggle-result\">").unwrap_or_else(|| panic!("no toggle result: {}", run.log_tail()));
+    let text = &run.stdout[at + "id=\"toggle-result\">".len()..];
+    let text = &text[..text.find("</pre>").unwrap()];
+    let parts: Vec<&str> = text.split('|').collect();
+    assert_eq!(parts[0], "1 failed, 1 passed, 1 unusable of 3", "{text}");
+    assert_eq!(parts[1], "fail:true,unusable:true,pass:true", "failures first, all shown: {text}");
+    assert_eq!(parts[2], "fail:true,unusable:true,pass:false", "failures only: {text}");
+
+    // The same report with one thumbnail's PNG bytes spoilt and a script error is caught, so
     // the pass above is not vacuous.
-    assert_eq!(html.matches("base64,iVBORw0KGgo").count(), 2);
+    assert_eq!(html.matches("base64,iVBORw0KGgo").count(), 6);
     let spoilt = html.replacen("base64,iVBORw0KGgo", "base64,AAAAAAAAAAAA", 1).replace("</body>", "<script>console.error('spoilt')</script></body>");
     let spoilt_path = dir.path().join("spoilt.html");
     std::fs::write(&spoilt_path, spoilt).unwrap();
     let r = check_page(&spoilt_path, None).unwrap();
-    assert_eq!((r.images_found(), r.images_loaded()), (2, 1), "{r:#?}");
+    assert_eq!((r.images_found(), r.images_loaded()), (6, 5), "{r:#?}");
     assert!(r.console_errors.iter().any(|e| e == "spoilt"), "{r:#?}");
 }
 

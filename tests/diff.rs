@@ -116,6 +116,13 @@ fn json_schema_diff_image_and_triptych() {
     assert_eq!(image::image_dimensions(dir.path().join("t.png")).unwrap(), (3 * 64, 48));
 }
 
+/// The row of `name` in the report: its class and its place among the rows.
+fn row(html: &str, name: &str) -> (String, usize) {
+    let rows: Vec<&str> = html.split("<tr class=\"").skip(1).collect();
+    let (i, r) = rows.iter().enumerate().find(|(_, r)| r.contains(&format!("<td>{name}</td>"))).unwrap_or_else(|| panic!("no row for {name}"));
+    (r[..r.find('"').unwrap()].to_string(), i)
+}
+
 #[test]
 fn batch_mode_reports_worst_verdict_and_html() {
     let dir = tempfile::tempdir().unwrap();
@@ -126,29 +133,57 @@ fn batch_mode_reports_worst_verdict_and_html() {
     picture(30).save(a.join("same.png")).unwrap();
     picture(30).save(e.join("moved.png")).unwrap();
     RgbImage::from_pixel(64, 48, Rgb([255, 0, 0])).save(a.join("moved.png")).unwrap();
+    // A milder failure, sorted after the red one whatever its name.
+    picture(30).save(e.join("a-slightly.png")).unwrap();
+    picture(45).save(a.join("a-slightly.png")).unwrap();
     let o = ashlar(dir.path(), &["diff", "--dir", "expected", "actual", "--report", "report.html"]);
     assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stdout));
-    // The page is checked by parsing it (cheaper than a headless browser in CI).
+    assert!(String::from_utf8_lossy(&o.stderr).contains("2 failed, 1 passed, 0 unusable of 3"));
+    // The page is checked here by parsing it; tests/browser.rs opens it in Chromium.
     let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
-    assert_eq!(html.matches("<tr class=").count(), 2);
-    assert!(html.contains("<tr class=\"fail\"><td>moved.png</td>") && html.contains("<tr class=\"pass\"><td>same.png</td>"));
-    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), 2, "thumbnails inlined");
+    assert!(html.contains("2 failed</b>, <span class=\"passed\">1 passed</span>, <span class=\"unusable\">0 unusable</span>"), "summary at the top");
+    assert!(html.contains("id=\"failures-only\""), "the toggle");
+    assert_eq!(html.matches("<tr class=").count(), 3, "three rows");
+    assert_eq!(row(&html, "moved.png"), ("fail".into(), 0), "the furthest over first");
+    assert_eq!(row(&html, "a-slightly.png"), ("fail".into(), 1));
+    assert_eq!(row(&html, "same.png"), ("pass".into(), 2));
+    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), 9, "three thumbnails a row, inlined");
     assert!(!html.contains("src=\"http"), "self-contained");
+    // Each thumbnail links to its full-size image, written beside the report.
+    for k in ["expected", "diff", "actual"] {
+        let rel = format!("report-images/moved.png.{k}.png");
+        assert!(html.contains(&format!("href=\"{rel}\"")), "{k} link");
+        assert_eq!(image::image_dimensions(dir.path().join(&rel)).unwrap(), (64, 48), "{rel}");
+    }
     // A missing counterpart makes the run unusable (2), the worst verdict.
     picture(30).save(e.join("only-expected.png")).unwrap();
-    let o = ashlar(dir.path(), &["diff", "--dir", "expected", "actual", "--report", "report.json"]);
+    let o = ashlar(dir.path(), &["diff", "--dir", "expected", "actual", "--report", "report.json", "--junit", "junit.xml"]);
     assert_eq!(o.status.code(), Some(2));
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("report.json")).unwrap()).unwrap();
     assert_eq!(v["exit_code"], 2);
-    assert_eq!(v["images"].as_array().unwrap().len(), 3);
+    assert_eq!(v["summary"], serde_json::json!({ "passed": 1, "failed": 2, "unusable": 1, "total": 4 }));
+    let names: Vec<&str> = v["images"].as_array().unwrap().iter().map(|r| r["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["moved.png", "a-slightly.png", "only-expected.png", "same.png"], "the page's order");
+    assert!(v["images"][0]["overshoot"].as_f64().unwrap() > v["images"][1]["overshoot"].as_f64().unwrap());
+    assert_eq!(v["images"][0]["images"]["diff"], "report-images/moved.png.diff.png");
+    // JUnit: the elements its schema requires, a failure with the figures, an error for unusable.
+    let xml = std::fs::read_to_string(dir.path().join("junit.xml")).unwrap();
+    assert!(xml.starts_with("<?xml version=\"1.0\""));
+    assert!(xml.contains("<testsuites ") && xml.contains("<testsuite name=\"ashlar diff\" tests=\"4\" failures=\"2\" errors=\"1\""), "{xml}");
+    assert_eq!(xml.matches("<testcase classname=\"ashlar.diff\" name=").count(), 4, "{xml}");
+    assert_eq!(xml.matches("<failure type=").count(), 2, "{xml}");
+    assert!(xml.contains("message=\"mean ") && xml.contains("(limit 0.01)"), "the figures: {xml}");
+    assert_eq!(xml.matches("<error type=\"unusable\" message=").count(), 1, "{xml}");
+    assert!(xml.contains("only-expected.png") && xml.trim_end().ends_with("</testsuites>"), "{xml}");
     // A corrupt image is unusable for its row only: the rest are still compared.
     std::fs::write(e.join("corrupt.png"), b"\x89PNG\r\n\x1a\nbroken").unwrap();
     std::fs::write(a.join("corrupt.png"), b"\x89PNG\r\n\x1a\nbroken").unwrap();
     let o = ashlar(dir.path(), &["diff", "--dir", "expected", "actual", "--report", "report.html"]);
     assert_eq!(o.status.code(), Some(2));
     let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
-    assert!(html.contains("<tr class=\"unusable\"><td>corrupt.png</td>") && html.contains("<tr class=\"pass\"><td>same.png</td>"), "{html}");
+    assert_eq!(row(&html, "corrupt.png").0, "unusable");
+    assert_eq!(row(&html, "same.png").0, "pass");
 }
 
 #[test]

@@ -1,11 +1,12 @@
-//! `ashlar diff --dir EXPECTED ACTUAL`: every same-named image, one verdict each, and a report
-//! (self-contained HTML with the triptychs inlined, or JSON). The exit code is the worst verdict.
+//! `ashlar diff --dir EXPECTED ACTUAL`: every same-named image, one verdict each, in the order
+//! people act on: failures first, the furthest over their threshold at the top, then the
+//! unusable, then the passes by name (`report.rs` writes them). The exit code is the worst
+//! verdict.
 
 use std::path::{Path, PathBuf};
 
-use base64::Engine as _;
+use image::RgbImage;
 
-use super::output::{json, png_bytes, triptych};
 use super::{compare, load, DiffError, DiffOptions, Report};
 
 /// One image's outcome in a folder comparison.
@@ -14,8 +15,8 @@ pub struct Entry {
     pub name: String,
     /// The comparison's report, or why the pair could not be compared.
     pub result: Result<Report, DiffError>,
-    /// expected | diff | actual as PNG bytes; `None` when there is no report or encoding failed.
-    pub triptych_png: Option<Vec<u8>>,
+    /// The decoded expected and actual images (alpha composited), when both loaded.
+    pub images: Option<(RgbImage, RgbImage)>,
 }
 
 impl Entry {
@@ -27,6 +28,42 @@ impl Entry {
             Err(_) => 2,
         }
     }
+
+    /// How far over its limits a failure is: the largest value / limit of its failed checks
+    /// (infinite for a limit of 0); 0 for a pass or an unusable pair.
+    pub fn overshoot(&self) -> f64 {
+        let Ok(r) = &self.result else { return 0.0 };
+        r.checks.iter().filter(|c| !c.passed).map(|c| if c.limit > 0.0 { c.value / c.limit } else { f64::INFINITY }).fold(0.0, f64::max)
+    }
+}
+
+/// How many passed, failed and were unusable.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Summary {
+    /// Pairs compared and within every limit.
+    pub passed: usize,
+    /// Pairs compared and over some limit.
+    pub failed: usize,
+    /// Pairs that could not be compared.
+    pub unusable: usize,
+    /// All pairs.
+    pub total: usize,
+}
+
+/// The counts of `entries`.
+pub fn summary(entries: &[Entry]) -> Summary {
+    let count = |code| entries.iter().filter(|e| e.code() == code).count();
+    Summary { passed: count(0), failed: count(1), unusable: count(2), total: entries.len() }
+}
+
+/// Failures first, furthest over first (name breaks ties), then unusable, then passes, each by name.
+fn order(entries: &mut [Entry]) {
+    let rank = |e: &Entry| match e.code() {
+        1 => 0,
+        2 => 1,
+        _ => 2,
+    };
+    entries.sort_by(|a, b| rank(a).cmp(&rank(b)).then(b.overshoot().total_cmp(&a.overshoot())).then(a.name.cmp(&b.name)));
 }
 
 fn images(dir: &Path) -> Result<Vec<String>, DiffError> {
@@ -59,66 +96,13 @@ pub fn run(expected: &Path, actual: &Path, options: &DiffOptions) -> Result<Vec<
         } else {
             load(&e, options.background).and_then(|ei| Ok((ei, load(&a, options.background)?)))
         };
-        let (result, triptych_png) = match loaded.and_then(|(ei, ai)| compare(&ei, &ai, options).map(|r| (r, ei, ai))) {
-            Ok((r, ei, ai)) => {
-                let png = png_bytes(&triptych(&ei, &r.diff_image, &ai)).ok();
-                (Ok(r), png)
-            }
+        let (result, images) = match loaded {
+            Ok((ei, ai)) => (compare(&ei, &ai, options), Some((ei, ai))),
             Err(err) => (Err(err), None),
         };
-        out.push(Entry { name, result, triptych_png });
+        out.push(Entry { name, result, images });
     }
+    order(&mut out);
     Ok(out)
 }
 
-/// The JSON report of a folder comparison: each image's figures or error, and the worst exit code.
-pub fn json_report(entries: &[Entry], expected: &Path, actual: &Path) -> serde_json::Value {
-    let rows: Vec<serde_json::Value> = entries
-        .iter()
-        .map(|e| match &e.result {
-            Ok(r) => {
-                let mut v = json(r, &expected.join(&e.name), &actual.join(&e.name));
-                v["name"] = e.name.clone().into();
-                v
-            }
-            Err(err) => serde_json::json!({ "name": e.name, "verdict": "unusable", "error": err.to_string() }),
-        })
-        .collect();
-    let worst = entries.iter().map(Entry::code).max().unwrap_or(0);
-    serde_json::json!({ "expected_dir": expected.display().to_string(), "actual_dir": actual.display().to_string(), "exit_code": worst, "images": rows })
-}
-
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
-}
-
-/// One self-contained page: a row per image with its figures, verdict and triptych.
-pub fn html_report(entries: &[Entry]) -> String {
-    let mut rows = String::new();
-    for e in entries {
-        let (verdict, figures) = match &e.result {
-            Ok(r) => (
-                if r.passed { "pass" } else { "fail" },
-                r.checks.iter().map(|c| format!("{} {:.6} ≤ {} {}", c.name, c.value, c.limit, if c.passed { "✓" } else { "✗" })).collect::<Vec<_>>().join("<br>"),
-            ),
-            Err(err) => ("unusable", escape(&err.to_string())),
-        };
-        let img = e
-            .triptych_png
-            .as_ref()
-            .map(|b| format!("<img alt=\"expected | diff | actual\" src=\"data:image/png;base64,{}\">", base64::engine::general_purpose::STANDARD.encode(b)))
-            .unwrap_or_default();
-        rows.push_str(&format!(
-            "<tr class=\"{verdict}\"><td>{}</td><td>{figures}</td><td class=\"verdict\">{}</td><td>{img}</td></tr>\n",
-            escape(&e.name),
-            verdict.to_uppercase()
-        ));
-    }
-    format!(
-        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>ashlar diff report</title><style>\
-         body{{font-family:sans-serif}}td{{padding:4px 8px;vertical-align:top;border-bottom:1px solid #ccc}}\
-         img{{max-width:720px;image-rendering:pixelated}}.fail .verdict{{color:#b00}}.pass .verdict{{color:#070}}\
-         .unusable .verdict{{color:#a60}}</style></head><body>\n<h1>ashlar diff</h1>\n<table>\n\
-         <tr><th>image</th><th>figures</th><th>verdict</th><th>expected | diff | actual</th></tr>\n{rows}</table>\n</body></html>\n"
-    )
-}

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use super::batch;
+use super::{batch, report};
 use super::output::{json, triptych, write_png};
 use super::{compare, load, defaults, DiffOptions, Metric};
 use crate::asset::write_atomic;
@@ -17,9 +17,14 @@ pub struct DiffArgs {
     /// Compare every same-named image of two folders
     #[arg(long)]
     pub dir: bool,
-    /// With --dir: write a report, HTML or JSON by extension
+    /// With --dir: write a report, HTML or JSON by extension, and the full-size expected, diff
+    /// and actual images into REPORT-STEM-images/ beside it
     #[arg(long, value_name = "report.html|report.json")]
     pub report: Option<PathBuf>,
+    /// With --dir: write JUnit XML (a testcase per image; failure with the figures, error for
+    /// unusable input), as GitLab, Jenkins and GitHub's test-report actions read it
+    #[arg(long, value_name = "FILE.xml", requires = "dir")]
+    pub junit: Option<PathBuf>,
     /// Metric, thresholds and the other comparison options.
     #[command(flatten)]
     pub options: CompareArgs,
@@ -37,8 +42,9 @@ pub struct DiffArgs {
 /// The comparison options shared with `render --reference`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct CompareArgs {
-    /// Metric [defaults: flip mean 0.01 (ashlar's goldens), 1-ssim 0.04 (f3d), abs 5/255 with
-    /// failing fraction 0.001 (Filament renderdiff)]
+    /// Metric [defaults: flip mean 0.01 (ashlar's goldens), 1-ssim 0.04, vtk-ssim tight error
+    /// 0.04 (f3d's --reference-threshold), abs 5/255 with failing fraction 0.001 (Filament
+    /// renderdiff)]
     #[arg(long, value_enum, default_value_t = Metric::Flip)]
     pub metric: Metric,
     /// Threshold for the metric's main figure
@@ -110,13 +116,19 @@ pub fn run(args: &DiffArgs) -> Result<i32> {
             }
         }
         if let Some(report) = &args.report {
+            report::write_images(report, &entries).map_err(io(report))?;
             let text = if report.extension().is_some_and(|x| x.eq_ignore_ascii_case("json")) {
-                serde_json::to_string_pretty(&batch::json_report(&entries, expected, actual)).expect("json")
+                serde_json::to_string_pretty(&report::json_report(&entries, expected, actual, Some(report))).expect("json")
             } else {
-                batch::html_report(&entries)
+                report::html_report(&entries, report)
             };
             write_atomic(report, text.as_bytes()).map_err(io(report))?;
         }
+        if let Some(junit) = &args.junit {
+            write_atomic(junit, report::junit(&entries).as_bytes()).map_err(io(junit))?;
+        }
+        let s = batch::summary(&entries);
+        eprintln!("{} failed, {} passed, {} unusable of {}", s.failed, s.passed, s.unusable, s.total);
         let worst = entries.iter().map(batch::Entry::code).max().unwrap_or(0);
         return Ok(worst);
     }

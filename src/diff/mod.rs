@@ -7,6 +7,7 @@ pub(crate) mod cli;
 mod load;
 mod metrics;
 mod output;
+mod report;
 pub mod ssim;
 pub mod vtk_ssim;
 
@@ -15,7 +16,8 @@ use std::path::{Path, PathBuf};
 use image::RgbImage;
 use serde::Serialize;
 
-pub use batch::{html_report, json_report, run as compare_dirs, Entry};
+pub use batch::{run as compare_dirs, summary, Entry, Summary};
+pub use report::{html_report, images_dir, json_report, junit, write_images};
 pub use load::{composite, load};
 pub use metrics::{abs, flip, fuzzy, ssim, vtk_ssim, AbsFigures, FlipFigures, FuzzyFigures, SsimFigures};
 pub use vtk_ssim::VtkSsim;
