@@ -63,13 +63,45 @@ pub fn run(args: &DiffBenchArgs) -> Result<()> {
     println!("ashlar bench diff: two {n}x{n} RGB PNGs, whole processes (decode included), medians of {runs}\n");
     println!("   {:<46} {:>9} {:>8}", "", "time", "ratio");
     println!("   {:<46} {:>6.0} ms {:>7.2}x", "baseline: ImageMagick compare -metric RMSE", ms(magick), 1.0);
-    for metric in ["abs", "fuzzy", "ssim", "flip"] {
+    let mut flip_all = None;
+    for metric in ["abs", "fuzzy", "ssim", "vtk-ssim", "flip"] {
         let t = med(&|| {
             let mut c = Command::new(&exe);
             c.args(["diff", "--metric", metric]).arg(&pa).arg(&pb);
             c
         })?;
         println!("   {:<46} {:>6.0} ms {:>7.2}x", format!("ashlar diff --metric {metric}"), ms(t), ratio(t, magick));
+        if metric == "flip" {
+            flip_all = Some(t);
+        }
+    }
+    // FLIP's tiles on one rayon thread: what the tiling buys on this machine's cores.
+    let one = med(&|| {
+        let mut c = Command::new(&exe);
+        c.env("RAYON_NUM_THREADS", "1").args(["diff", "--metric", "flip"]).arg(&pa).arg(&pb);
+        c
+    })?;
+    println!("   {:<46} {:>6.0} ms {:>7.2}x", "ashlar diff --metric flip, one thread", ms(one), ratio(one, magick));
+    // NVIDIA's own FLIP (PyPI `flip-evaluator`, its `flip` command), when installed.
+    let flip_cli = Command::new("flip").arg("--help").output().ok().filter(|o| String::from_utf8_lossy(&o.stdout).contains("FLIP v"));
+    let evaluator = match flip_cli {
+        Some(_) => Some(med(&|| {
+            let mut c = Command::new("flip");
+            c.arg("-r").arg(&pa).arg("-t").arg(&pb).args(["-nerm", "-d"]).arg(&dir);
+            c
+        })?),
+        None => None,
+    };
+    match evaluator {
+        Some(t) => println!("   {:<46} {:>6.0} ms {:>7.2}x", "flip-evaluator (NVIDIA's flip command)", ms(t), ratio(t, magick)),
+        None => println!("   flip-evaluator: not installed (pip install flip-evaluator), not measured"),
+    }
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let all = flip_all.expect("flip was measured");
+    print!("\n   FLIP on {threads} threads against one: {:.2}x the speed", ratio(one, all));
+    match evaluator {
+        Some(t) => println!("; against flip-evaluator: {:.2}x its time", ratio(all, t)),
+        None => println!(),
     }
     let _ = std::fs::remove_dir_all(&dir);
     Ok(())

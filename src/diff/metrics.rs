@@ -2,6 +2,7 @@
 //! Lab SSIM (`vtk_ssim.rs`), the per-pixel and the fuzzy comparisons are written here.
 
 use image::{Rgb, RgbImage};
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::output::heat;
@@ -21,12 +22,67 @@ pub struct FlipFigures {
     pub extra: Vec<(f64, f64)>,
 }
 
+/// The side of a FLIP tile's interior; images up to two tiles' area run in one call.
+const FLIP_TILE: u32 = 512;
+
+/// How far FLIP reads around a pixel at `ppd`, from nv-flip's own formulas (`sharedflip.h`,
+/// `image.h`): its spatial filters reach ⌈3·√(b/(2π²))·ppd⌉ with the largest scale b = 0.04,
+/// its edge and point filters ⌈3·½·0.082·ppd⌉ (10 and 9 pixels at 67 ppd). The final error at
+/// a pixel combines the two at that pixel, so the larger one is the reach; two pixels more
+/// cover rounding in the C++'s own computation of the radii.
+fn flip_reach(ppd: f32) -> u32 {
+    let pi_sq = std::f32::consts::PI * std::f32::consts::PI;
+    let spatial = (3.0 * (0.04f32 / (2.0 * pi_sq)).sqrt() * ppd).ceil();
+    let feature = (3.0 * 0.5 * 0.082 * ppd).ceil();
+    spatial.max(feature) as u32 + 2
+}
+
+/// FLIP's per-pixel errors of one region (x0, y0, w, h) of the images, by nv-flip on its own.
+fn flip_region(expected: &RgbImage, actual: &RgbImage, (x0, y0, w, h): (u32, u32, u32, u32), ppd: f32) -> Vec<f32> {
+    let crop = |img: &RgbImage| image::imageops::crop_imm(img, x0, y0, w, h).to_image().into_raw();
+    let reference = nv_flip::FlipImageRgb8::with_data(w, h, &crop(expected));
+    let test = nv_flip::FlipImageRgb8::with_data(w, h, &crop(actual));
+    nv_flip::flip(reference, test, ppd).to_vec()
+}
+
+/// FLIP's per-pixel errors of the whole image, on all cores. nv-flip's C++ is written for
+/// OpenMP but built without it (one thread), so the image is cut into tiles with a halo as
+/// wide as FLIP's reach, each tile is run through nv-flip on its own (rayon), and the tiles'
+/// interiors are put together. A pixel's error only reads pixels within the reach, so every
+/// error is the one the whole image gives (`tests` checks it bit for bit).
+fn flip_errors(expected: &RgbImage, actual: &RgbImage, ppd: f32) -> Vec<f32> {
+    let (w, h) = expected.dimensions();
+    if (w as u64) * (h as u64) <= 2 * (FLIP_TILE as u64).pow(2) {
+        return flip_region(expected, actual, (0, 0, w, h), ppd);
+    }
+    let reach = flip_reach(ppd);
+    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(FLIP_TILE)).flat_map(|ty| (0..w.div_ceil(FLIP_TILE)).map(move |tx| (tx * FLIP_TILE, ty * FLIP_TILE))).collect();
+    let parts: Vec<((u32, u32), Vec<f32>, (u32, u32, u32, u32))> = tiles
+        .into_par_iter()
+        .map(|(x, y)| {
+            let (x1, y1) = ((x + FLIP_TILE).min(w), (y + FLIP_TILE).min(h));
+            let (hx0, hy0) = (x.saturating_sub(reach), y.saturating_sub(reach));
+            let (hx1, hy1) = ((x1 + reach).min(w), (y1 + reach).min(h));
+            let region = (hx0, hy0, hx1 - hx0, hy1 - hy0);
+            ((x, y), flip_region(expected, actual, region, ppd), (x1, y1, hx0, hy0))
+        })
+        .collect();
+    let mut out = vec![0.0f32; (w * h) as usize];
+    for ((x, y), errors, (x1, y1, hx0, hy0)) in parts {
+        let rw = (((x1 + reach).min(w)) - hx0) as usize;
+        for row in y..y1 {
+            let src = (row - hy0) as usize * rw + (x - hx0) as usize;
+            let dst = (row * w + x) as usize;
+            out[dst..dst + (x1 - x) as usize].copy_from_slice(&errors[src..src + (x1 - x) as usize]);
+        }
+    }
+    out
+}
+
 /// FLIP error map, pooled; `extra` are further percentiles (0..100) to report.
 pub fn flip(expected: &RgbImage, actual: &RgbImage, ppd: f32, extra: &[f64]) -> (FlipFigures, RgbImage) {
     let (w, h) = expected.dimensions();
-    let reference = nv_flip::FlipImageRgb8::with_data(w, h, expected.as_raw());
-    let test = nv_flip::FlipImageRgb8::with_data(w, h, actual.as_raw());
-    let errors = nv_flip::flip(reference, test, ppd);
+    let errors = nv_flip::FlipImageFloat::with_data(w, h, &flip_errors(expected, actual, ppd));
     let magma = errors.apply_color_lut(&nv_flip::magma_lut());
     let map = RgbImage::from_raw(w, h, magma.to_vec()).expect("FLIP's map has the input's size");
     let pool = nv_flip::FlipPool::from_image(&errors);
@@ -180,5 +236,27 @@ mod tests {
         assert_eq!(fuzzy(&a, &b, 5.0 / 255.0).0.failing_fraction, 0.0);
         let grey = RgbImage::from_pixel(16, 16, Rgb([128, 128, 128]));
         assert_eq!(fuzzy(&a, &grey, 5.0 / 255.0).0.failing_fraction, 1.0);
+    }
+
+    /// Tiles with their halo give every pixel the error of the whole image, bit for bit, on an
+    /// image of several tiles whose sides are not multiples of the tile.
+    #[test]
+    fn tiled_flip_is_the_whole_images_flip() {
+        let (w, h) = (1100, 800);
+        let mut s = 7u32;
+        let mut next = || {
+            s = s.wrapping_mul(1664525).wrapping_add(1013904223);
+            (s >> 24) as u8
+        };
+        let a = RgbImage::from_fn(w, h, |x, y| Rgb([((x * 3 + y) % 256) as u8, ((y * 5) % 256) as u8, ((x ^ y) % 256) as u8]));
+        let b = RgbImage::from_fn(w, h, |x, y| {
+            let p = a.get_pixel(x, y);
+            Rgb([p[0].saturating_add(next() % 24), p[1], p[2].saturating_sub(next() % 16)])
+        });
+        let whole = flip_region(&a, &b, (0, 0, w, h), 67.0);
+        let tiled = flip_errors(&a, &b, 67.0);
+        let worst = whole.iter().zip(&tiled).map(|(p, q)| (p - q).abs()).fold(0.0f32, f32::max);
+        assert_eq!(worst, 0.0, "tiles differ from the whole image by up to {worst}");
+        assert!(flip_reach(67.0) >= 11, "{}", flip_reach(67.0));
     }
 }
