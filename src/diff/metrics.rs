@@ -97,7 +97,7 @@ pub fn flip(expected: &RgbImage, actual: &RgbImage, ppd: f32, extra: &[f64]) -> 
     (f, map)
 }
 
-/// SSIM results (Wang et al. 2004, as scikit-image computes it: [`super::ssim`]).
+/// SSIM results (Wang et al. 2004, as scikit-image computes it: [`mod@super::ssim`]).
 #[derive(Clone, Debug, Serialize)]
 pub struct SsimFigures {
     /// Mean SSIM over the channels; 1 for identical images.
