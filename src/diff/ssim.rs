@@ -44,20 +44,30 @@ fn reflect(i: isize, n: usize) -> usize {
     (if m < n { m } else { period - 1 - m }) as usize
 }
 
-/// The Gaussian-filtered plane (`w` × `h`, row-major), separably: rows, then columns.
+/// The Gaussian-filtered plane (`w` × `h`, row-major), separably: rows, then columns. Each
+/// row is mirrored into a padded copy once, and the column pass runs along whole rows, so
+/// the inner loops are plain multiply-adds over contiguous memory.
 fn blur(plane: &[f64], w: usize, h: usize, k: &[f64]) -> Vec<f64> {
-    let r = RADIUS as isize;
+    let r = RADIUS;
     let mut rows = vec![0.0; w * h];
     rows.par_chunks_mut(w).enumerate().for_each(|(y, out)| {
         let src = &plane[y * w..(y + 1) * w];
+        let padded: Vec<f64> = (0..w + 2 * r).map(|i| src[reflect(i as isize - r as isize, w)]).collect();
         for (x, o) in out.iter_mut().enumerate() {
-            *o = (-r..=r).map(|d| k[(d + r) as usize] * src[reflect(x as isize + d, w)]).sum();
+            let mut acc = 0.0;
+            for (j, &kj) in k.iter().enumerate() {
+                acc += kj * padded[x + j];
+            }
+            *o = acc;
         }
     });
     let mut out = vec![0.0; w * h];
     out.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
-        for (x, o) in row.iter_mut().enumerate() {
-            *o = (-r..=r).map(|d| k[(d + r) as usize] * rows[reflect(y as isize + d, h) * w + x]).sum();
+        for (j, &kj) in k.iter().enumerate() {
+            let src = &rows[reflect(y as isize + j as isize - r as isize, h) * w..][..w];
+            for (o, &v) in row.iter_mut().zip(src) {
+                *o += kj * v;
+            }
         }
     });
     out

@@ -71,12 +71,18 @@ fn channel_map(a: &[f64], b: &[f64], w: usize, h: usize, c: [f64; 2]) -> Vec<f64
     let mut out = vec![0.0; w * h];
     out.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
         let mut idx = Vec::with_capacity(offsets.len());
+        let inner_row = (r as usize..h.saturating_sub(r as usize)).contains(&y);
         for (x, o) in row.iter_mut().enumerate() {
             idx.clear();
-            idx.extend(offsets.iter().filter_map(|&(dx, dy)| {
-                let (u, v) = (x as i64 + dx, y as i64 + dy);
-                ((0..w as i64).contains(&u) && (0..h as i64).contains(&v)).then_some(v as usize * w + u as usize)
-            }));
+            if inner_row && (r as usize..w.saturating_sub(r as usize)).contains(&x) {
+                // The whole patch is inside: the same offsets, in the same order, unchecked.
+                idx.extend(offsets.iter().map(|&(dx, dy)| ((y as i64 + dy) as usize) * w + (x as i64 + dx) as usize));
+            } else {
+                idx.extend(offsets.iter().filter_map(|&(dx, dy)| {
+                    let (u, v) = (x as i64 + dx, y as i64 + dy);
+                    ((0..w as i64).contains(&u) && (0..h as i64).contains(&v)).then_some(v as usize * w + u as usize)
+                }));
+            }
             let n = idx.len() as f64;
             let (m1, m2) = (idx.iter().map(|&i| a[i]).sum::<f64>() / n, idx.iter().map(|&i| b[i]).sum::<f64>() / n);
             let (mut v1, mut v2, mut cov) = (0.0, 0.0, 0.0);
