@@ -175,6 +175,13 @@ pub fn overlapping_texels(low: &Mesh, size: u32, samples: u32) -> Result<usize, 
 /// thread), for a progress bar.
 pub fn bake(high: &Mesh, low: &Mesh, o: &BakeOptions, tick: &(dyn Fn(u64) + Sync)) -> Result<Baked, BakeError> {
     check(high, low, o)?;
+    bake_onto(&Caster::new(high), high, low, o, tick)
+}
+
+/// [`bake`] against HIGH's BVH built once, for callers baking several LOWs from one HIGH
+/// (`caster` must be `Caster::new(high)`; its build time is reported in every result).
+pub fn bake_onto(caster: &Caster, high: &Mesh, low: &Mesh, o: &BakeOptions, tick: &(dyn Fn(u64) + Sync)) -> Result<Baked, BakeError> {
+    check(high, low, o)?;
     let mut times = BakeTimes::default();
     let t = Instant::now();
     let frames = TangentFrames::new(low, o.tangents).map_err(BakeError::Tangents)?;
@@ -188,7 +195,6 @@ pub fn bake(high: &Mesh, low: &Mesh, o: &BakeOptions, tick: &(dyn Fn(u64) + Sync
         return Err(BakeError::Overlap { texels: overlap });
     }
 
-    let caster = Caster::new(high);
     times.bvh = caster.build_time;
     let max = o.max_distance.unwrap_or_else(|| default_distance(high, low));
 

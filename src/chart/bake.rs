@@ -22,7 +22,8 @@ use super::loglog::{self, Axes};
 use super::{errors, rgb, Family, Point, Progress};
 use crate::asset::image::{TexelImage, Texels};
 use crate::bake::unwrap::unwrap;
-use crate::bake::{bake, BakeOptions};
+use crate::bake::raycast::Caster;
+use crate::bake::{bake_onto, BakeOptions};
 use crate::gpu::Context;
 use crate::model::dense_torus::DenseTorus;
 use crate::model::simplify::{simplify, uv_foldovers, NormalsOut, SimplifyOptions, Target as Budget};
@@ -123,6 +124,9 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
     // meshoptimizer leaves a few slivers folded over in UV at the larger budgets; the chart
     // bakes through them and records the overlap.
     let bake_options = |tangents| BakeOptions { size: map_size, samples, tangents, allow_overlap: true, ..BakeOptions::default() };
+    // One BVH over the dense mesh serves every bake (a 4M-triangle build is seconds).
+    let caster = Caster::new(&dense);
+    let bake = |low: &Mesh, o: &BakeOptions| bake_onto(&caster, &dense, low, o, &|_| {}).map_err(|e| Error::Usage(format!("chart bake: {e}")));
     let mut points = Vec::new();
     let mut simplified = Vec::new();
     for b in budgets(quick) {
@@ -143,7 +147,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
         };
         let (m, per) = views(&renderer, &target, &refs, &low.mesh, None, side, frames)?;
         point("simplified", m, per, json!({}));
-        let baked = bake(&dense, &low.mesh, &bake_options(TangentMethod::MikkTSpace), &|_| {}).map_err(|e| Error::Usage(format!("chart bake: {e}")))?;
+        let baked = bake(&low.mesh, &bake_options(TangentMethod::MikkTSpace))?;
         let img = image_of(&baked);
         let (m, per) = views(&renderer, &target, &refs, &low.mesh, Some((&img, TangentMethod::MikkTSpace)), side, frames)?;
         point("simplified + normal map", m, per, json!({ "no_hit": baked.no_hit, "overlapping_texels": baked.overlapping, "uv_foldovers": uv_foldovers(&low.mesh), "bake_ms": baked.times.cast.as_secs_f64() * 1e3 }));
@@ -160,7 +164,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
                 (TangentMethod::Seed, TangentMethod::MikkTSpace, "mismatch: grid atlas, seed bake, MikkTSpace render"),
                 (TangentMethod::MikkTSpace, TangentMethod::Seed, "mismatch: grid atlas, MikkTSpace bake, seed render"),
             ] {
-                let map = bake(&dense, &atlas, &bake_options(baked_in), &|_| {}).map_err(|e| Error::Usage(format!("chart bake: {e}")))?;
+                let map = bake(&atlas, &bake_options(baked_in))?;
                 let (m, per) = views(&renderer, &target, &refs, &atlas, Some((&image_of(&map), read_in)), side, frames)?;
                 point(method, m, per, json!({ "layout": "grid atlas", "baked_in": baked_in.name(), "read_in": read_in.name() }));
             }

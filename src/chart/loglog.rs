@@ -29,21 +29,12 @@ fn shape_of(p: &Point) -> String {
 
 /// The (x, y) range of positive values, widened by a margin in log terms.
 fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
-    let (lo, hi) = values.filter(|v| *v > 0.0 && v.is_finite()).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
-    if lo > hi {
-        return 1e-3..1.0;
-    }
-    lo / 1.6..hi * 1.6
+    super::plot::log_range(values, 1.6, 1e-3..1.0)
 }
 
 /// A tick value with three significant digits, not f64's full expansion (0.30000000000000004).
 fn tick(v: &f64) -> String {
-    let digits = (2 - v.abs().log10().floor() as i32).clamp(0, 8) as usize;
-    let s = format!("{v:.digits$}");
-    match s.contains('.') {
-        true => s.trim_end_matches('0').trim_end_matches('.').to_string(),
-        false => s,
-    }
+    super::plot::sig3(*v, 8)
 }
 
 /// What the two panels show: the x axis's label, and each panel's label and figure.
@@ -81,12 +72,9 @@ where
         .light_line_style(WHITE)
         .draw()
         .map_err(e)?;
-    let mut methods: Vec<String> = Vec::new();
+    let methods = super::plot::methods(f);
     let mut series: Vec<(String, String)> = Vec::new();
     for p in &f.points {
-        if !methods.contains(&p.method) {
-            methods.push(p.method.clone());
-        }
         let key = (p.method.clone(), shape_of(p));
         if !series.contains(&key) {
             series.push(key);

@@ -32,12 +32,7 @@ fn tick(v: &f64) -> String {
     if *v != 0.0 && !(-3.0..=4.0).contains(&l) {
         return format!("{v:.0e}");
     }
-    let digits = (2 - l.floor() as i32).clamp(0, 8) as usize;
-    let s = format!("{v:.digits$}");
-    match s.contains('.') {
-        true => s.trim_end_matches('0').trim_end_matches('.').to_string(),
-        false => s,
-    }
+    super::plot::sig3(*v, 8)
 }
 
 /// A log range around the positive values, widened by a margin; `floor` is its lowest start.
@@ -91,20 +86,14 @@ where
         .light_line_style(WHITE)
         .draw()
         .map_err(e)?;
-    let mut methods: Vec<String> = Vec::new();
-    for p in &f.points {
-        if !methods.contains(&p.method) {
-            methods.push(p.method.clone());
-        }
-    }
-    for method in &methods {
+    for method in super::plot::methods(f) {
         let c = colour(method);
         for (k, (_, interp)) in INTERPS.iter().enumerate() {
             let pts: Vec<&Point> = f.points.iter().filter(|p| &p.method == method && p.params["interp"] == *interp).collect();
             let xy: Vec<(f64, f64)> = pts.iter().map(|p| (per_sample(p), p.flip.max(FLOOR))).collect();
             let line = chart.draw_series(LineSeries::new(xy.clone(), c.stroke_width(1))).map_err(e)?;
             if k == 0 {
-                line.label(method.clone()).legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], c.stroke_width(3)));
+                line.label(method).legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], c.stroke_width(3)));
             }
             chart.draw_series(xy.iter().map(|&(x, y)| EmptyElement::at((x, y)) + Polygon::new(shape(k, 5), c.filled()))).map_err(e)?;
             if k == 0 {

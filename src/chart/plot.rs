@@ -32,6 +32,35 @@ pub fn load_font() -> Result<()> {
         .map_err(Error::Usage)
 }
 
+/// The family's methods in the order their first points appear: one series (and colour) each.
+pub(crate) fn methods(f: &Family) -> Vec<&str> {
+    let mut out: Vec<&str> = Vec::new();
+    for p in &f.points {
+        if !out.contains(&p.method.as_str()) {
+            out.push(&p.method);
+        }
+    }
+    out
+}
+
+/// A tick value with three significant digits (at most `max_decimals` after the point),
+/// trailing zeros dropped: not f64's full expansion (0.30000000000000004).
+pub(crate) fn sig3(v: f64, max_decimals: i32) -> String {
+    let digits = (2 - v.abs().log10().floor() as i32).clamp(0, max_decimals) as usize;
+    let s = format!("{v:.digits$}");
+    match s.contains('.') {
+        true => s.trim_end_matches('0').trim_end_matches('.').to_string(),
+        false => s,
+    }
+}
+
+/// The range of the positive, finite values, widened by `margin` on each side in log terms;
+/// `empty` when there are none.
+pub(crate) fn log_range(values: impl Iterator<Item = f64>, margin: f64, empty: std::ops::Range<f64>) -> std::ops::Range<f64> {
+    let (lo, hi) = values.filter(|v| *v > 0.0 && v.is_finite()).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+    if lo > hi { empty } else { lo / margin..hi * margin }
+}
+
 pub(crate) fn palette(i: usize) -> RGBColor {
     const C: [RGBColor; 8] = [
         RGBColor(31, 119, 180),
@@ -99,12 +128,7 @@ where
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(e)?;
-    let mut series: Vec<&str> = Vec::new();
-    for p in &f.points {
-        if !series.contains(&p.method.as_str()) {
-            series.push(&p.method);
-        }
-    }
+    let series = methods(f);
     let front = pareto(&f.points);
     chart
         .draw_series(LineSeries::new(front.iter().map(|&i| (f.points[i].ratio, f.points[i].flip)), BLACK.stroke_width(1)))

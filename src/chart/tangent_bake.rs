@@ -9,9 +9,10 @@
 //! frame. MikkTSpace read back is then exact at texel centres, and the seed's frames read the
 //! same texels against frames of their own: the difference is what the chart measures.
 
-use glam::{DMat3, DVec2, DVec3};
+use glam::{DVec2, DVec3};
 
 use super::tangent_surfaces::Shape;
+use crate::model::tangent_frame::{mikk_frame, seed_frame, to_tangent};
 use crate::model::MikkMesh;
 
 /// A tangent-space normal map: unit t per texel, row y at v = (y + ½)/size, column x at
@@ -97,16 +98,9 @@ pub fn bake(shape: Shape, mesh: &MikkMesh, size: u32) -> NormalTexture {
                                 continue;
                             }
                             let w = [w0, w1, w2];
-                            let lerp3 = |f: &dyn Fn(usize) -> DVec3| f(a) * w[0] + f(b) * w[1] + f(c) * w[2];
-                            let t = lerp3(&|i| d3([mesh.tangents[i][0], mesh.tangents[i][1], mesh.tangents[i][2]]));
-                            let sign = mesh.tangents[a][3] as f64 * w[0] + mesh.tangents[b][3] as f64 * w[1] + mesh.tangents[c][3] as f64 * w[2];
-                            let nrm = lerp3(&|i| d3(mesh.normals[i]));
-                            let frame = DMat3::from_cols(t, sign * nrm.cross(t), nrm);
+                            let frame = mikk_frame([a, b, c].map(|i| mesh.tangents[i]), [a, b, c].map(|i| mesh.normals[i]), w);
                             let (u, v) = (p.x / n as f64, p.y / n as f64);
-                            let want = shape.perturbed(u, v);
-                            if frame.determinant().abs() > 1e-12 {
-                                rows[at] = (frame.inverse() * want).normalize_or(DVec3::Z);
-                            }
+                            rows[at] = to_tangent(frame, shape.perturbed(u, v));
                             done[at] = true;
                         }
                     }
@@ -133,24 +127,14 @@ fn shade(frames: &Frames, tri: usize, w: [f64; 3], map: &NormalTexture) -> (DVec
         Frames::Mikk(m) => (&m.indices[..], &m.normals[..], &m.uvs[..]),
     };
     let ix = [0, 1, 2].map(|k| indices[tri * 3 + k] as usize);
-    let lerp3 = |f: &dyn Fn(usize) -> DVec3| f(ix[0]) * w[0] + f(ix[1]) * w[1] + f(ix[2]) * w[2];
     let uv = d2(uvs[ix[0]]) * w[0] + d2(uvs[ix[1]]) * w[1] + d2(uvs[ix[2]]) * w[2];
-    let normal = lerp3(&|i| d3(normals[i]));
     let t = map.bilinear(uv.x, uv.y).normalize_or(DVec3::Z);
-    let n = match frames {
-        Frames::Seed { t: tan, b: bit, .. } => {
-            // NORMAL_MAP 1: T, B and N each normalised after interpolation.
-            let (tt, bb) = (lerp3(&|i| d3(tan[i])).normalize_or_zero(), lerp3(&|i| d3(bit[i])).normalize_or_zero());
-            t.x * tt + t.y * bb + t.z * normal.normalize_or_zero()
-        }
-        Frames::Mikk(m) => {
-            // NORMAL_MAP 2: B = w·(N × T) from the unnormalised interpolants.
-            let tt = lerp3(&|i| d3([m.tangents[i][0], m.tangents[i][1], m.tangents[i][2]]));
-            let sign = (0..3).map(|k| m.tangents[ix[k]][3] as f64 * w[k]).sum::<f64>();
-            t.x * tt + t.y * (sign * normal.cross(tt)) + t.z * normal
-        }
+    // The shader's own frames (`model::tangent_frame`, NORMAL_MAP 1 and 2).
+    let frame = match frames {
+        Frames::Seed { t: tan, b: bit, .. } => seed_frame(ix.map(|i| tan[i]), ix.map(|i| bit[i]), ix.map(|i| normals[i]), w),
+        Frames::Mikk(m) => mikk_frame(ix.map(|i| m.tangents[i]), ix.map(|i| m.normals[i]), w),
     };
-    (n.normalize_or_zero(), uv)
+    ((frame * t).normalize_or_zero(), uv)
 }
 
 /// Area-weighted statistics of the angle between shaded and exact normals, in degrees.

@@ -381,19 +381,14 @@ fn colour(i: usize) -> RGBColor {
 }
 
 fn log_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
-    let (lo, hi) = values.filter(|v| *v > 0.0 && v.is_finite()).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
-    if lo > hi { 0.1..10.0 } else { lo / 1.5..hi * 1.5 }
+    super::plot::log_range(values, 1.5, 0.1..10.0)
 }
 
 fn tick(v: &f64) -> String {
     match *v {
         v if v >= 1e6 => format!("{}M", v / 1e6),
         v if v >= 1e4 => format!("{}k", v / 1e3),
-        v => {
-            let digits = (2 - v.abs().log10().floor() as i32).clamp(0, 6) as usize;
-            let s = format!("{v:.digits$}");
-            if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
-        }
+        v => super::plot::sig3(v, 6),
     }
 }
 
@@ -427,13 +422,7 @@ where
         .light_line_style(WHITE)
         .draw()
         .map_err(e)?;
-    let mut series: Vec<&str> = Vec::new();
-    for p in &f.points {
-        if !series.contains(&p.method.as_str()) {
-            series.push(&p.method);
-        }
-    }
-    for (si, name) in series.iter().enumerate() {
+    for (si, name) in super::plot::methods(f).iter().enumerate() {
         let c = colour(si);
         let pts: Vec<&Point> = f.points.iter().filter(|p| p.method == *name).collect();
         let xy: Vec<(f64, f64)> = pts.iter().map(|p| (x(p).max(xr.start), p.flip)).collect();

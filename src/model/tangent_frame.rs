@@ -105,27 +105,43 @@ impl TangentFrames {
     /// shades as normalize(frame · t).
     pub fn frame(&self, tri: usize, w: [f64; 3]) -> DMat3 {
         let c = self.corners(tri);
-        let lerp = |v: &[[f32; 3]]| d3(v[c[0]]) * w[0] + d3(v[c[1]]) * w[1] + d3(v[c[2]]) * w[2];
         match self {
-            Self::Mikk(m) => {
-                let t = c.map(|i| d3([m.tangents[i][0], m.tangents[i][1], m.tangents[i][2]]));
-                let t = t[0] * w[0] + t[1] * w[1] + t[2] * w[2];
-                let sign = (0..3).map(|k| m.tangents[c[k]][3] as f64 * w[k]).sum::<f64>();
-                let n = lerp(&m.normals);
-                DMat3::from_cols(t, sign * n.cross(t), n)
-            }
-            Self::Seed { normals, t, b, .. } => DMat3::from_cols(lerp(t).normalize_or_zero(), lerp(b).normalize_or_zero(), lerp(normals).normalize_or_zero()),
+            Self::Mikk(m) => mikk_frame(c.map(|i| m.tangents[i]), c.map(|i| m.normals[i]), w),
+            Self::Seed { normals, t, b, .. } => seed_frame(c.map(|i| t[i]), c.map(|i| b[i]), c.map(|i| normals[i]), w),
         }
     }
 
-    /// The tangent-space t that shades as the unit `n` at `w` of `tri`: frame⁻¹ · n,
-    /// normalised (the shader normalises t before use, so only its direction matters). A
-    /// singular frame (a degenerate corner) gives the flat (0, 0, 1).
+    /// The tangent-space t that shades as the unit `n` at `w` of `tri` ([`to_tangent`]).
     pub fn to_tangent(&self, tri: usize, w: [f64; 3], n: DVec3) -> DVec3 {
-        let f = self.frame(tri, w);
-        if f.determinant().abs() <= 1e-12 {
-            return DVec3::Z;
-        }
-        (f.inverse() * n).normalize_or(DVec3::Z)
+        to_tangent(self.frame(tri, w), n)
     }
+}
+
+fn lerp(v: [[f32; 3]; 3], w: [f64; 3]) -> DVec3 {
+    d3(v[0]) * w[0] + d3(v[1]) * w[1] + d3(v[2]) * w[2]
+}
+
+/// The shader's MikkTSpace frame (NORMAL_MAP 2) at barycentrics `w` of a triangle with these
+/// corner tangents (xyz, sign w) and normals: T and N interpolated, unnormalised, and
+/// B = sign · (N × T) with the interpolated sign.
+pub fn mikk_frame(tangents: [[f32; 4]; 3], normals: [[f32; 3]; 3], w: [f64; 3]) -> DMat3 {
+    let t = lerp(tangents.map(|t| [t[0], t[1], t[2]]), w);
+    let sign = (0..3).map(|k| tangents[k][3] as f64 * w[k]).sum::<f64>();
+    let n = lerp(normals, w);
+    DMat3::from_cols(t, sign * n.cross(t), n)
+}
+
+/// The shader's seed frame (NORMAL_MAP 1): T, B and N each interpolated and normalised.
+pub fn seed_frame(t: [[f32; 3]; 3], b: [[f32; 3]; 3], normals: [[f32; 3]; 3], w: [f64; 3]) -> DMat3 {
+    DMat3::from_cols(lerp(t, w).normalize_or_zero(), lerp(b, w).normalize_or_zero(), lerp(normals, w).normalize_or_zero())
+}
+
+/// The tangent-space t that `frame` shades as the unit `n`: frame⁻¹ · n, normalised (the
+/// shader normalises t before use, so only its direction matters). A singular frame (a
+/// degenerate corner) gives the flat (0, 0, 1).
+pub fn to_tangent(frame: DMat3, n: DVec3) -> DVec3 {
+    if frame.determinant().abs() <= 1e-12 {
+        return DVec3::Z;
+    }
+    (frame.inverse() * n).normalize_or(DVec3::Z)
 }
