@@ -6,9 +6,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::asset::{write_atomic, AssetError};
+use crate::asset::{AssetError, AssetRoot, Outputs};
 use crate::gpu::mips_cpu::linear_to_srgb;
-use crate::model::cubemap::{faces_to_cross, CubeFaces, Face, FACES};
+use crate::model::cubemap::{faces_to_cross, faces_to_cross_as, CubeFaces, Face, FACES};
 use crate::model::{Environment, EnvironmentSource};
 use crate::render::{BakedCube, CubeOptions};
 use crate::{Context, ContextOptions, Error, RenderOptions, Renderer, Result};
@@ -43,6 +43,12 @@ pub struct CubemapArgs {
     /// Convert with the CPU reference instead of the GPU compute pass
     #[arg(long)]
     pub cpu: bool,
+    /// Read faces that are links leading out of the faces folder
+    #[arg(long)]
+    pub allow_outside_assets: bool,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub memory: crate::MemoryArgs,
 }
 
 const FACE_EXTS: [&str; 6] = ["png", "exr", "hdr", "jpg", "jpeg", "tga"];
@@ -62,8 +68,55 @@ pub fn source_of(input: &Path) -> Result<EnvironmentSource> {
         }
         return Ok(EnvironmentSource::Faces(faces.map(|p| p.expect("checked above"))));
     }
-    let (w, h) = image::image_dimensions(input).map_err(|e| AssetError::new(input, None, format!("not a readable image: {e}")))?;
+    if let Some(why) = crate::asset::unreadable(input) {
+        return Err(AssetError::new(input, None, format!("{why} (expected an image, a folder of faces or test-pattern:N)")).into());
+    }
+    let (w, h) = dims(input)?;
     Ok(if w * 3 == h * 4 || w * 4 == h * 3 { EnvironmentSource::Cross(input.to_path_buf()) } else { EnvironmentSource::Equirect(input.to_path_buf()) })
+}
+
+/// An image's size from its header. The kind is told by the content, as textures are: a JPEG
+/// named .png is still a JPEG.
+fn dims(input: &Path) -> Result<(u32, u32)> {
+    let probe = crate::asset::open_regular(input).map_err(|e| e.to_string()).and_then(|f| {
+        let r = image::ImageReader::new(std::io::BufReader::new(f)).with_guessed_format().map_err(|e| e.to_string())?;
+        r.into_dimensions().map_err(|e| e.to_string())
+    });
+    Ok(probe.map_err(|e| AssetError::new(input, None, format!("not a readable image: {e}")))?)
+}
+
+/// Bytes a level-0 cube face texel costs on the way from source to written file, its mip
+/// chain's share included, all at once at the peak: the faces in f32 (16), the GPU image and
+/// its staging (on lavapipe host memory), the readback and its f32 decode (16), and the 8-bit
+/// cross (8). Measured: see the README's Memory section.
+const CUBE_BYTES_PER_TEXEL: u64 = 48;
+/// Bytes a source texel costs while it is decoded and widened to f32 (HDR: 12 + 16).
+const SOURCE_BYTES_PER_TEXEL: u64 = 28;
+
+/// Checks the conversion's memory, from the headers alone, before anything is decoded.
+fn check_budget(source: &EnvironmentSource, args: &CubemapArgs, budget: &crate::asset::MemoryBudget) -> Result<()> {
+    let (texels, face) = match source {
+        EnvironmentSource::TestPattern(n) => (0, *n as u64),
+        EnvironmentSource::Equirect(p) => {
+            let (w, h) = dims(p)?;
+            (w as u64 * h as u64, args.size.map_or((h / 2).max(1), |s| s) as u64)
+        }
+        EnvironmentSource::Cross(p) => {
+            let (w, h) = dims(p)?;
+            (w as u64 * h as u64, (w.max(h) / 4) as u64)
+        }
+        EnvironmentSource::Faces(f) => {
+            let (w, _) = dims(&f[0])?;
+            (6 * w as u64 * w as u64, w as u64)
+        }
+    };
+    // The chain is made on the GPU either way; with --levels every level is read back too.
+    let what = format!("`cubemap {}`{}", args.input.display(), args.size.map_or(String::new(), |s| format!(" --size {s}")));
+    budget.check_sum(
+        what,
+        &[&[(texels, "source texels"), (SOURCE_BYTES_PER_TEXEL, "bytes")], &[(6, "faces"), (face * face, "texels a face"), (CUBE_BYTES_PER_TEXEL, "bytes a texel, its mip chain included")]],
+    )?;
+    Ok(())
 }
 
 /// Runs `ashlar cubemap`.
@@ -73,7 +126,16 @@ pub fn run(args: &CubemapArgs) -> Result<()> {
         return Err(Error::Usage(format!("{}: --size applies to equirectangular sources only; faces and crosses keep their own size", args.input.display())));
     }
     env.size = args.size;
-    env.decode(crate::model::MAX_SIZE, crate::model::MAX_SIZE)?;
+    check_budget(&env.source, args, &args.memory.budget()?)?;
+    let mut outputs = Outputs::new();
+    outputs.reads_all(source_files(&env.source).iter());
+    check_outputs(&outputs, args)?;
+    // The folder of faces is the person's choice; a face linked out of it is not.
+    let root = match (&env.source, args.allow_outside_assets) {
+        (EnvironmentSource::Faces(_), false) => AssetRoot::confined(args.input.clone()),
+        _ => AssetRoot::anywhere(),
+    };
+    env.decode_with(crate::model::MAX_SIZE, crate::model::MAX_SIZE, &mut Default::default(), &root)?;
     let hdr = env.image.as_ref().is_some_and(|i| i.hdr());
     let ext = if hdr { "exr" } else { "png" };
     if args.format == CubeLayout::Cross {
@@ -88,7 +150,8 @@ pub fn run(args: &CubemapArgs) -> Result<()> {
     let renderer = Renderer::new(&ctx, RenderOptions::default());
     let cube_options = CubeOptions { cpu_conversion: args.cpu, ..CubeOptions::default() };
     let baked = renderer.bake_cube(&env, &cube_options, args.levels)?;
-    write(&baked, args, ext)?;
+    write(&mut outputs, &baked, args, ext)?;
+    outputs.commit()?;
     eprintln!(
         "wrote {} ({}² faces, {} level(s), {:?}, {:.1} ms)",
         args.output.display(),
@@ -100,24 +163,39 @@ pub fn run(args: &CubemapArgs) -> Result<()> {
     Ok(())
 }
 
-fn write(baked: &BakedCube, args: &CubemapArgs, ext: &str) -> Result<()> {
-    for (level, faces) in baked.levels.iter().enumerate() {
-        match args.format {
-            CubeLayout::Cross => {
-                let path = if level == 0 {
-                    args.output.clone()
-                } else {
-                    let stem = args.output.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-                    args.output.with_file_name(format!("{stem}-{level}.{ext}"))
-                };
-                let cross = faces_to_cross(faces);
-                write_image(&path, cross.width, cross.height, &cross.texels, baked.hdr)?;
-            }
-            CubeLayout::Faces => {
-                let dir = if level == 0 { args.output.clone() } else { args.output.join(level.to_string()) };
-                std::fs::create_dir_all(&dir).map_err(|source| Error::Io { path: dir.clone(), source })?;
-                for face in FACES {
-                    write_face(&dir, face, faces, baked.hdr, ext)?;
+/// The files a source reads.
+fn source_files(source: &EnvironmentSource) -> Vec<PathBuf> {
+    match source {
+        EnvironmentSource::Equirect(p) | EnvironmentSource::Cross(p) => vec![p.clone()],
+        EnvironmentSource::Faces(f) => f.to_vec(),
+        EnvironmentSource::TestPattern(_) => Vec::new(),
+    }
+}
+
+/// Where level `level` goes: the cross `OUT` or `OUT-L.ext`, or the folder `OUT` or `OUT/L`.
+fn level_path(args: &CubemapArgs, level: usize, ext: &str) -> PathBuf {
+    match (args.format, level) {
+        (_, 0) => args.output.clone(),
+        (CubeLayout::Cross, _) => {
+            let stem = args.output.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            args.output.with_file_name(format!("{stem}-{level}.{ext}"))
+        }
+        (CubeLayout::Faces, _) => args.output.join(level.to_string()),
+    }
+}
+
+/// Refuses, before any work, every name a level could be written to that is an input (a
+/// chain has at most 15 levels: 16384² faces).
+fn check_outputs(outputs: &Outputs, args: &CubemapArgs) -> Result<()> {
+    for level in 0..15 {
+        for ext in FACE_EXTS {
+            let path = level_path(args, level, ext);
+            match args.format {
+                CubeLayout::Cross => outputs.check(&path)?,
+                CubeLayout::Faces => {
+                    for face in FACES {
+                        outputs.check(&path.join(format!("{}.{ext}", face.stem())))?;
+                    }
                 }
             }
         }
@@ -125,23 +203,64 @@ fn write(baked: &BakedCube, args: &CubemapArgs, ext: &str) -> Result<()> {
     Ok(())
 }
 
-fn write_face(dir: &Path, face: Face, faces: &CubeFaces, hdr: bool, ext: &str) -> Result<()> {
-    let path = dir.join(format!("{}.{ext}", face.stem()));
-    write_image(&path, faces.size, faces.size, &faces.faces[face.layer()], hdr)
+fn write(outputs: &mut Outputs, baked: &BakedCube, args: &CubemapArgs, ext: &str) -> Result<()> {
+    for (level, faces) in baked.levels.iter().enumerate() {
+        let path = level_path(args, level, ext);
+        match args.format {
+            CubeLayout::Cross if baked.hdr => {
+                let cross = faces_to_cross(faces);
+                write_image(outputs, &path, cross.width, cross.height, &cross.texels, true)?;
+            }
+            CubeLayout::Cross => {
+                // 8-bit straight from the faces: no f32 cross (32 bytes a face texel) on the way.
+                let (w, h, px) = faces_to_cross_as(faces, srgb8);
+                write_png8(outputs, &path, w, h, px)?;
+            }
+            CubeLayout::Faces => {
+                outputs.create_dir(&path)?;
+                for face in FACES {
+                    write_face(outputs, &path, face, faces, baked.hdr, ext)?;
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
-/// Writes linear RGBA as EXR (HDR) or as sRGB-encoded 8-bit PNG, atomically.
-fn write_image(path: &Path, w: u32, h: u32, linear: &[f32], hdr: bool) -> Result<()> {
+fn write_face(outputs: &mut Outputs, dir: &Path, face: Face, faces: &CubeFaces, hdr: bool, ext: &str) -> Result<()> {
+    let path = dir.join(format!("{}.{ext}", face.stem()));
+    write_image(outputs, &path, faces.size, faces.size, &faces.faces[face.layer()], hdr)
+}
+
+/// Linear light to the 8-bit sRGB level written (alpha stays linear).
+fn srgb8(channel: usize, v: f32) -> u8 {
+    let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    if channel == 3 {
+        q(v)
+    } else {
+        q(linear_to_srgb(v))
+    }
+}
+
+fn write_png8(outputs: &mut Outputs, path: &Path, w: u32, h: u32, px: Vec<u8>) -> Result<()> {
+    let img = image::RgbaImage::from_raw(w, h, px).ok_or_else(|| Error::Usage("image size mismatch".into()))?;
+    outputs.stage_with(path, |out| {
+        let mut out = std::io::BufWriter::new(out);
+        img.write_with_encoder(image::codecs::png::PngEncoder::new(&mut out)).map_err(std::io::Error::other)
+    })?;
+    Ok(())
+}
+
+/// Stages linear RGBA as EXR (HDR) or as sRGB-encoded 8-bit PNG.
+fn write_image(outputs: &mut Outputs, path: &Path, w: u32, h: u32, linear: &[f32], hdr: bool) -> Result<()> {
     let io = |e: std::io::Error| Error::Io { path: path.to_path_buf(), source: e };
     let mut bytes = std::io::Cursor::new(Vec::new());
     if hdr {
         let img = image::Rgba32FImage::from_raw(w, h, linear.to_vec()).ok_or_else(|| Error::Usage("image size mismatch".into()))?;
         img.write_to(&mut bytes, image::ImageFormat::OpenExr).map_err(|e| io(std::io::Error::other(e)))?;
     } else {
-        let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
-        let px: Vec<u8> = linear.iter().enumerate().map(|(i, &v)| if i % 4 == 3 { q(v) } else { q(linear_to_srgb(v)) }).collect();
-        let img = image::RgbaImage::from_raw(w, h, px).ok_or_else(|| Error::Usage("image size mismatch".into()))?;
-        img.write_to(&mut bytes, image::ImageFormat::Png).map_err(|e| io(std::io::Error::other(e)))?;
+        let px: Vec<u8> = linear.iter().enumerate().map(|(i, &v)| srgb8(i % 4, v)).collect();
+        return write_png8(outputs, path, w, h, px);
     }
-    write_atomic(path, bytes.get_ref()).map_err(io)
+    Ok(outputs.stage(path, bytes.get_ref())?)
 }

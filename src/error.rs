@@ -22,6 +22,12 @@ pub enum Error {
         /// The underlying I/O error.
         source: std::io::Error,
     },
+    /// An output was refused (it is an input, or a folder) or could not be written.
+    #[error(transparent)]
+    Output(#[from] crate::asset::OutputError),
+    /// A request past the host memory budget, refused before allocating.
+    #[error(transparent)]
+    Budget(#[from] crate::asset::BudgetError),
     /// Images that could not be compared.
     #[error(transparent)]
     Diff(#[from] crate::diff::DiffError),
@@ -49,7 +55,7 @@ impl Error {
     /// The CLI's exit code for this error (see [`exit`]).
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Asset(_) | Error::Usage(_) | Error::Io { .. } | Error::Diff(_) => exit::BAD_INPUT,
+            Error::Asset(_) | Error::Usage(_) | Error::Io { .. } | Error::Output(_) | Error::Budget(_) | Error::Diff(_) => exit::BAD_INPUT,
             Error::Gpu(g) if g.is_no_device() => exit::NO_DEVICE,
             Error::Gpu(GpuError::Unsupported(_) | GpuError::MissingRequirement(_)) => exit::BAD_INPUT,
             Error::Gpu(_) => exit::FAILURE,

@@ -10,7 +10,8 @@ use ashlar::asset::obj::ObjOptions;
 use ashlar::exit;
 use ashlar::{Context, ContextOptions, ShaderCompiler};
 use ashlar::Scene;
-use ashlar::render::write_png;
+use ashlar::asset::{Outputs, ReadLog};
+use ashlar::render::encode_png;
 use ashlar::{RenderOptions, Renderer};
 use ashlar::{Error, Result};
 
@@ -100,6 +101,25 @@ struct RenderArgs {
     /// With --reference: (re)write the reference from this render and pass
     #[arg(long, requires = "reference")]
     bless: bool,
+    /// Which model axis is up when the camera is framed automatically (scans and CAD exports
+    /// are often +Z); a scene's own [camera] is kept
+    #[arg(long, value_name = "+X|-X|+Y|-Y|+Z|-Z", value_parser = parse_up, allow_hyphen_values = true)]
+    up: Option<glam::Vec3>,
+    #[command(flatten)]
+    memory: ashlar::MemoryArgs,
+}
+
+fn parse_up(s: &str) -> std::result::Result<glam::Vec3, String> {
+    let v = match s.trim().to_ascii_uppercase().as_str() {
+        "+X" | "X" => glam::Vec3::X,
+        "-X" => glam::Vec3::NEG_X,
+        "+Y" | "Y" => glam::Vec3::Y,
+        "-Y" => glam::Vec3::NEG_Y,
+        "+Z" | "Z" => glam::Vec3::Z,
+        "-Z" => glam::Vec3::NEG_Z,
+        _ => return Err(format!("`{s}`: expected +X, -X, +Y, -Y, +Z or -Z")),
+    };
+    Ok(v)
 }
 
 fn parse_size(s: &str) -> std::result::Result<[u32; 2], String> {
@@ -112,7 +132,7 @@ fn parse_size(s: &str) -> std::result::Result<[u32; 2], String> {
 }
 
 fn main() -> ExitCode {
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    init_logging();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -148,6 +168,21 @@ fn main() -> ExitCode {
             ExitCode::from(e.exit_code() as u8)
         }
     }
+}
+
+/// Warnings for people read as errors do, `warning: FILE: ...`; with `RUST_LOG` asking for
+/// more than warnings, every record carries its level and module path for debugging.
+fn init_logging() {
+    let verbose = std::env::var("RUST_LOG").is_ok_and(|v| !matches!(v.trim(), "" | "warn" | "error" | "off"));
+    let mut builder = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"));
+    if !verbose {
+        builder.format(|buf, record| {
+            use std::io::Write;
+            let level = if record.level() == log::Level::Error { "error" } else { "warning" };
+            writeln!(buf, "{level}: {}", record.args())
+        });
+    }
+    builder.init();
 }
 
 /// One scene to render and where its PNG goes.
@@ -195,10 +230,11 @@ fn jobs(args: &RenderArgs) -> Result<Vec<Job>> {
     Ok(out)
 }
 
-fn load_scene(job: &Job, args: &RenderArgs) -> Result<Scene> {
+fn load_scene(job: &Job, args: &RenderArgs, reads: &ReadLog) -> Result<Scene> {
+    let options = ObjOptions { allow_outside_assets: args.allow_outside_assets, reads: Some(reads.clone()), budget: args.memory.budget()? };
     let mut scene = match &job.input {
         None => Scene::builtin_default(),
-        Some(p) => Scene::load_with(p, &ObjOptions { allow_outside_assets: args.allow_outside_assets })?,
+        Some(p) => Scene::load_with(p, &options)?,
     };
     if let Some(size) = args.size {
         scene.output.size = size;
@@ -206,21 +242,57 @@ fn load_scene(job: &Job, args: &RenderArgs) -> Result<Scene> {
     if let Some(s) = &args.samples {
         scene.output.samples = s.parse().map_err(|_| Error::Usage(format!("bad sample count {s}")))?;
     }
+    if let (Some(up), None) = (args.up, scene.camera) {
+        let bounds = scene.bounds().unwrap_or(ashlar::model::Bounds { min: glam::Vec3::splat(-1.0), max: glam::Vec3::splat(1.0) });
+        let c = ashlar::model::Camera::framing_up(bounds, ashlar::model::DEFAULT_FOV_Y, scene.aspect(), up);
+        scene.camera = Some(ashlar::model::CameraSpec { eye: c.eye, target: c.target, up: c.up, fov_y: c.fov_y });
+    }
     Ok(scene)
+}
+
+/// Refuses any output (PNG, or with --reference its `-diff.png`) that resolves to a file read:
+/// `reads` before loading (the inputs named), then everything the scenes opened.
+fn check_outputs(jobs: &[Job], args: &RenderArgs, reads: &[PathBuf]) -> Result<()> {
+    let mut inputs = Outputs::new();
+    inputs.reads_all(reads);
+    inputs.reads_all(jobs.iter().filter_map(|j| j.input.as_ref()));
+    // --bless rewrites the reference on purpose; otherwise it is read.
+    if let (Some(r), false) = (&args.reference, args.bless) {
+        inputs.reads(r);
+    }
+    for job in jobs {
+        inputs.check(&job.output)?;
+        if args.reference.is_some() {
+            inputs.check(&diff_path(&job.output))?;
+            if args.reference.as_deref().is_some_and(|r| same_file(r, &job.output)) {
+                return Err(Error::Usage(format!("{}: the render and its --reference are the same file; name another output", job.output.display())));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
+    let mut o = Outputs::new();
+    o.reads(a);
+    o.check(b).is_err() && !b.is_dir()
+}
+
+fn diff_path(output: &std::path::Path) -> PathBuf {
+    output.with_file_name(format!("{}-diff.png", stem_of(output)))
 }
 
 fn render(args: RenderArgs) -> Result<i32> {
     let start = Instant::now();
     let jobs = jobs(&args)?;
-    if let Some(dir) = &args.out_dir {
-        std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.clone(), source })?;
-    }
+    check_outputs(&jobs, &args, &[])?;
     // A single scene fails before the device is made if it does not load; a batch goes on.
+    let reads = ReadLog::new();
     let mut scenes: Vec<Option<Scene>> = Vec::new();
     let mut worst = exit::OK;
     let batch = jobs.len() > 1;
     for job in &jobs {
-        match load_scene(job, &args) {
+        match load_scene(job, &args, &reads) {
             Ok(s) => scenes.push(Some(s)),
             Err(e) if batch => {
                 report_error(&e);
@@ -229,6 +301,12 @@ fn render(args: RenderArgs) -> Result<i32> {
             }
             Err(e) => return Err(e),
         }
+    }
+    // Every file the scenes read is known now: no output may be one of them (a batch too,
+    // since a later scene's texture must not be replaced by an earlier scene's render).
+    check_outputs(&jobs, &args, &reads.files())?;
+    if let Some(dir) = &args.out_dir {
+        std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.clone(), source })?;
     }
     let t = Instant::now();
     let mut options = ContextOptions::from_env()?;
@@ -245,7 +323,10 @@ fn render(args: RenderArgs) -> Result<i32> {
         let Some(scene) = scene else { continue };
         let result = renderer.render_reported(scene).and_then(|(frame, timings, made)| {
             let t = Instant::now();
-            write_png(&job.output, &frame).map_err(|source| Error::Io { path: job.output.clone(), source })?;
+            let png = encode_png(&frame).map_err(|source| Error::Io { path: job.output.clone(), source })?;
+            let mut out = Outputs::new();
+            out.stage(&job.output, &png)?;
+            out.commit()?;
             Ok((frame, timings, made, t.elapsed()))
         });
         match result {
@@ -263,13 +344,16 @@ fn render(args: RenderArgs) -> Result<i32> {
                 }
                 eprintln!("wrote {} ({}x{})", job.output.display(), frame.width, frame.height);
             }
-            Err(e) if batch => {
+            Err(e) => {
+                // A device's refusal (8x MSAA, a size past its limits) names no file of its own.
                 let what = job.input.as_ref().map_or("(built-in)".into(), |p| p.display().to_string());
                 eprintln!("error: {what}:");
                 report_error(&e);
+                if !batch {
+                    return Ok(e.exit_code());
+                }
                 worst = worst.max(e.exit_code());
             }
-            Err(e) => return Err(e),
         }
     }
     if batch {
@@ -301,7 +385,10 @@ fn report_error(e: &Error) {
 fn check_reference(output: &std::path::Path, reference: &std::path::Path, args: &RenderArgs) -> Result<i32> {
     let copy = |why: &str| -> Result<()> {
         let bytes = std::fs::read(output).map_err(|source| Error::Io { path: output.to_path_buf(), source })?;
-        ashlar::asset::write_atomic(reference, &bytes).map_err(|source| Error::Io { path: reference.to_path_buf(), source })?;
+        let mut out = Outputs::new();
+        out.reads(output);
+        out.stage(reference, &bytes)?;
+        out.commit()?;
         eprintln!("{why} reference {}", reference.display());
         Ok(())
     };
@@ -319,9 +406,13 @@ fn check_reference(output: &std::path::Path, reference: &std::path::Path, args: 
     if report.passed {
         return Ok(0);
     }
-    let stem = output.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "ashlar".into());
-    let diff = output.with_file_name(format!("{stem}-diff.png"));
-    ashlar::diff::write_png(&diff, &report.diff_image).map_err(|source| Error::Io { path: diff.clone(), source })?;
+    let diff = diff_path(output);
+    let png = ashlar::diff::png_bytes(&report.diff_image).map_err(|source| Error::Io { path: diff.clone(), source })?;
+    let mut out = Outputs::new();
+    out.reads(output);
+    out.reads(reference);
+    out.stage(&diff, &png)?;
+    out.commit()?;
     eprintln!("wrote {}", diff.display());
     Ok(1)
 }

@@ -11,7 +11,6 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::asset::write_atomic;
 use crate::model::noise::{Interp, Noise};
 use crate::{Error, Result};
 
@@ -87,6 +86,9 @@ pub struct NoiseArgs {
     /// The file to write
     #[arg(short, long, value_name = "OUT")]
     pub output: PathBuf,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub memory: crate::MemoryArgs,
 }
 
 /// A checked request: everything needed to compute and write, nothing left to fail on input.
@@ -104,6 +106,16 @@ struct Plan {
 /// Runs `ashlar noise`.
 pub fn run(args: &NoiseArgs) -> Result<()> {
     let plan = plan(args)?;
+    // The f32 samples, the format's pixels and its encoded bytes (EXR: grey as RGB f32, the
+    // image crate's only EXR layout; measured 27 bytes a sample).
+    let per_sample = match plan.format {
+        NoiseFormat::F32 => 8,
+        NoiseFormat::Png => 6,
+        NoiseFormat::Png16 => 8,
+        NoiseFormat::Exr => 28,
+    };
+    let samples: u64 = plan.size.iter().map(|&n| n as u64).product();
+    args.memory.budget()?.check(format!("--size {}", args.size), &[(samples, "samples"), (per_sample, "bytes")])?;
     let start = Instant::now();
     let [w, h, d] = plan.size;
     let on = if args.gpu { "the GPU" } else { "the CPU" };
@@ -119,9 +131,16 @@ pub fn run(args: &NoiseArgs) -> Result<()> {
         } else {
             crate::render::noise_on_cpu(&plan.noise, plan.size, plan.origin, plan.scale)?
         };
+        // The checks above keep every octave finite; this is the last word, so no NaN is
+        // ever written as if it were noise.
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(Error::Usage(format!("sample {i} is {}: these parameters leave f32's range; use a smaller --lacunarity, --scale or --origin", values[i])));
+        }
         (encode(&values, plan.size, plan.format, &args.output)?, format!("{w}x{h}x{d} {:?}", plan.format))
     };
-    write_atomic(&args.output, &bytes).map_err(|source| Error::Io { path: args.output.clone(), source })?;
+    let mut outputs = crate::asset::Outputs::new();
+    outputs.stage(&args.output, &bytes)?;
+    outputs.commit()?;
     eprintln!("wrote {} ({what}, {:.1} ms on {on})", args.output.display(), start.elapsed().as_secs_f64() * 1e3);
     Ok(())
 }
@@ -146,18 +165,20 @@ fn plan(args: &NoiseArgs) -> Result<Plan> {
     // amplitude would fill the output with NaN.
     let last = noise.octaves as i32 - 1;
     if !noise.lacunarity.powi(last).is_finite() {
-        return Err(bad(format!("`lacunarity` {} overflows over {} octaves; use a smaller one or fewer octaves", noise.lacunarity, noise.octaves)));
+        return Err(bad(format!("`lacunarity` {:e} overflows over {} octaves; use a smaller one or fewer octaves", noise.lacunarity, noise.octaves)));
     }
     if !noise.gain.powi(last).is_finite() {
-        return Err(bad(format!("`gain` {} overflows over {} octaves; use a smaller one or fewer octaves", noise.gain, noise.octaves)));
+        return Err(bad(format!("`gain` {:e} overflows over {} octaves; use a smaller one or fewer octaves", noise.gain, noise.octaves)));
     }
     let size = parse_size(&args.size, args.dims)?;
     let origin = parse_origin(&args.origin)?;
     let scale = args.scale.unwrap_or(noise.period as f64 / size[0] as f64);
     let widest = *size.iter().max().unwrap_or(&1) as f64;
     if !(scale.is_finite() && (scale * widest).is_finite()) {
-        return Err(bad(format!("--scale must be a finite number (and --scale × the widest axis finite), got {scale}")));
+        return Err(bad(format!("--scale must be a finite number (and --scale × the widest axis finite), got {scale:e}")));
     }
+    let reach = origin.iter().map(|o| o.abs()).fold(0.0, f64::max) + (scale * widest).abs();
+    noise.check_reach(reach).map_err(bad)?;
     let format = match args.format {
         Some(f) => f,
         None => format_of(&args.output)?,

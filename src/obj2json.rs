@@ -35,6 +35,9 @@ pub struct Obj2JsonArgs {
     /// same orthonormalised) adds `tangents` and `bitangents` ([x, y, z]); `mikktspace` adds `tangents` ([x, y, z, w]) on re-split vertices
     #[arg(long, value_name = "seed|mikktspace|seed_gram_schmidt")]
     pub tangents: Option<TangentMethod>,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub memory: crate::MemoryArgs,
 }
 
 /// f32 in the shortest form that reads back to the same f32: `1`, not `1.000000`.
@@ -279,7 +282,14 @@ fn convert_mesh(model: &ObjModel, mesh: Mesh, frames: Option<Frames>, js: bool, 
 
 /// Loads the OBJ and writes its JSON (or JS) to the output file or stdout.
 pub fn run(args: &Obj2JsonArgs) -> Result<()> {
-    let model = obj::load(&args.input, &ObjOptions { allow_outside_assets: args.allow_outside_assets })?;
+    let mut outputs = crate::asset::Outputs::new();
+    outputs.reads(&args.input);
+    if let Some(p) = &args.output {
+        outputs.check(p)?;
+    }
+    let reads = crate::asset::ReadLog::new();
+    let model = obj::load(&args.input, &ObjOptions { allow_outside_assets: args.allow_outside_assets, reads: Some(reads.clone()), budget: args.memory.budget()? })?;
+    outputs.reads_all(reads.files().iter());
     let text = match args.tangents {
         Some(method) => convert_with_tangents(&model, args.js, args.materials, method)?,
         // With tangents the renderer's normals print anyway.
@@ -287,7 +297,11 @@ pub fn run(args: &Obj2JsonArgs) -> Result<()> {
         None => convert(&model, args.js, args.materials),
     };
     match &args.output {
-        Some(p) => crate::asset::write_atomic(p, text.as_bytes()).map_err(|source| Error::Io { path: p.clone(), source }),
+        Some(p) => {
+            outputs.stage(p, text.as_bytes())?;
+            outputs.commit()?;
+            Ok(())
+        }
         None => {
             use std::io::Write;
             let mut stdout = std::io::stdout().lock();

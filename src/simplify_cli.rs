@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::asset::obj::{self, mtllib_names, ObjOptions};
-use crate::asset::{write_atomic, AssetError};
+use crate::asset::{AssetError, Outputs, ReadLog};
 use crate::model::obj_write::{obj_text, ObjWrite};
 use crate::model::simplify::{simplify, NormalsOut, SimplifyOptions, Target};
 use crate::model::Mesh;
@@ -52,6 +52,9 @@ pub struct SimplifyArgs {
     /// The OBJ to write (.obj); the input's MTL files are copied beside it
     #[arg(short, long, value_name = "OUT.obj")]
     pub output: PathBuf,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub memory: crate::MemoryArgs,
 }
 
 /// The options for the library, with each flag checked and named.
@@ -87,10 +90,13 @@ pub fn run(args: &SimplifyArgs) -> Result<()> {
         return Err(Error::Usage(format!("-o {}: the output must be an .obj file", out.display())));
     }
     let input = &args.input;
-    if input.is_file() && same_file(input, out) {
-        return Err(Error::Usage(format!("-o {}: is the input; write the simplified mesh to another file", out.display())));
-    }
-    let model = obj::load(input, &ObjOptions::default())?;
+    let mut outputs = Outputs::new();
+    outputs.reads(input);
+    outputs.check(out)?;
+    let reads = ReadLog::new();
+    let model = obj::load(input, &ObjOptions { reads: Some(reads.clone()), budget: args.memory.budget()?, ..Default::default() })?;
+    outputs.reads_all(reads.files().iter());
+    outputs.check(out)?;
     // The file's own vertices (one per distinct v/vt/vn, nothing split by generated normals):
     // meshoptimizer sees the seams the file has, and no others.
     let mesh = Mesh::from_obj_file_vertices(&model);
@@ -100,6 +106,14 @@ pub fn run(args: &SimplifyArgs) -> Result<()> {
     let mtl_count = model.materials.len();
     drop(model);
     let mtls = mtl_files(input)?;
+    // The copies are checked before any work, too.
+    let dir = dir_of(out);
+    for (src, name) in &mtls {
+        let dest = dir.join(name);
+        if !same_file(src, &dest) {
+            outputs.check(&dest)?;
+        }
+    }
     let loaded = start.elapsed();
 
     let s = simplify(&mesh, &opts).map_err(|e| Error::Usage(format!("{}: {e}", input.display())))?;
@@ -126,7 +140,7 @@ pub fn run(args: &SimplifyArgs) -> Result<()> {
         weld_positions: true,
     };
     let text = obj_text(&s.mesh, &w);
-    write_outputs(out, &mtls, text.as_bytes())?;
+    write_outputs(outputs, &crate::asset::AssetRoot::of_file(input, &ObjOptions::default()), out, &mtls, text.as_bytes())?;
 
     let budget = match s.target_triangles {
         Some(t) => format!(" (budget {t})"),
@@ -188,38 +202,25 @@ fn mtl_files(obj_path: &Path) -> Result<Vec<(PathBuf, String)>> {
     Ok(found)
 }
 
-/// The MTL copies beside OUT (where not already there), then the OBJ; undoes the copies if a
-/// later write fails.
-fn write_outputs(out: &Path, mtls: &[(PathBuf, String)], obj: &[u8]) -> Result<()> {
-    let dir = out.parent().filter(|d| !d.as_os_str().is_empty()).map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
-    let mut written: Vec<PathBuf> = Vec::new();
-    let undo = |written: &[PathBuf]| {
-        for p in written {
-            let _ = std::fs::remove_file(p);
-        }
-    };
+/// The MTL copies beside OUT (where not already there; an existing, different file of that
+/// name is refused, not replaced), then the OBJ, renamed into place together.
+fn write_outputs(mut outputs: Outputs, root: &crate::asset::AssetRoot, out: &Path, mtls: &[(PathBuf, String)], obj: &[u8]) -> Result<()> {
+    let dir = dir_of(out);
     for (src, name) in mtls {
         let dest = dir.join(name);
         if same_file(src, &dest) {
             continue;
         }
-        let existed = dest.exists();
-        let copied = std::fs::read(src)
-            .map_err(|source| Error::Io { path: src.clone(), source })
-            .and_then(|bytes| write_atomic(&dest, &bytes).map_err(|source| Error::Io { path: dest.clone(), source }));
-        if let Err(e) = copied {
-            undo(&written);
-            return Err(e);
-        }
-        if !existed {
-            written.push(dest);
-        }
+        let bytes = root.read(src).map_err(|source| Error::Io { path: src.clone(), source })?;
+        outputs.stage_companion(&dest, &bytes, &format!("MTL file {}", src.display()))?;
     }
-    if let Err(source) = write_atomic(out, obj) {
-        undo(&written);
-        return Err(Error::Io { path: out.to_path_buf(), source });
-    }
+    outputs.stage(out, obj)?;
+    outputs.commit()?;
     Ok(())
+}
+
+fn dir_of(out: &Path) -> PathBuf {
+    out.parent().filter(|d| !d.as_os_str().is_empty()).map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
 }
 
 fn file_name(p: &Path) -> String {

@@ -17,7 +17,7 @@ use std::time::Instant;
 use glam::{Mat4, Vec3};
 
 use crate::asset::heightmap;
-use crate::asset::write_atomic;
+use crate::asset::Outputs;
 use crate::model::terrain::{HeightField, Resolution, Terrain, TerrainNormals};
 use crate::model::terrain_lod::{LodCamera, LodTree};
 use crate::model::obj_write::{self, ObjWrite};
@@ -86,7 +86,14 @@ pub struct TerrainArgs {
     /// The OBJ to write (.obj); the MTL goes beside it with the same stem
     #[arg(short, long, value_name = "OUT.obj")]
     pub output: PathBuf,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub memory: crate::MemoryArgs,
 }
+
+/// Bytes a terrain vertex costs in memory: position, normal and UV (32), its share of the
+/// triangles (2 × 12), and the per-vertex normal field (12). The OBJ text is streamed.
+const BYTES_PER_VERTEX: u64 = 68;
 
 /// What is written: the mesh and how it was made.
 enum Kind {
@@ -101,11 +108,25 @@ pub fn run(args: &TerrainArgs) -> Result<()> {
     if !height_scale.is_finite() || !(height_scale as f32).is_finite() {
         return Err(Error::Usage(format!("--height-scale must be a finite number, got {height_scale}")));
     }
-    let mtl_path = outputs(&args.output)?;
+    let mtl_path = mtl_path_of(&args.output)?;
     let ramp = match &args.ramp {
         Some(r) => Some(check_ramp(r)?),
         None => None,
     };
+    // Nothing is written over an input (the ramp's copy included), checked before any work.
+    let mut outputs = Outputs::new();
+    outputs.reads(&args.height);
+    outputs.check(&args.output)?;
+    outputs.check(&mtl_path)?;
+    if let Some((src, name)) = &ramp {
+        outputs.reads(src);
+        let dest = dir_of(&args.output).join(name);
+        if !same_file(src, &dest) {
+            outputs.check(&dest)?;
+        }
+        outputs.check(&args.output)?;
+        outputs.check(&mtl_path)?;
+    }
     let mut kind = match (args.resolution, &args.camera) {
         (Some(n), _) => {
             if !(2..=MAX_RESOLUTION as i64).contains(&n) {
@@ -127,8 +148,18 @@ pub fn run(args: &TerrainArgs) -> Result<()> {
         }
         (None, None) => Kind::Grid { nx: 0, nz: 0, full: true },
     };
-    let heights = heightmap::load(&args.height)?;
+    let budget = args.memory.budget()?;
+    let heights = heightmap::load_budgeted(&args.height, &crate::asset::AssetRoot::anywhere(), &budget)?;
     let (bits, (w, h)) = (heights.bits, (heights.width, heights.height));
+    if let Some(i) = heights.values.iter().position(|&v| !(v * height_scale as f32).is_finite()) {
+        return Err(Error::Usage(format!(
+            "{}: the height {:e} at texel ({}, {}) times --height-scale {height_scale:e} is not a finite f32; scale the map or the height down",
+            args.height.display(),
+            heights.values[i],
+            i as u32 % w,
+            i as u32 / w
+        )));
+    }
     if let Kind::Grid { full: true, .. } = kind {
         if w > MAX_RESOLUTION || h > MAX_RESOLUTION {
             return Err(Error::Usage(format!(
@@ -138,6 +169,17 @@ pub fn run(args: &TerrainArgs) -> Result<()> {
         }
         kind = Kind::Grid { nx: w, nz: h, full: true };
     }
+    // The grid (or, for level of detail, at most the full grid with its skirts), next to the
+    // heights already decoded.
+    let vertices = match kind {
+        Kind::Grid { nx, nz, .. } => nx as u64 * nz as u64,
+        Kind::Lod { .. } => w as u64 * h as u64 * 5 / 4,
+    };
+    let what = match args.resolution {
+        Some(n) => format!("--resolution {n}"),
+        None => format!("the {w}x{h} height map's grid"),
+    };
+    budget.check_sum(what, &[&[(vertices, "vertices"), (BYTES_PER_VERTEX, "bytes")], &[(w as u64 * h as u64, "texels"), (4, "bytes (heights)")]])?;
     let terrain = Terrain {
         source: args.height.display().to_string(),
         field: HeightField::from_heights(heights),
@@ -216,40 +258,27 @@ pub fn run(args: &TerrainArgs) -> Result<()> {
     }
 
     let mtl_name = file_name(&mtl_path);
-    let obj = obj_text(&mesh, &header, &mtl_name);
+
     let mtl = mtl_text(ramp.as_ref().map(|(_, n)| n.as_str()), &file_name(&args.height));
 
-    // Write: the ramp copy, the MTL, then the OBJ; undo the earlier ones if a later one fails.
-    let mut written: Vec<PathBuf> = Vec::new();
-    let undo = |written: &[PathBuf]| {
-        for p in written {
-            let _ = std::fs::remove_file(p);
-        }
-    };
+    // The ramp copy, the MTL, then the OBJ, all renamed into place only once all are written.
     if let Some((src, name)) = &ramp {
         let dest = dir_of(&args.output).join(name);
         if !same_file(src, &dest) {
-            let existed = dest.exists();
-            let bytes = std::fs::read(src).map_err(|source| Error::Io { path: src.clone(), source })?;
-            write_atomic(&dest, &bytes).map_err(|source| Error::Io { path: dest.clone(), source })?;
-            if !existed {
-                written.push(dest.clone());
+            let bytes = crate::asset::open_regular(src)
+                .and_then(|mut f| {
+                    let mut b = Vec::new();
+                    std::io::Read::read_to_end(&mut f, &mut b).map(|_| b)
+                })
+                .map_err(|source| Error::Io { path: src.clone(), source })?;
+            if outputs.stage_companion(&dest, &bytes, &format!("ramp {}", src.display()))? {
+                eprintln!("copying the ramp {} to {}", src.display(), dest.display());
             }
-            eprintln!("copied the ramp {} to {}", src.display(), dest.display());
         }
     }
-    let mtl_existed = mtl_path.exists();
-    if let Err(source) = write_atomic(&mtl_path, mtl.as_bytes()) {
-        undo(&written);
-        return Err(Error::Io { path: mtl_path, source });
-    }
-    if !mtl_existed {
-        written.push(mtl_path.clone());
-    }
-    if let Err(source) = write_atomic(&args.output, obj.as_bytes()) {
-        undo(&written);
-        return Err(Error::Io { path: args.output.clone(), source });
-    }
+    outputs.stage(&mtl_path, mtl.as_bytes())?;
+    outputs.stage_with(&args.output, |out| write_obj(&mesh, &header, &mtl_name, out))?;
+    outputs.commit()?;
     println!("{summary}");
     eprintln!("wrote {} and {} ({:.1} ms)", args.output.display(), mtl_path.display(), start.elapsed().as_secs_f64() * 1e3);
     Ok(())
@@ -303,7 +332,7 @@ fn parse_viewport(s: &str) -> Result<[u32; 2]> {
 }
 
 /// The MTL's path for OUT.obj (OUT.mtl); OUT must end in .obj.
-fn outputs(out: &Path) -> Result<PathBuf> {
+fn mtl_path_of(out: &Path) -> Result<PathBuf> {
     let is_obj = out.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("obj"));
     if !is_obj || out.file_stem().is_none() {
         return Err(Error::Usage(format!("-o {}: the output must be an .obj file (its MTL goes beside it with the same stem)", out.display())));
@@ -314,14 +343,19 @@ fn outputs(out: &Path) -> Result<PathBuf> {
 /// The ramp must be a readable image; returns it and the file name the MTL uses.
 fn check_ramp(path: &Path) -> Result<(PathBuf, String)> {
     let bad = |why: String| Error::Usage(format!("--ramp {}: {why}", path.display()));
-    if !path.is_file() {
-        return Err(bad("no such file".into()));
+    if let Some(why) = crate::asset::unreadable(path) {
+        return Err(bad(if why == "not found" { "no such file".into() } else { why }));
     }
-    image::ImageReader::open(path)
-        .and_then(|r| r.with_guessed_format())
+    let (w, h) = crate::asset::open_regular(path)
+        .and_then(|f| image::ImageReader::new(std::io::BufReader::new(f)).with_guessed_format())
         .map_err(|e| bad(format!("cannot read it: {e}")))?
         .into_dimensions()
         .map_err(|e| bad(format!("not a readable image: {e}")))?;
+    // The ramp is a texture of the terrain: it must be one the renderer can load.
+    let max = crate::model::MAX_SIZE;
+    if w == 0 || h == 0 || w > max || h > max {
+        return Err(bad(format!("the image is {w}x{h}; a ramp is a texture, 1..={max} texels a side")));
+    }
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).ok_or_else(|| bad("has no file name".into()))?;
     Ok((path.to_path_buf(), name))
 }
@@ -351,15 +385,16 @@ fn bounds_of(t: &Terrain) -> Bounds {
 
 /// The OBJ: header, `mtllib`, then `v`, `vt`, `vn` (one of each per vertex, so every corner is
 /// `a/a/a`) and the triangles, by the shared writer ([`obj_write`]).
-fn obj_text(mesh: &Mesh, header: &str, mtl_name: &str) -> String {
+fn write_obj(mesh: &Mesh, header: &str, mtl_name: &str, out: &mut dyn std::io::Write) -> std::io::Result<()> {
     let (mtllibs, names) = ([mtl_name.to_string()], [Some("terrain".to_string())]);
     let w = ObjWrite { header, mtllibs: &mtllibs, object: Some("terrain"), material_names: &names, texcoords: true, normals: true, weld_positions: false };
-    obj_write::obj_text(mesh, &w)
+    obj_write::obj_write(mesh, &w, out)
 }
 
-/// The MTL: one white material, with the ramp as map_Kd when given.
+/// The MTL: one white material (Ka 1, as a scene terrain has, so the scene's ambient light
+/// reaches it the same way), with the ramp as map_Kd when given.
 fn mtl_text(ramp: Option<&str>, height: &str) -> String {
-    let mut s = format!("# ashlar terrain from {height}\nnewmtl terrain\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nillum 1\n");
+    let mut s = format!("# ashlar terrain from {height}\nnewmtl terrain\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nillum 1\n");
     if let Some(name) = ramp {
         s.push_str(
             "# map_Kd is a height ramp: its u is the normalised height (left column height 0), not a\n\

@@ -286,6 +286,6 @@ fn outside_paths_need_permission() {
     std::fs::write(sub.join("m.obj"), "mtllib ../shared.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n").unwrap();
     let e = load(&sub.join("m.obj")).unwrap_err();
     assert!(e.contains("m.obj:1:") && e.contains("allow-outside-assets"), "{e}");
-    let m = obj::load(&sub.join("m.obj"), &ObjOptions { allow_outside_assets: true }).unwrap();
+    let m = obj::load(&sub.join("m.obj"), &ObjOptions { allow_outside_assets: true, ..Default::default() }).unwrap();
     assert_eq!(m.materials[0].kd, Some([0.0, 1.0, 0.0]));
 }

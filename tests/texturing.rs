@@ -83,7 +83,15 @@ fn nine_units_are_refused() {
     for _ in 0..9 {
         body.push_str("[[object.texture]]\nsource = { color = [1.0, 1.0, 1.0, 1.0] }\n");
     }
-    let s = scene(dir.path(), &body, [8, 8]);
+    // A scene file is refused when it is read, at the ninth unit's line.
+    let p = dir.path().join("nine.toml");
+    std::fs::write(&p, &body).unwrap();
+    let e = Scene::load(&p).expect_err("9 units must fail").to_string();
+    assert!(e.contains("nine.toml:19") && e.contains("at most 8 texture units"), "{e}");
+    // A scene a host builds in code is refused at render.
+    let mut s = scene(dir.path(), &body.replacen("[[object.texture]]\nsource = { color = [1.0, 1.0, 1.0, 1.0] }\n", "", 1), [8, 8]);
+    let unit = s.objects[0].mesh.materials[0].units[0].clone();
+    s.objects[0].mesh.materials[0].units.push(unit);
     let ctx = common::context(None);
     let e = render(&ctx, &s).expect_err("9 units must fail").to_string();
     assert!(e.contains("9 texture units") && e.contains("at most 8"), "{e}");

@@ -28,13 +28,24 @@ pub const MAX_SIDE: u32 = 16384;
 /// Decodes the height map at `path`. Errors name the file: not an image, narrower or shorter
 /// than 2 texels, larger than [`MAX_SIDE`], or a non-finite float.
 pub fn load(path: &Path) -> Result<Heights, AssetError> {
+    load_in(path, &super::AssetRoot::anywhere())
+}
+
+/// As [`load`], opening `path` through `root`'s policy.
+pub(crate) fn load_in(path: &Path, root: &super::AssetRoot) -> Result<Heights, AssetError> {
+    load_budgeted(path, root, &root.budget)
+}
+
+/// As [`load_in`], refusing (from the header, before decoding) a map whose decode would pass
+/// `budget`: up to 8 bytes a texel decoded (16-bit RGBA) plus the 4-byte height.
+pub(crate) fn load_budgeted(path: &Path, root: &super::AssetRoot, budget: &super::MemoryBudget) -> Result<Heights, AssetError> {
     let err = |m: String| AssetError::new(path, None, m);
     let size_ok = |w: u32, h: u32| match w < 2 || h < 2 || w > MAX_SIDE || h > MAX_SIDE {
         true => Err(format!("the height map is {w}x{h}; it must be 2..={MAX_SIDE} texels on each side (a grid needs two points an axis)")),
-        false => Ok(()),
+        false => budget.check(format!("the {w}x{h} height map"), &[(w as u64 * h as u64, "texels"), (12, "bytes (decoded + f32 height)")]).map(|_| ()).map_err(|e| e.to_string()),
     };
     let hint = " (a height map is a greyscale PNG, any image, or EXR/HDR)";
-    let img = super::image::decode(path, "the height map", hint, size_ok, MAX_SIDE, 1 << 31)?;
+    let img = super::image::decode(path, root, "the height map", hint, size_ok, MAX_SIDE, 1 << 31)?;
     let w = img.width();
     let heights = from_dynamic(img);
     if let Some(i) = heights.values.iter().position(|v| !v.is_finite()) {

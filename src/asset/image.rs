@@ -8,7 +8,7 @@ use std::path::Path;
 
 use image::{DynamicImage, ImageDecoder, ImageReader, Limits};
 
-use super::AssetError;
+use super::{AssetError, AssetRoot};
 
 /// The texel data of a [`TexelImage`], always four channels.
 #[derive(Clone, Debug, PartialEq)]
@@ -52,11 +52,16 @@ const MAX_ALLOC: u64 = 1 << 30;
 
 /// Decodes `path`, refusing images wider or taller than `max_dim` (the device's limit).
 pub fn load(path: &Path, max_dim: u32) -> Result<TexelImage, AssetError> {
+    load_in(path, max_dim, &AssetRoot::anywhere())
+}
+
+/// As [`load`], opening `path` through `root`'s policy.
+pub(crate) fn load_in(path: &Path, max_dim: u32, root: &AssetRoot) -> Result<TexelImage, AssetError> {
     let size_ok = |w: u32, h: u32| match w == 0 || h == 0 || w > max_dim || h > max_dim {
         true => Err(format!("the image is {w}x{h}; textures must be 1..={max_dim} on each side on this device")),
         false => Ok(()),
     };
-    let img = decode(path, "texture", "", size_ok, max_dim, MAX_ALLOC)?;
+    let img = decode(path, root, "texture", "", size_ok, max_dim, MAX_ALLOC)?;
     Ok(from_dynamic(img))
 }
 
@@ -64,10 +69,29 @@ pub fn load(path: &Path, max_dim: u32) -> Result<TexelImage, AssetError> {
 /// decoded and the decoder limited to `max_side` a side and `max_alloc` bytes, so an absurd
 /// size or a decompression bomb is an error naming the file, not an abort. `hint` follows
 /// "not a readable image" when the file is not one.
-pub(crate) fn decode(path: &Path, what: &str, hint: &str, size_ok: impl FnOnce(u32, u32) -> Result<(), String>, max_side: u32, max_alloc: u64) -> Result<DynamicImage, AssetError> {
+pub(crate) fn decode(
+    path: &Path,
+    root: &AssetRoot,
+    what: &str,
+    hint: &str,
+    size_ok: impl FnOnce(u32, u32) -> Result<(), String>,
+    max_side: u32,
+    max_alloc: u64,
+) -> Result<DynamicImage, AssetError> {
     let err = |m: String| AssetError::new(path, None, m);
-    let mut decoder = ImageReader::open(path)
-        .map_err(|e| err(format!("cannot read {what}: {e}")))?
+    let file = root.open(path).map_err(|e| err(format!("cannot read {what}: {e}")))?;
+    let size_ok = |w: u32, h: u32| {
+        size_ok(w, h)?;
+        // Decoded (up to 16 bytes a texel, f32 RGBA) and widened to four channels (16 more).
+        let what = format!("the {w}x{h} image");
+        root.budget.check(what, &[(w as u64 * h as u64, "texels"), (32, "bytes (decoded and widened to RGBA)")]).map(|_| ()).map_err(|e| e.to_string())
+    };
+    let mut reader = ImageReader::new(std::io::BufReader::new(file));
+    // The format is told by the content, as a renamed file deserves; the name is the fallback.
+    if let Ok(f) = image::ImageFormat::from_path(path) {
+        reader.set_format(f);
+    }
+    let mut decoder = reader
         .with_guessed_format()
         .map_err(|e| err(format!("cannot read {what}: {e}")))?
         .into_decoder()

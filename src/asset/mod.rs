@@ -2,13 +2,18 @@
 //! ([`image`]), each read with errors that name the file and line.
 
 mod atomic;
+pub mod budget;
 mod error;
 pub mod heightmap;
 pub mod image;
 pub mod mtl;
 pub mod obj;
+mod outputs;
 mod paths;
 
 pub use atomic::write_atomic;
+pub use budget::{BudgetError, MemoryBudget};
 pub use error::AssetError;
-pub(crate) use paths::AssetRoot;
+pub use outputs::{OutputError, Outputs};
+pub use paths::ReadLog;
+pub(crate) use paths::{open_regular, unreadable, AssetRoot};

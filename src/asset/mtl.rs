@@ -42,7 +42,8 @@ impl MapKind {
             "map_ke" => Self::Ke,
             "map_ns" => Self::Ns,
             "map_d" => Self::D,
-            "map_bump" | "bump" => Self::Bump,
+            // map_height is what exporters write for a height (parallax) map: the bump field.
+            "map_bump" | "bump" | "map_height" => Self::Bump,
             "norm" => Self::Norm,
             "disp" => Self::Disp,
             "refl" => Self::Refl,
@@ -250,6 +251,7 @@ pub fn parse(path: &Path, text: &str, root: &AssetRoot) -> Result<Vec<MtlMateria
     let base = path.parent().unwrap_or(Path::new(""));
     let mut out: Vec<MtlMaterial> = Vec::new();
     let mut tr = None;
+    let mut unknown: Vec<String> = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let cx = Ctx { path, line: i + 1 };
         let line = raw.split('#').next().unwrap_or("").trim();
@@ -301,8 +303,13 @@ pub fn parse(path: &Path, text: &str, root: &AssetRoot) -> Result<Vec<MtlMateria
                     m.maps.retain(|x| x.kind != kind || (kind == MapKind::Refl && ty(&x.options) != ty(&options)));
                     m.maps.push(TextureMap { kind, file: file.replace('\\', "/"), path, options, line: i + 1 });
                 }
-                // PBR extensions (Pr, Pm, ...), Tf, sharpness and friends are not used.
-                None => log::debug!("{}:{}: ignoring `{key}`", path.display(), i + 1),
+                None if KNOWN_UNUSED.iter().any(|k| k.eq_ignore_ascii_case(key)) => log::debug!("{}:{}: `{key}` is not used", path.display(), i + 1),
+                None => {
+                    if !unknown.iter().any(|k: &String| k == key) {
+                        log::warn!("{}:{}: unknown MTL statement `{key}`, ignored (warned once a file)", path.display(), i + 1);
+                        unknown.push(key.to_string());
+                    }
+                }
             },
         }
     }
@@ -314,6 +321,11 @@ pub fn parse(path: &Path, text: &str, root: &AssetRoot) -> Result<Vec<MtlMateria
     }
     Ok(out)
 }
+
+/// Statements of the MTL format and its PBR extension that are read past without a warning:
+/// real exporters write them, and ashlar's Blinn-Phong model has no use for them. Any other
+/// statement is warned about once a file (the README's table lists every statement).
+const KNOWN_UNUSED: [&str; 14] = ["Tf", "sharpness", "Pr", "Pm", "Ps", "Pc", "Pcr", "aniso", "anisor", "map_Pr", "map_Pm", "map_Ps", "map_aat", "decal"];
 
 /// How many arguments an option takes: (at least, at most).
 fn arity(opt: &str) -> Option<(usize, usize)> {
@@ -395,7 +407,7 @@ fn parse_map(cx: &Ctx, key: &str, rest: &str) -> Result<(String, TextureOptions)
 
 /// Loads an MTL file; `Ok(None)` when it does not exist (the caller warns and uses grey).
 pub fn load(path: &Path, root: &AssetRoot) -> Result<Option<Vec<MtlMaterial>>, AssetError> {
-    match std::fs::read(path) {
+    match root.read(path) {
         Ok(bytes) => parse(path, &String::from_utf8_lossy(&bytes), root).map(Some),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(AssetError::new(path, None, format!("cannot read MTL file: {e}"))),
@@ -407,8 +419,16 @@ mod tests {
     use super::*;
 
     fn parse_str(text: &str) -> Result<Vec<MtlMaterial>, AssetError> {
-        let root = AssetRoot { dir: PathBuf::from("m"), allow_outside: false };
+        let root = AssetRoot::confined("m");
         parse(Path::new("m/t.mtl"), text, &root)
+    }
+
+    #[test]
+    fn map_height_is_the_bump_field_and_unknown_statements_do_not_fail() {
+        let m = parse_str("newmtl a\nmap_height h.png\nPr 0.5\nmade_up 1 2 3\nmade_up 4\nKd 1 0 0\n").unwrap();
+        assert_eq!(m[0].maps.len(), 1);
+        assert_eq!((m[0].maps[0].kind, m[0].maps[0].file.as_str()), (MapKind::Bump, "h.png"));
+        assert_eq!(m[0].kd, Some([1.0, 0.0, 0.0]), "statements after unknown ones still apply");
     }
 
     #[test]

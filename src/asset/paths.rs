@@ -1,6 +1,12 @@
-//! Resolving file names found inside model files, and refusing ones that leave the model's
-//! folder, so that a scene or OBJ cannot make the renderer read arbitrary files.
+//! The one path policy: resolving file names found inside model files, refusing ones that
+//! leave the model's folder, and opening every file a command reads.
+//!
+//! A name is checked twice: lexically when it is resolved (so the error names the key), and
+//! again on the opened handle ([`AssetRoot::open`]), because a link can be swapped between the
+//! two. What is decoded is always what was checked: the handle, never the name again.
 
+use std::fs::File;
+use std::io;
 use std::path::{Component, Path, PathBuf};
 
 /// Where referenced files may live.
@@ -10,11 +16,55 @@ pub struct AssetRoot {
     pub dir: PathBuf,
     /// `--allow-outside-assets`: accept absolute paths and `..` that escape `dir`.
     pub allow_outside: bool,
+    /// Where every file opened through this root is noted, when a command asked.
+    pub log: Option<ReadLog>,
+    /// What decoding a file found here may allocate.
+    pub budget: super::MemoryBudget,
+}
+
+/// The files a load opened, so a command can refuse to write over any of them.
+#[derive(Clone, Debug, Default)]
+pub struct ReadLog(std::sync::Arc<std::sync::Mutex<Vec<PathBuf>>>);
+
+impl ReadLog {
+    /// An empty log.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Notes that `path` was read.
+    pub fn note(&self, path: &Path) {
+        if let Ok(mut v) = self.0.lock() {
+            v.push(path.to_path_buf());
+        }
+    }
+
+    /// Every file noted, in the order read (repeats included).
+    pub fn files(&self) -> Vec<PathBuf> {
+        self.0.lock().map(|v| v.clone()).unwrap_or_default()
+    }
 }
 
 impl AssetRoot {
-    pub fn of_file(file: &Path, allow_outside: bool) -> Self {
-        Self { dir: file.parent().map(Path::to_path_buf).unwrap_or_default(), allow_outside }
+    /// No confinement: for files a person or host named themselves.
+    pub fn anywhere() -> Self {
+        Self { dir: PathBuf::new(), allow_outside: true, log: None, budget: super::MemoryBudget::UNLIMITED }
+    }
+
+    /// Files under `dir` only.
+    pub fn confined(dir: impl Into<PathBuf>) -> Self {
+        Self { dir: dir.into(), allow_outside: false, log: None, budget: super::MemoryBudget::UNLIMITED }
+    }
+
+    /// The folder of `file`, confined unless `options` allow outside files, noting reads and
+    /// budgeting decodes as `options` say.
+    pub fn of_file(file: &Path, options: &super::obj::ObjOptions) -> Self {
+        Self {
+            dir: file.parent().map(Path::to_path_buf).unwrap_or_default(),
+            allow_outside: options.allow_outside_assets,
+            log: options.reads.clone(),
+            budget: options.budget,
+        }
     }
 
     /// Resolves `name` (as written in a file in `base`, which is inside `dir`). Windows `\`
@@ -52,6 +102,96 @@ impl AssetRoot {
     }
 }
 
+impl AssetRoot {
+    /// Opens `path` (a regular file) and checks the opened handle, not the name, against the
+    /// root: a link swapped after [`AssetRoot::resolve`] cannot redirect the read.
+    pub fn open(&self, path: &Path) -> io::Result<File> {
+        let file = open_regular(path)?;
+        if let Some(log) = &self.log {
+            log.note(path);
+        }
+        if self.allow_outside {
+            return Ok(file);
+        }
+        let real = real_path(&file, path)?;
+        let root = match self.dir.as_os_str().is_empty() {
+            true => Path::new(".").canonicalize()?,
+            false => self.dir.canonicalize()?,
+        };
+        if !real.starts_with(&root) {
+            return Err(io::Error::new(
+                io::ErrorKind::PermissionDenied,
+                format!("it resolves to {}, outside the model's folder {} (allow with --allow-outside-assets)", real.display(), root.display()),
+            ));
+        }
+        Ok(file)
+    }
+
+    /// Reads the whole of `path` through [`AssetRoot::open`].
+    pub fn read(&self, path: &Path) -> io::Result<Vec<u8>> {
+        use io::Read;
+        let mut file = self.open(path)?;
+        let mut bytes = Vec::with_capacity(file.metadata().map_or(0, |m| m.len() as usize));
+        file.read_to_end(&mut bytes)?;
+        Ok(bytes)
+    }
+}
+
+/// Opens `path` for reading, refusing anything but a regular file. The open does not block,
+/// so a FIFO in a file's place is refused rather than waited on.
+pub fn open_regular(path: &Path) -> io::Result<File> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        // O_NONBLOCK changes nothing for a regular file's reads; it only keeps a FIFO's open
+        // from waiting for a writer.
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = options.open(path)?;
+    let meta = file.metadata()?;
+    if !meta.is_file() {
+        let kind = if meta.is_dir() { "a folder" } else { "not a regular file (a FIFO, socket or device)" };
+        return Err(io::Error::new(io::ErrorKind::InvalidInput, format!("it is {kind}; expected a file")));
+    }
+    Ok(file)
+}
+
+/// Why `path` cannot be read as a file: "not found", "is a folder; …", or `None` when it is a
+/// regular file.
+pub fn unreadable(path: &Path) -> Option<String> {
+    match std::fs::metadata(path) {
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Some("not found".into()),
+        Err(e) => Some(format!("cannot be read ({e})")),
+        Ok(m) if m.is_dir() => Some("is a folder; expected a file".into()),
+        Ok(m) if !m.is_file() => Some("is not a regular file (a FIFO, socket or device); expected a file".into()),
+        Ok(_) => None,
+    }
+}
+
+/// Where the opened `file` really is. Linux names the handle's own path; elsewhere the name is
+/// resolved and must still be the same file as the handle.
+fn real_path(file: &File, path: &Path) -> io::Result<PathBuf> {
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::fd::AsRawFd;
+        if let Ok(p) = std::fs::read_link(format!("/proc/self/fd/{}", file.as_raw_fd())) {
+            return Ok(p);
+        }
+    }
+    let real = path.canonicalize()?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        let (a, b) = (std::fs::metadata(&real)?, file.metadata()?);
+        if (a.dev(), a.ino()) != (b.dev(), b.ino()) {
+            return Err(io::Error::other("the file changed while it was being opened"));
+        }
+    }
+    Ok(real)
+}
+
 /// Lexically: does `path` (which starts with `root`) climb out of `root`?
 fn escapes(root: &Path, path: &Path) -> bool {
     let Ok(rest) = path.strip_prefix(root) else { return true };
@@ -78,7 +218,7 @@ mod tests {
 
     #[test]
     fn inside_outside() {
-        let root = AssetRoot { dir: PathBuf::from("models/a"), allow_outside: false };
+        let root = AssetRoot::confined("models/a");
         let base = Path::new("models/a");
         assert_eq!(root.resolve(base, "tex\\brick.gif").unwrap(), PathBuf::from("models/a/tex/brick.gif"));
         assert!(root.resolve(base, "sub/../x.png").is_ok());
@@ -98,11 +238,15 @@ mod tests {
         std::fs::write(model.join("inside.png"), b"fine").unwrap();
         std::os::unix::fs::symlink(outside.join("secret.png"), model.join("link.png")).unwrap();
         std::os::unix::fs::symlink(model.join("inside.png"), model.join("alias.png")).unwrap();
-        let root = AssetRoot { dir: model.clone(), allow_outside: false };
+        let root = AssetRoot::confined(model.clone());
         let e = root.resolve(&model, "link.png").unwrap_err();
         assert!(e.contains("symbolic link") && e.contains("secret.png"), "{e}");
         assert!(root.resolve(&model, "alias.png").is_ok(), "a link within the folder is fine");
-        assert!(AssetRoot { allow_outside: true, ..root }.resolve(&model, "link.png").is_ok());
+        assert!(AssetRoot { allow_outside: true, ..root.clone() }.resolve(&model, "link.png").is_ok());
+        // The handle is checked too: what resolve passed is refused if it now leads outside.
+        assert!(root.open(&model.join("alias.png")).is_ok());
+        let e = root.open(&model.join("link.png")).unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::PermissionDenied, "{e}");
         let _ = std::fs::remove_dir_all(outside.parent().unwrap());
     }
 

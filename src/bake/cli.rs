@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use super::{bake, unwrap, BakeError, BakeOptions, Baked, MAX_SIZE};
 use crate::asset::obj::ObjOptions;
-use crate::asset::write_atomic;
+use crate::asset::{Outputs, ReadLog};
 use crate::model::obj_write::{obj_text, ObjWrite};
 use crate::model::{load_mesh, Mesh, NormalSpace, TangentMethod};
 use crate::{Error, Result};
@@ -50,6 +50,9 @@ pub struct BakeNormalsArgs {
     /// the first triangle to claim a texel keeps it, and the count is printed
     #[arg(long)]
     pub allow_overlap: bool,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub memory: crate::MemoryArgs,
 }
 
 fn parse_space(s: &str) -> std::result::Result<NormalSpace, String> {
@@ -85,10 +88,33 @@ pub fn run(args: &BakeNormalsArgs) -> Result<()> {
     if args.output.extension().is_none_or(|e| !e.eq_ignore_ascii_case("png")) {
         return Err(Error::Usage(format!("{}: the normal map is written as PNG; name it .png", args.output.display())));
     }
+    super::check_options(&options).map_err(|e| Error::Usage(e.to_string()))?;
+    // 32 bytes a texel for the bake's samples and normals, copied once more by dilation.
+    let budget = args.memory.budget()?;
+    let side = args.size as u64;
+    budget.check(format!("--size {}", args.size), &[(side * side, "texels"), (64, "bytes (32, twice for dilation)")])?;
+    // Outputs (the map and the unwrap OBJ) are refused before any work if they are inputs,
+    // and land together only when the bake has succeeded.
+    let mut outputs = Outputs::new();
+    outputs.reads(&args.high);
+    outputs.reads(&args.low);
+    outputs.check(&args.output)?;
+    if let Some(u) = &args.unwrap {
+        outputs.check(u)?;
+        if u == &args.output || (u.exists() && same_file(u, &args.output)) {
+            return Err(Error::Usage(format!("--unwrap {} and -o name the same file; the unwrap is an OBJ, the map a PNG", u.display())));
+        }
+    }
     let t = Instant::now();
-    let obj = ObjOptions::default();
+    let reads = ReadLog::new();
+    let obj = ObjOptions { reads: Some(reads.clone()), budget, ..Default::default() };
     let high = load_mesh(&args.high, &obj)?;
     let mut low = load_mesh(&args.low, &obj)?;
+    outputs.reads_all(reads.files().iter());
+    outputs.check(&args.output)?;
+    if let Some(u) = &args.unwrap {
+        outputs.check(u)?;
+    }
     if high.triangle_count() == 0 {
         return Err(named(&args.high, "the mesh has no triangles"));
     }
@@ -100,8 +126,8 @@ pub fn run(args: &BakeNormalsArgs) -> Result<()> {
         (Some(_), true) => return Err(named(&args.low, "the mesh already has texture coordinates; drop --unwrap to bake on its layout")),
         (Some(path), false) => {
             low = unwrap::unwrap(&low, args.size).map_err(|e| named(&args.low, e))?;
-            write_obj(path, &low)?;
-            eprintln!("unwrap: {} triangles laid out one per half grid cell; wrote {}", low.triangle_count(), path.display());
+            write_obj(&mut outputs, path, &low)?;
+            eprintln!("unwrap: {} triangles laid out one per half grid cell (written with the map)", low.triangle_count());
         }
         (None, false) => return Err(named(&args.low, BakeError::NoUvs)),
         (None, true) => {}
@@ -138,8 +164,10 @@ pub fn run(args: &BakeNormalsArgs) -> Result<()> {
             baked.max_distance
         )));
     }
-    write_png(&args.output, &baked)?;
-    eprintln!("wrote {}", args.output.display());
+    write_png(&mut outputs, &args.output, &baked)?;
+    for p in outputs.commit()? {
+        eprintln!("wrote {}", p.display());
+    }
     Ok(())
 }
 
@@ -178,18 +206,24 @@ fn report(b: &Baked, load: f64) {
     println!("no hit: {} texels", b.no_hit);
 }
 
-fn write_png(path: &Path, b: &Baked) -> Result<()> {
+fn same_file(a: &Path, b: &Path) -> bool {
+    let mut o = Outputs::new();
+    o.reads(a);
+    o.check(b).is_err()
+}
+
+fn write_png(outputs: &mut Outputs, path: &Path, b: &Baked) -> Result<()> {
     let io = |source| Error::Io { path: path.to_path_buf(), source };
     let mut bytes = Vec::new();
     let encoder = image::codecs::png::PngEncoder::new(&mut bytes);
     image::ImageEncoder::write_image(encoder, &b.rgb8(), b.size, b.size, image::ExtendedColorType::Rgb8).map_err(|e| io(std::io::Error::other(e)))?;
-    write_atomic(path, &bytes).map_err(io)
+    Ok(outputs.stage(path, &bytes)?)
 }
 
 /// LOW with its new UVs, welded by position (so other tools see one surface), without
 /// materials: the layout is what matters here, and LOW's MTL still applies by hand.
-fn write_obj(path: &Path, mesh: &Mesh) -> Result<()> {
+fn write_obj(outputs: &mut Outputs, path: &Path, mesh: &Mesh) -> Result<()> {
     let header = "# ashlar bake-normals --unwrap: one triangle per half grid cell\n";
     let text = obj_text(mesh, &ObjWrite { header, texcoords: true, normals: true, weld_positions: true, ..Default::default() });
-    write_atomic(path, text.as_bytes()).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+    Ok(outputs.stage(path, text.as_bytes())?)
 }

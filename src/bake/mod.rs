@@ -141,6 +141,21 @@ pub fn default_distance(high: &Mesh, low: &Mesh) -> f64 {
 
 /// Checks the options and meshes before any work.
 fn check(high: &Mesh, low: &Mesh, o: &BakeOptions) -> Result<(), BakeError> {
+    check_options(o)?;
+    if high.triangle_count() == 0 {
+        return Err(BakeError::NoTriangles("high"));
+    }
+    if low.triangle_count() == 0 {
+        return Err(BakeError::NoTriangles("low"));
+    }
+    if low.texcoords.is_none() {
+        return Err(BakeError::NoUvs);
+    }
+    Ok(())
+}
+
+/// Checks the options alone, so a command can refuse them before loading any mesh.
+pub(crate) fn check_options(o: &BakeOptions) -> Result<(), BakeError> {
     if o.size == 0 || o.size > MAX_SIZE {
         return Err(BakeError::Option(format!("--size must be 1..={MAX_SIZE}, got {}", o.size)));
     }
@@ -151,15 +166,6 @@ fn check(high: &Mesh, low: &Mesh, o: &BakeOptions) -> Result<(), BakeError> {
         if !(d.is_finite() && d > 0.0) {
             return Err(BakeError::Option(format!("--max-distance must be a finite number above 0, got {d}")));
         }
-    }
-    if high.triangle_count() == 0 {
-        return Err(BakeError::NoTriangles("high"));
-    }
-    if low.triangle_count() == 0 {
-        return Err(BakeError::NoTriangles("low"));
-    }
-    if low.texcoords.is_none() {
-        return Err(BakeError::NoUvs);
     }
     Ok(())
 }

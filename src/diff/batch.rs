@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use image::RgbImage;
 
-use super::{compare, load, DiffError, DiffOptions, Report};
+use super::{compare, load_with, DiffError, DiffOptions, Report};
 
 /// One image's outcome in a folder comparison.
 pub struct Entry {
@@ -15,9 +15,15 @@ pub struct Entry {
     pub name: String,
     /// The comparison's report, or why the pair could not be compared.
     pub result: Result<Report, DiffError>,
-    /// The decoded expected and actual images (alpha composited), when both loaded.
-    pub images: Option<(RgbImage, RgbImage)>,
+    /// Thumbnails (base64 PNG) of the expected, diff and actual images, when the pair was
+    /// compared. The full-size images are handed to the caller as each pair is done and not
+    /// kept, so a folder of any length holds one decoded pair at a time.
+    pub thumbs: Option<[String; 3]>,
 }
+
+/// What a folder comparison hands over per compared pair: its name and its expected, diff
+/// and actual images, which are dropped when the call returns.
+pub type PairSink<'a> = dyn FnMut(&str, [&RgbImage; 3]) -> Result<(), crate::asset::OutputError> + 'a;
 
 impl Entry {
     /// 0 pass, 1 fail, 2 unusable.
@@ -81,7 +87,8 @@ fn images(dir: &Path) -> Result<Vec<String>, DiffError> {
 }
 
 /// Compares every image named in either folder; one missing on a side is unusable (2).
-pub fn run(expected: &Path, actual: &Path, options: &DiffOptions) -> Result<Vec<Entry>, DiffError> {
+/// `sink` receives each compared pair's images (to write them beside a report).
+pub fn run(expected: &Path, actual: &Path, options: &DiffOptions, sink: &mut PairSink) -> Result<Vec<Entry>, crate::Error> {
     let mut names = images(expected)?;
     names.extend(images(actual)?);
     names.sort();
@@ -94,13 +101,22 @@ pub fn run(expected: &Path, actual: &Path, options: &DiffOptions) -> Result<Vec<
             let missing: PathBuf = if e.exists() { a.clone() } else { e.clone() };
             Err(DiffError::Unusable { path: missing, message: "no image of this name on this side".into() })
         } else {
-            load(&e, options.background).and_then(|ei| Ok((ei, load(&a, options.background)?)))
+            load_with(&e, options).and_then(|ei| Ok((ei, load_with(&a, options)?)))
         };
-        let (result, images) = match loaded {
-            Ok((ei, ai)) => (compare(&ei, &ai, options), Some((ei, ai))),
+        let (result, thumbs) = match loaded {
+            Ok((ei, ai)) => match compare(&ei, &ai, options) {
+                Ok(mut r) => {
+                    let imgs = [&ei, &r.diff_image, &ai];
+                    sink(&name, imgs)?;
+                    let thumbs = imgs.map(super::report::thumbnail);
+                    r.diff_image = RgbImage::new(0, 0);
+                    (Ok(r), Some(thumbs))
+                }
+                Err(e) => (Err(e), None),
+            },
             Err(err) => (Err(err), None),
         };
-        out.push(Entry { name, result, images });
+        out.push(Entry { name, result, thumbs });
     }
     order(&mut out);
     Ok(out)

@@ -3,9 +3,8 @@
 use std::path::PathBuf;
 
 use super::{batch, report};
-use super::output::{json, triptych, write_png};
-use super::{compare, load, defaults, DiffOptions, Metric};
-use crate::asset::write_atomic;
+use super::output::{json, png_bytes, triptych};
+use super::{compare, defaults, load_with, DiffOptions, Metric};
 use crate::{Error, Result};
 
 /// The arguments of `ashlar diff`.
@@ -37,6 +36,9 @@ pub struct DiffArgs {
     /// Write expected | diff | actual side by side
     #[arg(long, value_name = "OUT.png")]
     pub triptych: Option<PathBuf>,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub memory: crate::MemoryArgs,
 }
 
 /// The comparison options shared with `render --reference`.
@@ -82,6 +84,7 @@ impl CompareArgs {
             ppd: self.ppd,
             background: self.background,
             resize: self.resize,
+            budget: crate::asset::MemoryBudget::UNLIMITED,
         }
     }
 }
@@ -103,12 +106,45 @@ fn io(path: &std::path::Path) -> impl Fn(std::io::Error) -> Error + '_ {
     move |source| Error::Io { path: path.to_path_buf(), source }
 }
 
+/// Refuses, before any work, flags that would be ignored or misread, and any output that is
+/// one of the images compared (in `--dir` mode, any file of either folder).
+fn check_outputs(args: &DiffArgs) -> Result<crate::asset::Outputs> {
+    if let Some(r) = &args.report {
+        if !args.dir {
+            return Err(Error::Usage(format!("--report {}: a report is for folder comparisons; add --dir", r.display())));
+        }
+        let ext = r.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        if !matches!(ext.as_deref(), Some("html" | "htm" | "json")) {
+            return Err(Error::Usage(format!("--report {}: the report is HTML or JSON, told by its extension; name it .html or .json", r.display())));
+        }
+    }
+    let mut outputs = crate::asset::Outputs::new();
+    for p in &args.paths {
+        match (args.dir, std::fs::read_dir(p)) {
+            (true, Ok(list)) => outputs.reads_all(list.flatten().map(|e| e.path()).collect::<Vec<_>>().iter()),
+            _ => outputs.reads(p),
+        }
+    }
+    let named = [&args.report, &args.junit, &args.diff_image, &args.triptych];
+    for p in named.into_iter().flatten() {
+        outputs.check(p)?;
+    }
+    Ok(outputs)
+}
+
 /// Runs the command; the value is the exit code (0 pass, 1 fail); unusable input is an `Err`.
 pub fn run(args: &DiffArgs) -> Result<i32> {
-    let options = args.options.options();
+    let mut options = args.options.options();
+    options.budget = args.memory.budget()?;
     let (expected, actual) = (&args.paths[0], &args.paths[1]);
+    let outputs = check_outputs(args)?;
     if args.dir {
-        let entries = batch::run(expected, actual, &options)?;
+        let mut outputs = outputs;
+        let report_path = args.report.clone();
+        let entries = batch::run(expected, actual, &options, &mut |name, imgs| match &report_path {
+            Some(r) => report::stage_images(&mut outputs, r, name, imgs),
+            None => Ok(()),
+        })?;
         for e in &entries {
             match &e.result {
                 Ok(r) => println!("{}: {}", e.name, r.line()),
@@ -116,31 +152,33 @@ pub fn run(args: &DiffArgs) -> Result<i32> {
             }
         }
         if let Some(report) = &args.report {
-            report::write_images(report, &entries).map_err(io(report))?;
             let text = if report.extension().is_some_and(|x| x.eq_ignore_ascii_case("json")) {
                 serde_json::to_string_pretty(&report::json_report(&entries, expected, actual, Some(report))).expect("json")
             } else {
                 report::html_report(&entries, report)
             };
-            write_atomic(report, text.as_bytes()).map_err(io(report))?;
+            outputs.stage(report, text.as_bytes())?;
         }
         if let Some(junit) = &args.junit {
-            write_atomic(junit, report::junit(&entries).as_bytes()).map_err(io(junit))?;
+            outputs.stage(junit, report::junit(&entries).as_bytes())?;
         }
+        outputs.commit()?;
         let s = batch::summary(&entries);
         eprintln!("{} failed, {} passed, {} unusable of {}", s.failed, s.passed, s.unusable, s.total);
         let worst = entries.iter().map(batch::Entry::code).max().unwrap_or(0);
         return Ok(worst);
     }
-    let e = load(expected, options.background)?;
-    let a = load(actual, options.background)?;
+    let e = load_with(expected, &options)?;
+    let a = load_with(actual, &options)?;
     let report = compare(&e, &a, &options)?;
+    let mut outputs = outputs;
     if let Some(p) = &args.diff_image {
-        write_png(p, &report.diff_image).map_err(io(p))?;
+        outputs.stage(p, &png_bytes(&report.diff_image).map_err(io(p))?)?;
     }
     if let Some(p) = &args.triptych {
-        write_png(p, &triptych(&e, &report.diff_image, &a)).map_err(io(p))?;
+        outputs.stage(p, &png_bytes(&triptych(&e, &report.diff_image, &a)).map_err(io(p))?)?;
     }
+    outputs.commit()?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&json(&report, expected, actual)).expect("json"));
     } else {

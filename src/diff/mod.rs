@@ -17,8 +17,8 @@ use image::RgbImage;
 use serde::Serialize;
 
 pub use batch::{run as compare_dirs, summary, Entry, Summary};
-pub use report::{html_report, images_dir, json_report, junit, write_images};
-pub use load::{composite, load};
+pub use report::{html_report, images_dir, json_report, junit, stage_images};
+pub use load::{composite, load, load_with};
 pub use metrics::{abs, flip, fuzzy, ssim, vtk_ssim, AbsFigures, FlipFigures, FuzzyFigures, SsimFigures};
 pub use vtk_ssim::VtkSsim;
 pub use output::{heat, json as report_json, png_bytes, triptych, write_png};
@@ -93,6 +93,8 @@ pub struct DiffOptions {
     pub background: [u8; 3],
     /// Resize ACTUAL to EXPECTED's size instead of refusing different sizes.
     pub resize: bool,
+    /// What decoding and comparing one pair may allocate (see [`load::BYTES_PER_PIXEL`]).
+    pub budget: crate::asset::MemoryBudget,
 }
 
 impl Default for DiffOptions {
@@ -106,6 +108,7 @@ impl Default for DiffOptions {
             ppd: defaults::PPD,
             background: [0, 0, 0],
             resize: false,
+            budget: crate::asset::MemoryBudget::UNLIMITED,
         }
     }
 }
@@ -287,8 +290,8 @@ pub fn compare(expected: &RgbImage, actual: &RgbImage, options: &DiffOptions) ->
 
 /// Loads and compares two files.
 pub fn compare_files(expected: &Path, actual: &Path, options: &DiffOptions) -> Result<Report, DiffError> {
-    let e = load(expected, options.background)?;
-    let a = load(actual, options.background)?;
+    let e = load_with(expected, options)?;
+    let a = load_with(actual, options)?;
     compare(&e, &a, options)
 }
 

@@ -21,9 +21,18 @@ fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
-/// A file-name-safe stem for an entry's images.
+/// A file-name-safe stem for an entry's images, one to one: ASCII letters, digits, `-` and
+/// `.` stay, every other byte (`_` included) becomes `_` and two hex digits, so `a b.png`,
+/// `a_b.png` and `a+b.png` keep three different stems.
 fn stem(name: &str) -> String {
-    name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' { c } else { '_' }).collect()
+    let mut out = String::with_capacity(name.len());
+    for b in name.bytes() {
+        match b {
+            b'a'..=b'z' | b'A'..=b'Z' | b'0'..=b'9' | b'-' | b'.' => out.push(b as char),
+            _ => out.push_str(&format!("_{b:02x}")),
+        }
+    }
+    out
 }
 
 /// The folder the full-size images go in, beside `report`: `<report stem>-images`.
@@ -32,37 +41,30 @@ pub fn images_dir(report: &Path) -> PathBuf {
     report.with_file_name(format!("{s}-images"))
 }
 
-/// The three full-size images of an entry, relative to the report's folder:
+/// The three full-size images of entry `name`, relative to the report's folder:
 /// (expected, diff, actual).
-fn relative(report: &Path, e: &Entry) -> [String; 3] {
+fn relative(report: &Path, name: &str) -> [String; 3] {
     let dir = images_dir(report).file_name().map(|d| d.to_string_lossy().into_owned()).unwrap_or_default();
-    let s = stem(&e.name);
+    let s = stem(name);
     ["expected", "diff", "actual"].map(|k| format!("{dir}/{s}.{k}.png"))
 }
 
-fn images(e: &Entry) -> Option<[&RgbImage; 3]> {
-    match (&e.images, &e.result) {
-        (Some((ex, ac)), Ok(r)) => Some([ex, &r.diff_image, ac]),
-        _ => None,
-    }
-}
-
-/// Writes every entry's expected, diff and actual image, full size, into [`images_dir`].
-pub fn write_images(report: &Path, entries: &[Entry]) -> std::io::Result<()> {
+/// Stages one entry's expected, diff and actual image, full size, into [`images_dir`], as
+/// the folder comparison hands them over.
+pub fn stage_images(outputs: &mut crate::asset::Outputs, report: &Path, name: &str, imgs: [&RgbImage; 3]) -> Result<(), crate::asset::OutputError> {
     let dir = images_dir(report);
-    std::fs::create_dir_all(&dir)?;
-    for e in entries {
-        if let Some(imgs) = images(e) {
-            for (img, rel) in imgs.iter().zip(relative(report, e)) {
-                let name = Path::new(&rel).file_name().expect("a file name");
-                crate::asset::write_atomic(&dir.join(name), &png_bytes(img)?)?;
-            }
-        }
+    outputs.create_dir(&dir)?;
+    for (img, rel) in imgs.iter().zip(relative(report, name)) {
+        let file = Path::new(&rel).file_name().expect("a file name");
+        let path = dir.join(file);
+        let png = png_bytes(img).map_err(|source| crate::asset::OutputError::Io { path: path.clone(), source })?;
+        outputs.stage(&path, &png)?;
     }
     Ok(())
 }
 
-fn thumbnail(img: &RgbImage) -> String {
+/// A small copy of `img`, as a base64 PNG for the page.
+pub(super) fn thumbnail(img: &RgbImage) -> String {
     let small = if img.width() > THUMB {
         let h = ((img.height() as u64 * THUMB as u64) / img.width() as u64).max(1) as u32;
         image::imageops::resize(img, THUMB, h, image::imageops::FilterType::Triangle)
@@ -84,12 +86,15 @@ pub fn html_report(entries: &[Entry], report: &Path) -> String {
             ),
             Err(err) => ("unusable", escape(&err.to_string())),
         };
-        let thumbs = images(e)
-            .map(|imgs| {
-                imgs.iter()
-                    .zip(relative(report, e))
+        let thumbs = e
+            .thumbs
+            .as_ref()
+            .map(|thumbs| {
+                thumbs
+                    .iter()
+                    .zip(relative(report, &e.name))
                     .zip(["expected", "diff", "actual"])
-                    .map(|((img, href), what)| format!("<a href=\"{}\"><img alt=\"{what}\" title=\"{what}: full size\" src=\"data:image/png;base64,{}\"></a>", escape(&href), thumbnail(img)))
+                    .map(|((b64, href), what)| format!("<a href=\"{}\"><img alt=\"{what}\" title=\"{what}: full size\" src=\"data:image/png;base64,{b64}\"></a>", escape(&href)))
                     .collect::<String>()
             })
             .unwrap_or_default();
@@ -126,8 +131,8 @@ pub fn json_report(entries: &[Entry], expected: &Path, actual: &Path, report: Op
             };
             v["name"] = e.name.clone().into();
             v["overshoot"] = serde_json::json!(if e.overshoot().is_finite() { Some(e.overshoot()) } else { None });
-            if let (Some(report), Some(_)) = (report, images(e)) {
-                let [ex, d, ac] = relative(report, e);
+            if let (Some(report), Some(_)) = (report, &e.thumbs) {
+                let [ex, d, ac] = relative(report, &e.name);
                 v["images"] = serde_json::json!({ "expected": ex, "diff": d, "actual": ac });
             }
             v
@@ -174,4 +179,17 @@ pub fn junit(entries: &[Entry]) -> String {
         f = s.failed,
         u = s.unusable
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn image_names_are_one_to_one() {
+        let names = ["a b.png", "a_b.png", "a+b.png", "a_20b.png", "a\u{e9}.png"];
+        let stems: std::collections::HashSet<String> = names.iter().map(|n| stem(n)).collect();
+        assert_eq!(stems.len(), names.len(), "{stems:?}");
+        assert_eq!(stem("golden-1.png"), "golden-1.png");
+    }
 }

@@ -183,6 +183,70 @@ pub struct Image {
     owned: bool,
 }
 
+/// Checks `desc` against what the device says of its format, type, usage and flags
+/// (`vkGetPhysicalDeviceImageFormatProperties`): extent, levels, layers, samples and
+/// `maxResourceSize`, with the size multiplied out in u128, so an image past them is refused
+/// here, by name, rather than reported by the validation layer or failing as out-of-memory.
+fn check_format_limits(device: &Device, name: &str, desc: &ImageDesc) -> Result<(), GpuError> {
+    // SAFETY: the physical device belongs to the instance the device was made from, and both
+    // outlive this call.
+    let props = unsafe {
+        device.instance.raw.get_physical_device_image_format_properties(
+            device.adapter.raw,
+            desc.format,
+            desc.image_type(),
+            vk::ImageTiling::OPTIMAL,
+            desc.usage,
+            desc.flags(),
+        )
+    }
+    .map_err(|e| GpuError::Unsupported(format!("{name}: this device cannot make {:?} {:?} images with usage {:?} ({e:?})", desc.format, desc.kind, desc.usage)))?;
+    let e = desc.extent;
+    let m = props.max_extent;
+    if e.width > m.width || e.height > m.height || e.depth > m.depth {
+        return Err(GpuError::Unsupported(format!(
+            "{name}: {}x{}x{} exceeds this device's {}x{}x{} for {:?} images",
+            e.width, e.height, e.depth, m.width, m.height, m.depth, desc.format
+        )));
+    }
+    if desc.mip_levels > props.max_mip_levels || desc.layers > props.max_array_layers || !props.sample_counts.contains(desc.samples) {
+        return Err(GpuError::Unsupported(format!(
+            "{name}: {} levels, {} layers at {:?} exceed this device's {} levels, {} layers, {:?} for {:?}",
+            desc.mip_levels, desc.layers, desc.samples, props.max_mip_levels, props.max_array_layers, props.sample_counts, desc.format
+        )));
+    }
+    // The base level's bytes × layers × samples, × 4/3 for a full chain: a lower bound on the
+    // driver's own figure, enough to refuse what cannot fit.
+    let texel = texel_bytes(desc.format) as u128;
+    let base = e.width as u128 * e.height as u128 * e.depth as u128 * texel * desc.layers as u128 * desc.samples.as_raw() as u128;
+    let bytes = if desc.mip_levels > 1 { base * 4 / 3 } else { base };
+    if bytes > props.max_resource_size as u128 {
+        return Err(GpuError::Unsupported(format!(
+            "{name}: {}x{}x{} × {} layers of {:?} is {bytes} bytes, above this device's maxResourceSize of {} bytes",
+            e.width, e.height, e.depth, desc.layers, desc.format, props.max_resource_size
+        )));
+    }
+    Ok(())
+}
+
+/// Bytes per texel of the formats ashlar creates (a lower bound of 1 for any other).
+fn texel_bytes(format: vk::Format) -> u32 {
+    match format {
+        vk::Format::R32G32B32A32_SFLOAT => 16,
+        vk::Format::R16G16B16A16_SFLOAT | vk::Format::D32_SFLOAT_S8_UINT => 8,
+        vk::Format::R8G8B8A8_SRGB
+        | vk::Format::R8G8B8A8_UNORM
+        | vk::Format::B8G8R8A8_SRGB
+        | vk::Format::B8G8R8A8_UNORM
+        | vk::Format::R32_SFLOAT
+        | vk::Format::D32_SFLOAT
+        | vk::Format::D24_UNORM_S8_UINT
+        | vk::Format::X8_D24_UNORM_PACK32 => 4,
+        vk::Format::R16_SFLOAT | vk::Format::D16_UNORM | vk::Format::R8G8_UNORM => 2,
+        _ => 1,
+    }
+}
+
 /// The aspects a format has: depth, depth and stencil, or colour.
 pub fn aspect_of(format: vk::Format) -> vk::ImageAspectFlags {
     match format {
@@ -207,6 +271,7 @@ impl Image {
                 e.width, e.height, e.depth, desc.kind
             )));
         }
+        check_format_limits(device, name, &desc)?;
         let info = vk::ImageCreateInfo::default()
             .flags(desc.flags())
             .image_type(desc.image_type())

@@ -26,7 +26,7 @@ impl PipelineCache {
         let uuid: String = device.adapter.properties.pipeline_cache_uuid.iter().map(|b| format!("{b:02x}")).collect();
         let path = dir.map(|d| d.join(format!("pipelines-{uuid}.bin")));
         // The driver checks the header (vendor, device, UUID) and ignores data that does not fit.
-        let data = path.as_ref().and_then(|p| std::fs::read(p).ok()).unwrap_or_default();
+        let data = path.as_deref().map(read_cache).unwrap_or_default();
         let info = vk::PipelineCacheCreateInfo::default().initial_data(&data);
         // SAFETY: a valid device; the driver checks the initial data's header and rejects what does not fit.
         let raw = match unsafe { device.raw.create_pipeline_cache(&info, None) } {
@@ -59,6 +59,42 @@ impl PipelineCache {
         if let Err(e) = result {
             let _ = std::fs::remove_file(&tmp);
             log::warn!("saving pipeline cache to {}: {e}", path.display());
+        }
+    }
+}
+
+/// The largest pipeline cache file read; lavapipe's for every permutation is a few MB.
+pub const MAX_CACHE_BYTES: u64 = 256 << 20;
+
+/// The cache file's bytes, or none (a miss, with a warning) when it is not a regular file or is
+/// larger than [`MAX_CACHE_BYTES`]: a cache is an optimisation, never a reason to hang or to
+/// read gigabytes.
+fn read_cache(path: &std::path::Path) -> Vec<u8> {
+    use std::io::Read;
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        // Not blocking on a FIFO in the cache's place.
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let Ok(mut file) = options.open(path) else { return Vec::new() };
+    let meta = match file.metadata() {
+        Ok(m) if m.is_file() && m.len() <= MAX_CACHE_BYTES => m,
+        Ok(m) => {
+            let why = if m.is_file() { format!("it is {} bytes, above the {MAX_CACHE_BYTES}-byte cap", m.len()) } else { "it is not a regular file".into() };
+            log::warn!("ignoring the pipeline cache {}: {why}", path.display());
+            return Vec::new();
+        }
+        Err(_) => return Vec::new(),
+    };
+    let mut data = Vec::with_capacity(meta.len() as usize);
+    match file.by_ref().take(MAX_CACHE_BYTES).read_to_end(&mut data) {
+        Ok(_) => data,
+        Err(e) => {
+            log::warn!("ignoring the pipeline cache {}: {e}", path.display());
+            Vec::new()
         }
     }
 }

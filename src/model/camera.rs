@@ -27,17 +27,24 @@ const THREE_QUARTER: Vec3 = Vec3::new(0.6, 0.5, 0.8);
 impl Camera {
     /// Frames `bounds` from a 3/4 view so its bounding sphere fits both field-of-view axes.
     pub fn framing(bounds: Bounds, fov_y: f32, aspect: f32) -> Camera {
+        Self::framing_up(bounds, fov_y, aspect, Vec3::Y)
+    }
+
+    /// As [`Camera::framing`], for a model whose up is `up` (a unit axis such as +Z for scans
+    /// and CAD exports): the same 3/4 view, turned so that `up` is up in the image.
+    pub fn framing_up(bounds: Bounds, fov_y: f32, aspect: f32, up: Vec3) -> Camera {
+        let turn = glam::Quat::from_rotation_arc(Vec3::Y, up.normalize());
         let center = bounds.center();
         let radius = bounds.radius().max(1e-6);
         let half_y = (fov_y.to_radians() * 0.5).tan();
         // The tighter of the vertical and horizontal half-angles decides the distance.
         let half = half_y.min(half_y * aspect).atan();
         let distance = radius / half.sin() * 1.05;
-        let eye = center + THREE_QUARTER.normalize() * distance;
+        let eye = center + turn * THREE_QUARTER.normalize() * distance;
         Camera {
             eye,
             target: center,
-            up: Vec3::Y,
+            up: up.normalize(),
             fov_y,
             near: (distance - radius * 1.5).max(distance * 0.01),
             far: distance + radius * 1.5,
@@ -74,6 +81,21 @@ impl Camera {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn framing_up_turns_the_three_quarter_view_with_the_model() {
+        let b = Bounds { min: Vec3::new(-50.0, -50.0, 0.0), max: Vec3::new(50.0, 50.0, 1.0) };
+        let y = Camera::framing(b, 45.0, 1.0);
+        for up in [Vec3::Z, Vec3::NEG_Z, Vec3::X, Vec3::NEG_Y, Vec3::Y] {
+            let c = Camera::framing_up(b, 45.0, 1.0, up);
+            assert_eq!(c.up, up);
+            let (view, yv) = ((c.eye - c.target).normalize(), (y.eye - y.target).normalize());
+            // The eye's height above the model along `up` is the Y-up view's height along Y.
+            assert!((view.dot(up) - yv.dot(Vec3::Y)).abs() < 1e-5, "{up}: {view}");
+            assert!(((c.eye - c.target).length() - (y.eye - y.target).length()).abs() < 1e-3);
+        }
+    }
+
     use super::*;
 
     #[test]

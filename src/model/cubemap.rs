@@ -282,17 +282,26 @@ pub fn cross_to_faces(cross: &RgbaF32) -> Result<CubeFaces, String> {
 
 /// The faces laid out as a horizontal cross; the six unused cells are transparent black.
 pub fn faces_to_cross(cube: &CubeFaces) -> RgbaF32 {
+    let (width, height, texels) = faces_to_cross_as(cube, |_, v| v);
+    RgbaF32 { width, height, texels }
+}
+
+/// As [`faces_to_cross`], each value (with its channel, 0..4) converted by `f` as it is
+/// placed, so an 8-bit cross never needs the f32 one: (width, height, RGBA values).
+pub fn faces_to_cross_as<T: Copy + Default>(cube: &CubeFaces, f: impl Fn(usize, f32) -> T) -> (u32, u32, Vec<T>) {
     let n = cube.size;
     let (w, h) = (4 * n, 3 * n);
-    let mut texels = vec![0.0f32; (w * h * 4) as usize];
+    let mut texels = vec![T::default(); (w as usize) * (h as usize) * 4];
     for (face, (col, row, _)) in cube.faces.iter().zip(cross_layout(false)) {
         for y in 0..n {
             let src = &face[(y * n * 4) as usize..((y + 1) * n * 4) as usize];
             let at = (((row * n + y) * w + col * n) * 4) as usize;
-            texels[at..at + src.len()].copy_from_slice(src);
+            for (k, (d, &v)) in texels[at..at + src.len()].iter_mut().zip(src).enumerate() {
+                *d = f(k % 4, v);
+            }
         }
     }
-    RgbaF32 { width: w, height: h, texels }
+    (w, h, texels)
 }
 
 /// Each face's colour in the test pattern, as 8-bit levels; opposite faces are complementary

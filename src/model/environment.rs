@@ -13,7 +13,7 @@ use glam::DMat3;
 
 use super::cubemap::{cross_to_faces, CubeFaces, RgbaF32};
 use crate::asset::image::{self, TexelImage, Texels};
-use crate::asset::AssetError;
+use crate::asset::{AssetError, AssetRoot};
 
 pub use super::cubemap::test_pattern;
 
@@ -112,12 +112,12 @@ impl Environment {
     /// `max_cube` caps the face size (the device's `maxImageDimensionCube`), `max_2d` the
     /// side of any image file read.
     pub fn decode(&mut self, max_cube: u32, max_2d: u32) -> Result<(), AssetError> {
-        self.decode_with(max_cube, max_2d, &mut HashMap::new())
+        self.decode_with(max_cube, max_2d, &mut HashMap::new(), &AssetRoot::anywhere())
     }
 
     /// As [`Environment::decode`], sharing decoded sources through `cache`.
-    pub(crate) fn decode_with(&mut self, max_cube: u32, max_2d: u32, cache: &mut Cache) -> Result<(), AssetError> {
-        let image = decode_cached(&self.source, self.image.as_ref(), max_cube, max_2d, cache)?;
+    pub(crate) fn decode_with(&mut self, max_cube: u32, max_2d: u32, cache: &mut Cache, root: &AssetRoot) -> Result<(), AssetError> {
+        let image = decode_cached(&self.source, self.image.as_ref(), max_cube, max_2d, cache, root)?;
         let path = self.source.path();
         let size = image.face_size(self.size);
         if self.size == Some(0) {
@@ -249,12 +249,12 @@ impl MaterialEnvironment {
 
     /// Decodes the source as [`Environment::decode`] does, at its own face size.
     pub fn decode(&mut self, max_cube: u32, max_2d: u32) -> Result<(), AssetError> {
-        self.decode_with(max_cube, max_2d, &mut HashMap::new())
+        self.decode_with(max_cube, max_2d, &mut HashMap::new(), &AssetRoot::anywhere())
     }
 
-    pub(crate) fn decode_with(&mut self, max_cube: u32, max_2d: u32, cache: &mut Cache) -> Result<(), AssetError> {
+    pub(crate) fn decode_with(&mut self, max_cube: u32, max_2d: u32, cache: &mut Cache, root: &AssetRoot) -> Result<(), AssetError> {
         let mut env = Environment { image: self.image.take(), ..Environment::new(self.source.clone()) };
-        let result = env.decode_with(max_cube, max_2d, cache);
+        let result = env.decode_with(max_cube, max_2d, cache, root);
         self.image = env.image;
         result
     }
@@ -274,11 +274,12 @@ fn decode_cached(
     max_cube: u32,
     max_2d: u32,
     cache: &mut Cache,
+    root: &AssetRoot,
 ) -> Result<Arc<EnvironmentImage>, AssetError> {
     if let Some(i) = have.or_else(|| cache.get(source)) {
         return Ok(i.clone());
     }
-    let image = Arc::new(decode_source(source, max_cube, max_2d)?);
+    let image = Arc::new(decode_source(source, max_cube, max_2d, root)?);
     cache.insert(source.clone(), image.clone());
     Ok(image)
 }
@@ -314,7 +315,7 @@ fn to_f32(path: &Path, img: TexelImage) -> (RgbaF32, bool) {
     (RgbaF32 { width, height, texels }, hdr)
 }
 
-fn decode_source(source: &EnvironmentSource, max_cube: u32, max_2d: u32) -> Result<EnvironmentImage, AssetError> {
+fn decode_source(source: &EnvironmentSource, max_cube: u32, max_2d: u32, root: &AssetRoot) -> Result<EnvironmentImage, AssetError> {
     let err = |p: &Path, m: String| AssetError::new(p, None, m);
     let over = |p: &Path, n: u32| err(p, format!("the face size {n} is above {max_cube}, the largest cube face allowed"));
     match source {
@@ -322,10 +323,12 @@ fn decode_source(source: &EnvironmentSource, max_cube: u32, max_2d: u32) -> Resu
             if *n == 0 || *n > max_cube {
                 return Err(err(source.path(), format!("`test_pattern` needs a face size in 1..={max_cube}, got {n}")));
             }
+            let what = format!("`test_pattern` {n}");
+            root.budget.check(what, &[(6, "faces"), (*n as u64 * *n as u64, "texels"), (16, "bytes (f32 RGBA)")]).map_err(|e| err(source.path(), e.to_string()))?;
             Ok(EnvironmentImage::Faces { faces: test_pattern(*n), hdr: false })
         }
         EnvironmentSource::Equirect(p) => {
-            let (image, hdr) = to_f32(p, image::load(p, max_2d)?);
+            let (image, hdr) = to_f32(p, image::load_in(p, max_2d, root)?);
             let (w, h) = (image.width, image.height);
             if w != 2 * h {
                 let off = (w as f64 / (2.0 * h as f64) - 1.0).abs();
@@ -337,7 +340,7 @@ fn decode_source(source: &EnvironmentSource, max_cube: u32, max_2d: u32) -> Resu
             Ok(EnvironmentImage::Equirect { image, hdr })
         }
         EnvironmentSource::Cross(p) => {
-            let (image, hdr) = to_f32(p, image::load(p, max_2d)?);
+            let (image, hdr) = to_f32(p, image::load_in(p, max_2d, root)?);
             let faces = cross_to_faces(&image).map_err(|m| err(p, m))?;
             if faces.size > max_cube {
                 return Err(over(p, faces.size));
@@ -348,7 +351,7 @@ fn decode_source(source: &EnvironmentSource, max_cube: u32, max_2d: u32) -> Resu
             let mut first: Option<(&Path, u32, bool)> = None;
             let mut texels: Vec<Vec<f32>> = Vec::with_capacity(6);
             for p in paths {
-                let (image, hdr) = to_f32(p, image::load(p, max_2d.max(max_cube))?);
+                let (image, hdr) = to_f32(p, image::load_in(p, max_2d.max(max_cube), root)?);
                 let (w, h) = (image.width, image.height);
                 if w != h {
                     return Err(err(p, format!("a cube face must be square; this one is {w}x{h}")));
@@ -515,9 +518,9 @@ mod tests {
         let mut cache = Cache::new();
         let mut a = MaterialEnvironment::new(EnvironmentSource::Equirect(p.clone()), 0.5);
         let mut b = a.clone();
-        a.decode_with(64, 256, &mut cache).unwrap();
+        a.decode_with(64, 256, &mut cache, &AssetRoot::anywhere()).unwrap();
         std::fs::remove_file(&p).unwrap();
-        b.decode_with(64, 256, &mut cache).unwrap();
+        b.decode_with(64, 256, &mut cache, &AssetRoot::anywhere()).unwrap();
         assert!(Arc::ptr_eq(a.image.as_ref().unwrap(), b.image.as_ref().unwrap()));
         a.decode(64, 256).unwrap();
         assert_eq!(a.face_size(), Some(2));

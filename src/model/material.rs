@@ -198,7 +198,7 @@ mod tests {
         for f in files {
             std::fs::write(dir.join(f), b"not decoded here").unwrap();
         }
-        let root = AssetRoot { dir: dir.clone(), allow_outside: false };
+        let root = AssetRoot::confined(dir.clone());
         let parsed = mtl::parse(&dir.join("m.mtl"), text, &root).unwrap();
         (dir, parsed.iter().map(Material::from_mtl).collect())
     }

@@ -113,6 +113,29 @@ impl Noise {
         if !(self.gain.is_finite() && self.gain > 0.0) {
             return Err(format!("`gain` must be a finite number above 0, got {}", self.gain));
         }
+        // An integer lacunarity reduces positions into one period first, so the largest
+        // coordinate any octave sees is about period × lacunarity^(octaves − 1).
+        self.check_reach(self.period as f64)
+    }
+
+    /// Checks that positions up to `reach` from the origin stay finite through every octave:
+    /// reach × lacunarity^(octaves − 1) (× 2 for the octave offsets) must be a finite f64,
+    /// else the last octave's coordinate overflows and the sum is NaN. The sum of amplitudes
+    /// (gainᵏ) must be finite too.
+    pub fn check_reach(&self, reach: f64) -> Result<(), String> {
+        let last = self.octaves.saturating_sub(1) as i32;
+        let reach = if self.lacunarity.fract() == 0.0 { reach.min(self.period as f64) } else { reach };
+        let top = (reach.abs().max(self.period as f64) + self.period as f64) * 2.0 * self.lacunarity.max(1.0).powi(last);
+        if !top.is_finite() {
+            return Err(format!(
+                "`lacunarity` {:e} over {} octaves takes coordinates up to {:e} × {:e}^{last}, past f64's range (the noise would be NaN); use a smaller lacunarity or fewer octaves",
+                self.lacunarity, self.octaves, reach.abs().max(self.period as f64), self.lacunarity
+            ));
+        }
+        let amplitudes: f64 = (0..self.octaves as i32).map(|k| self.gain.powi(k)).sum();
+        if !amplitudes.is_finite() {
+            return Err(format!("`gain` {:e} over {} octaves sums to more than f64 holds; use a smaller gain or fewer octaves", self.gain, self.octaves));
+        }
         Ok(())
     }
 

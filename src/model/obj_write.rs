@@ -9,6 +9,7 @@
 //! 300 MB of text.
 
 use std::fmt::Write as _;
+use std::io::{self, Write};
 
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
@@ -38,24 +39,29 @@ pub struct ObjWrite<'a> {
 
 /// Items per parallel formatting chunk.
 const CHUNK: usize = 1 << 15;
+/// Chunks formatted at once before they are written: the text in memory stays bounded
+/// (about 64 × 32k lines, tens of MB) however large the mesh.
+const BATCH: usize = 64;
 
-/// Formats `items` as lines, in parallel chunks, appended to `out` in order.
-fn lines<T: Sync>(out: &mut String, items: &[T], f: impl Fn(&mut String, usize, &T) + Sync) {
-    let parts: Vec<String> = items
-        .par_chunks(CHUNK)
-        .enumerate()
-        .map(|(c, chunk)| {
-            let mut s = String::with_capacity(chunk.len() * 40);
-            for (k, item) in chunk.iter().enumerate() {
-                f(&mut s, c * CHUNK + k, item);
-            }
-            s
-        })
-        .collect();
-    out.reserve(parts.iter().map(String::len).sum());
-    for p in parts {
-        out.push_str(&p);
+/// Formats `items` as lines, in parallel chunks, written to `out` in order.
+fn lines<T: Sync>(out: &mut dyn Write, items: &[T], f: impl Fn(&mut String, usize, &T) + Sync) -> io::Result<()> {
+    for (b, batch) in items.chunks(CHUNK * BATCH).enumerate() {
+        let parts: Vec<String> = batch
+            .par_chunks(CHUNK)
+            .enumerate()
+            .map(|(c, chunk)| {
+                let mut s = String::with_capacity(chunk.len() * 40);
+                for (k, item) in chunk.iter().enumerate() {
+                    f(&mut s, (b * BATCH + c) * CHUNK + k, item);
+                }
+                s
+            })
+            .collect();
+        for p in parts {
+            out.write_all(p.as_bytes())?;
+        }
     }
+    Ok(())
 }
 
 /// The `v` index (0-based) of each vertex and the positions to write.
@@ -79,26 +85,32 @@ fn welded(positions: &[[f32; 3]]) -> (Vec<u32>, Vec<[f32; 3]>) {
 /// The OBJ text of `mesh`: `header`, a count comment, `mtllib`, `o`, then `v`, `vt`, `vn` and
 /// the faces of each draw range under its `usemtl`.
 pub fn obj_text(mesh: &Mesh, w: &ObjWrite) -> String {
+    let mut out = Vec::with_capacity(mesh.positions.len() * 80 + mesh.indices.len() * 14 + w.header.len() + 256);
+    obj_write(mesh, w, &mut out).expect("writing to memory");
+    String::from_utf8(out).expect("OBJ text is UTF-8")
+}
+
+/// As [`obj_text`], streamed to `out`, so a large mesh's text is never whole in memory.
+pub fn obj_write(mesh: &Mesh, w: &ObjWrite, out: &mut dyn Write) -> io::Result<()> {
     let n = mesh.positions.len();
-    let mut s = String::with_capacity(n * 80 + mesh.indices.len() * 14 + w.header.len() + 256);
-    s.push_str(w.header);
-    writeln!(s, "# {n} vertices, {} triangles", mesh.triangle_count()).unwrap();
+    out.write_all(w.header.as_bytes())?;
+    writeln!(out, "# {n} vertices, {} triangles", mesh.triangle_count())?;
     for m in w.mtllibs {
-        writeln!(s, "mtllib {}", m.replace(' ', "\\ ")).unwrap();
+        writeln!(out, "mtllib {}", m.replace(' ', "\\ "))?;
     }
     if let Some(o) = w.object {
-        writeln!(s, "o {o}").unwrap();
+        writeln!(out, "o {o}")?;
     }
     let (v_of, unique) = if w.weld_positions { welded(&mesh.positions) } else { (Vec::new(), Vec::new()) };
     let v = if w.weld_positions { &unique } else { &mesh.positions };
-    lines(&mut s, v, |s, _, p| writeln!(s, "v {} {} {}", p[0], p[1], p[2]).unwrap());
+    lines(out, v, |s, _, p| writeln!(s, "v {} {} {}", p[0], p[1], p[2]).unwrap())?;
     let uvs = mesh.texcoords.as_ref().filter(|t| w.texcoords && t.len() == n);
     if let Some(uvs) = uvs {
-        lines(&mut s, uvs, |s, _, t| writeln!(s, "vt {} {}", t[0], t[1]).unwrap());
+        lines(out, uvs, |s, _, t| writeln!(s, "vt {} {}", t[0], t[1]).unwrap())?;
     }
     let normals = (w.normals && mesh.normals.len() == n).then_some(&mesh.normals);
     if let Some(normals) = normals {
-        lines(&mut s, normals, |s, _, v| writeln!(s, "vn {} {} {}", v[0], v[1], v[2]).unwrap());
+        lines(out, normals, |s, _, v| writeln!(s, "vn {} {} {}", v[0], v[1], v[2]).unwrap())?;
     }
     let name = |m: usize| w.material_names.get(m).and_then(|n| n.as_deref());
     let (mut ranges, named): (Vec<&DrawRange>, Vec<&DrawRange>) = mesh.ranges.iter().partition(|r| name(r.material).is_none());
@@ -106,11 +118,11 @@ pub fn obj_text(mesh: &Mesh, w: &ObjWrite) -> String {
     let (uv, nv) = (uvs.is_some(), normals.is_some());
     for r in ranges {
         if let Some(m) = name(r.material) {
-            writeln!(s, "usemtl {m}").unwrap();
+            writeln!(out, "usemtl {m}")?;
         }
         let tris = &mesh.indices[r.first as usize..(r.first + r.count) as usize];
         let tris: Vec<&[u32]> = tris.chunks_exact(3).collect();
-        lines(&mut s, &tris, |s, _, tri| {
+        lines(out, &tris, |s, _, tri| {
             s.push('f');
             for &i in tri.iter() {
                 let k = i + 1;
@@ -124,9 +136,9 @@ pub fn obj_text(mesh: &Mesh, w: &ObjWrite) -> String {
                 .unwrap();
             }
             s.push('\n');
-        });
+        })?;
     }
-    s
+    Ok(())
 }
 
 #[cfg(test)]

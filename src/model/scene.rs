@@ -111,6 +111,11 @@ pub struct Scene {
     pub environment: Option<Environment>,
 }
 
+/// The most directional lights a scene has (the frame uniforms hold this many).
+pub const MAX_LIGHTS: usize = 4;
+/// The most texture units a material has (the material uniforms hold this many).
+pub const MAX_UNITS: usize = 8;
+
 /// The field of view of an automatic camera, degrees.
 pub const DEFAULT_FOV_Y: f32 = 45.0;
 /// The ambient light when a scene names none.
@@ -157,7 +162,7 @@ impl Scene {
             Some("toml") => super::scene_file::load(path, options)?,
             _ => return Err(AssetError::new(path, None, "expected a scene file (.toml) or a Wavefront OBJ (.obj)")),
         };
-        scene.decode_textures()?;
+        scene.decode_in(&crate::asset::AssetRoot::of_file(path, options))?;
         Ok(scene)
     }
 
@@ -170,35 +175,41 @@ impl Scene {
     /// A bad scene environment is an error; a bad `refl` is a warning and the material
     /// loses its environment, as MTL problems elsewhere fall back rather than fail.
     pub fn decode_textures(&mut self) -> Result<(), AssetError> {
+        self.decode_in(&crate::asset::AssetRoot::anywhere())
+    }
+
+    /// As [`Scene::decode_textures`], each file opened through `root`'s policy (checked again
+    /// on the opened handle, so a link swapped since the scene was parsed is refused).
+    fn decode_in(&mut self, root: &crate::asset::AssetRoot) -> Result<(), AssetError> {
         let max = super::MAX_SIZE;
         let mut cache = std::collections::HashMap::new();
         let mut envs = environment::Cache::new();
         if let Some(e) = &mut self.environment {
-            e.decode_with(max, max, &mut envs)?;
+            e.decode_with(max, max, &mut envs, root)?;
         }
         let mut failed = std::collections::HashSet::new();
         for o in &mut self.objects {
             for m in &mut o.mesh.materials {
                 for u in &mut m.units {
-                    u.texture.source.decode(max, &mut cache)?;
+                    u.texture.source.decode(max, &mut cache, root)?;
                     for l in &mut u.texture.levels {
-                        l.decode(max, &mut cache)?;
+                        l.decode(max, &mut cache, root)?;
                     }
                 }
                 resolve_alpha(m);
                 // A normal map that does not decode is dropped with a warning, as the issue
                 // asks of data maps: the material still renders, unperturbed.
                 if let Some(n) = &mut m.normal_map {
-                    if let Err(e) = n.texture.source.decode(max, &mut cache) {
+                    if let Err(e) = n.texture.source.decode(max, &mut cache, root) {
                         log::warn!("{e}; the normal map of material `{}` is ignored", m.name);
                         m.normal_map = None;
                     }
                 }
                 if let Some(b) = m.bump_map.take() {
-                    promote_bump(m, b, max, &mut cache);
+                    promote_bump(m, b, max, &mut cache, root);
                 }
                 if let Some(d) = &mut m.displacement {
-                    if let Err(e) = d.texture.source.decode(max, &mut cache) {
+                    if let Err(e) = d.texture.source.decode(max, &mut cache, root) {
                         log::warn!("{e}; the displacement map of material `{}` is ignored", m.name);
                         m.displacement = None;
                     }
@@ -207,7 +218,7 @@ impl Scene {
                 // Each bad source is warned about once, however many materials share it.
                 if failed.contains(&env.source) {
                     m.environment = None;
-                } else if let Err(e) = env.decode_with(max, max, &mut envs) {
+                } else if let Err(e) = env.decode_with(max, max, &mut envs, root) {
                     log::warn!("{e}; the `refl` environment of material `{}` is ignored", m.name);
                     failed.insert(env.source.clone());
                     m.environment = None;
@@ -257,9 +268,15 @@ impl Scene {
 /// A bump map whose texels look like a tangent-space normal map (mean blue above 0.7, mean
 /// red and green within 0.1 of 0.5) is used as one, as many exporters mean it; a real height
 /// field stays a bump map. One that does not decode is dropped with a warning.
-fn promote_bump(m: &mut super::Material, mut bump: super::BumpMap, max: u32, cache: &mut std::collections::HashMap<std::path::PathBuf, std::sync::Arc<crate::asset::image::TexelImage>>) {
+fn promote_bump(
+    m: &mut super::Material,
+    mut bump: super::BumpMap,
+    max: u32,
+    cache: &mut std::collections::HashMap<std::path::PathBuf, std::sync::Arc<crate::asset::image::TexelImage>>,
+    root: &crate::asset::AssetRoot,
+) {
     let what = bump.texture.source.path().map(|p| p.display().to_string()).unwrap_or_default();
-    if let Err(e) = bump.texture.source.decode(max, cache) {
+    if let Err(e) = bump.texture.source.decode(max, cache, root) {
         log::warn!("{e}; the bump map of material `{}` is ignored", m.name);
         return;
     }
@@ -284,8 +301,10 @@ fn promote_bump(m: &mut super::Material, mut bump: super::BumpMap, max: u32, cac
     m.bump_map = Some(bump);
 }
 
+/// A bare OBJ's object is named by its file name, as a scene's object is by its `mesh` value,
+/// so reports read "material chrome of chrome.obj" either way.
 fn object_name(path: &Path) -> String {
-    path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "object".into())
+    path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "object".into())
 }
 
 /// Loads an OBJ into a mesh. Missing MTL files and textures are warnings (grey), not errors.

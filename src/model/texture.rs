@@ -197,12 +197,12 @@ impl TextureSource {
     }
 
     /// A `File` decoded into an `Image` (each path once, through `cache`); others unchanged.
-    pub(crate) fn decode(&mut self, max_dim: u32, cache: &mut HashMap<PathBuf, Arc<TexelImage>>) -> Result<(), AssetError> {
+    pub(crate) fn decode(&mut self, max_dim: u32, cache: &mut HashMap<PathBuf, Arc<TexelImage>>, root: &crate::asset::AssetRoot) -> Result<(), AssetError> {
         let TextureSource::File(p) = self else { return Ok(()) };
         let image = match cache.get(p.as_path()) {
             Some(i) => i.clone(),
             None => {
-                let i = Arc::new(image::load(p, max_dim)?);
+                let i = Arc::new(image::load_in(p, max_dim, root)?);
                 cache.insert(p.clone(), i.clone());
                 i
             }

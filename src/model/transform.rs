@@ -54,7 +54,9 @@ impl Transform {
             Rotation::AxisAngle { axis, degrees } => {
                 finite("rotate.axis", &axis)?;
                 finite("rotate.degrees", &[degrees])?;
-                match Vec3::from(axis).length_squared() > 0.0 {
+                // Any non-zero component is a direction: [1e-30, 0, 0] is +X (its square
+                // underflows f32, so length is no test).
+                match axis.iter().any(|c| *c != 0.0) {
                     true => Ok(()),
                     false => Err("`rotate.axis` must not be zero".into()),
                 }
@@ -68,7 +70,7 @@ impl Transform {
             Rotation::Euler([x, y, z]) => {
                 Mat4::from_rotation_z(z.to_radians()) * Mat4::from_rotation_y(y.to_radians()) * Mat4::from_rotation_x(x.to_radians())
             }
-            Rotation::AxisAngle { axis, degrees } => Mat4::from_quat(Quat::from_axis_angle(Vec3::from(axis).normalize(), degrees.to_radians())),
+            Rotation::AxisAngle { axis, degrees } => Mat4::from_quat(Quat::from_axis_angle(unit(Vec3::from(axis)), degrees.to_radians())),
         }
     }
 
@@ -76,6 +78,13 @@ impl Transform {
     pub fn matrix(&self) -> Mat4 {
         Mat4::from_translation(Vec3::from(self.translate)) * self.rotation() * Mat4::from_scale(Vec3::from(self.scale))
     }
+}
+
+/// `v` (not zero) as a unit vector, scaled by its largest component first so that a tiny or
+/// huge vector does not underflow or overflow on the way.
+pub fn unit(v: Vec3) -> Vec3 {
+    let m = v.abs().max_element();
+    (v / m).normalize()
 }
 
 #[cfg(test)]
@@ -102,6 +111,10 @@ mod tests {
     fn bad_transforms_are_named() {
         let zero = Transform { scale: [1.0, 0.0, 1.0], ..Default::default() };
         assert!(zero.validate().unwrap_err().contains("scale"));
+        let tiny = Transform { rotate: Rotation::AxisAngle { axis: [1e-30, 0.0, 0.0], degrees: 90.0 }, ..Default::default() };
+        assert!(tiny.validate().is_ok(), "a tiny axis is a direction, not zero");
+        let x = Transform { rotate: Rotation::AxisAngle { axis: [1.0, 0.0, 0.0], degrees: 90.0 }, ..Default::default() };
+        assert!(tiny.matrix().abs_diff_eq(x.matrix(), 1e-6));
         let nan = Transform { translate: [f32::NAN, 0.0, 0.0], ..Default::default() };
         assert!(nan.validate().unwrap_err().contains("translate"));
         let axis = Transform { rotate: Rotation::AxisAngle { axis: [0.0; 3], degrees: 5.0 }, ..Default::default() };

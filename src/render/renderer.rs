@@ -333,7 +333,11 @@ impl<'c> Renderer<'c> {
                 format!("units{}{}{normal}{alpha}{solid}{terrain}", p.units, if p.env { "+env" } else { "" })
             })
             .collect();
-        made.insert(0, format!("pipelines: {}{}", names.join(", "), if sky { ", skybox" } else { "" }));
+        let mut names = names;
+        if sky {
+            names.push("skybox".into());
+        }
+        made.insert(0, format!("pipelines: {}", names.join(", ")));
         made.insert(1, format!("textures: {}", gpu.textures.len()));
         made.extend(lod_notes);
         made.extend(gpu.notes.iter().cloned());

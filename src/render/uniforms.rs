@@ -8,7 +8,7 @@ use crate::model::Combine;
 use crate::model::{BumpMap, BumpMethod, Camera, Displacement, EnvMode, Light, Material, NormalMap, NormalSpace, ObjectEnvironment, Wrap};
 
 /// `MAX_LIGHTS` in `shaders/frame.glsl`.
-pub const MAX_LIGHTS: usize = 4;
+pub const MAX_LIGHTS: usize = crate::model::MAX_LIGHTS;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
@@ -69,7 +69,7 @@ fn sky_rays(camera: &Camera, aspect: f32) -> Mat4 {
 }
 
 /// `MAX_UNITS` in `shaders/material.glsl`.
-pub const MAX_UNITS: usize = 8;
+pub const MAX_UNITS: usize = crate::model::MAX_UNITS;
 
 /// `Material` in `shaders/material.glsl`: set 1, binding 0.
 #[repr(C)]

@@ -25,6 +25,12 @@ pub use pass::mtllib_names;
 pub struct ObjOptions {
     /// Read MTL and texture files outside the OBJ's folder (absolute paths, `..`).
     pub allow_outside_assets: bool,
+    /// Where every file read is noted (the OBJ, its MTL files and textures), for a command
+    /// that must not write over its inputs.
+    pub reads: Option<super::ReadLog>,
+    /// What decoding one texture, environment or height map may allocate (default: no limit
+    /// beyond the fixed caps; the CLI passes `--max-memory`'s).
+    pub budget: super::MemoryBudget,
 }
 
 /// One object, group and material range, in polygons.
@@ -107,7 +113,7 @@ impl Source<'_> {
     fn open(&self, path: &Path) -> Result<Box<dyn BufRead + Send + '_>, AssetError> {
         match self {
             Source::File(p) => {
-                let f = std::fs::File::open(p).map_err(|e| AssetError::new(path, None, format!("cannot read OBJ file: {e}")))?;
+                let f = super::open_regular(p).map_err(|e| AssetError::new(path, None, format!("cannot read OBJ file: {e}")))?;
                 Ok(Box::new(BufReader::with_capacity(1 << 16, f)))
             }
             Source::Bytes(b) => Ok(Box::new(Cursor::new(*b))),
@@ -124,8 +130,11 @@ const CHANNEL_CHUNKS: usize = 2048;
 
 /// Loads an OBJ file and the MTL files it names.
 pub fn load(path: &Path, options: &ObjOptions) -> Result<ObjModel, AssetError> {
-    let root = AssetRoot::of_file(path, options.allow_outside_assets);
-    read(path, Source::File(path), &root, &|p: &Path| std::fs::read(p).map(Some).or_else(not_found_is_none))
+    let root = AssetRoot::of_file(path, options);
+    if let Some(log) = &options.reads {
+        log.note(path);
+    }
+    read(path, Source::File(path), &root, &|p: &Path| root.read(p).map(Some).or_else(not_found_is_none))
 }
 
 /// Parses OBJ bytes (any encoding: names are read lossily); `read_file` returns the bytes of
@@ -136,7 +145,7 @@ pub fn parse(
     options: &ObjOptions,
     read_file: &dyn Fn(&Path) -> std::io::Result<Option<Vec<u8>>>,
 ) -> Result<ObjModel, AssetError> {
-    let root = AssetRoot::of_file(path, options.allow_outside_assets);
+    let root = AssetRoot::of_file(path, options);
     read(path, Source::Bytes(bytes), &root, read_file)
 }
 

@@ -52,8 +52,8 @@ impl Ctx<'_> {
     /// A file an environment names, through the same folder checks as textures.
     fn env_file(&self, root: &AssetRoot, dir: &Path, span: &std::ops::Range<usize>, name: &str) -> Result<PathBuf, AssetError> {
         let resolved = root.resolve(dir, name).or_else(|e| self.err(span.clone(), format!("environment `source`: {e}")))?;
-        if !resolved.is_file() {
-            return self.err(span.clone(), format!("environment file {} not found", resolved.display()));
+        if let Some(why) = crate::asset::unreadable(&resolved) {
+            return self.err(span.clone(), format!("environment file {} {why}", resolved.display()));
         }
         Ok(resolved)
     }
@@ -75,6 +75,10 @@ impl Ctx<'_> {
             EnvSourceSpec::Table(EnvSourceTable { faces: None, cross: None, test_pattern: Some(n) }) => {
                 if !(1..=MAX_SIZE).contains(n) {
                     return self.err(span, format!("`test_pattern` is a face size in 1..={MAX_SIZE}, got {n}"));
+                }
+                let faces = 6 * *n as u64 * *n as u64;
+                if let Err(e) = root.budget.check(format!("`test_pattern` {n}"), &[(faces, "face texels"), (16, "bytes (f32 RGBA)")]) {
+                    return self.err(span, e.to_string());
                 }
                 EnvironmentSource::TestPattern(*n)
             }

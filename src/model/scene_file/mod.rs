@@ -92,7 +92,7 @@ use super::primitives;
 use super::transform::{Rotation, Transform};
 use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
 use super::material_maps::{AlphaMode, Channel, UnitRole};
-use super::scene::{load_mesh_with, CameraSpec, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y};
+use super::scene::{load_mesh_with, CameraSpec, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y, MAX_LIGHTS, MAX_UNITS};
 use crate::asset::obj::ObjOptions;
 use crate::asset::AssetRoot;
 use crate::asset::AssetError;
@@ -101,6 +101,7 @@ mod env;
 mod maps;
 mod solid;
 mod terrain;
+mod untagged;
 
 /// The largest image side accepted from a scene file; the device limit is checked at render.
 pub const MAX_SIZE: u32 = 16384;
@@ -170,8 +171,7 @@ struct ObjectTable {
     solid: Option<Spanned<solid::SolidTable>>,
 }
 
-#[derive(Deserialize)]
-#[serde(untagged, expecting = "`rotate` must be [x, y, z] degrees or { axis = [x, y, z], degrees = d }")]
+/// Deserialized in `untagged.rs`, so a mistake inside the table is named.
 enum RotateSpec {
     Euler([f32; 3]),
     Axis(AxisTable),
@@ -179,7 +179,7 @@ enum RotateSpec {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct AxisTable {
+pub(super) struct AxisTable {
     axis: [f32; 3],
     degrees: f32,
 }
@@ -191,16 +191,15 @@ enum ScaleSpec {
     PerAxis([f32; 3]),
 }
 
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum SourceSpec {
+/// Deserialized in `untagged.rs`, so a mistake inside the table is named.
+pub(super) enum SourceSpec {
     Path(String),
     Table(SourceTable),
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct SourceTable {
+pub(super) struct SourceTable {
     checkerboard: Option<CheckerTable>,
     /// Linear RGBA.
     color: Option<[f32; 4]>,
@@ -270,10 +269,11 @@ impl Ctx<'_> {
     }
     fn nonzero(&self, key: &str, v: &Spanned<[f32; 3]>) -> Result<Vec3, AssetError> {
         let x = self.vec3(key, v)?;
-        if x.length_squared() == 0.0 {
+        if x == Vec3::ZERO {
             return self.err(v.span(), format!("`{key}` must not be zero"));
         }
-        Ok(x)
+        // A direction: rescaled so that a tiny one (1e-30) does not underflow when normalised.
+        Ok(crate::model::transform::unit(x))
     }
 }
 
@@ -282,8 +282,8 @@ impl Ctx<'_> {
         match s {
             SourceSpec::Path(p) => {
                 let resolved = root.resolve(dir, p).or_else(|e| self.err(span.clone(), format!("texture `source`: {e}")))?;
-                if !resolved.is_file() {
-                    return self.err(span.clone(), format!("texture file {} not found", resolved.display()));
+                if let Some(why) = crate::asset::unreadable(&resolved) {
+                    return self.err(span.clone(), format!("texture file {} {why}", resolved.display()));
                 }
                 Ok(TextureSource::File(resolved))
             }
@@ -423,9 +423,26 @@ impl Ctx<'_> {
 }
 
 
+/// The largest scene file read.
+pub const MAX_SCENE_BYTES: u64 = 16 << 20;
+
 pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
-    let text = std::fs::read_to_string(path)
+    let bytes = crate::asset::open_regular(path)
+        .and_then(|f| {
+            // Scene files are written by hand or by scripts; a larger one is a mistake, and
+            // TOML's tables cost many times their text.
+            let mut b = Vec::new();
+            std::io::Read::read_to_end(&mut std::io::Read::take(f, MAX_SCENE_BYTES + 1), &mut b)?;
+            if b.len() as u64 > MAX_SCENE_BYTES {
+                return Err(std::io::Error::other(format!("it is larger than {} MiB, the most a scene file may be", MAX_SCENE_BYTES >> 20)));
+            }
+            Ok(b)
+        })
         .map_err(|e| AssetError::new(path, None, format!("cannot read scene file: {e}")))?;
+    if let Some(log) = &options.reads {
+        log.note(path);
+    }
+    let text = String::from_utf8(bytes).map_err(|e| AssetError::new(path, None, format!("cannot read scene file: not UTF-8 text ({e})")))?;
     let cx = Ctx { path, text: &text };
     let file: File = toml::from_str(&text).map_err(|e| {
         let line = e.span().map(|s| cx.line(s.start));
@@ -471,6 +488,9 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
             Some(CameraSpec { eye, target, up, fov_y })
         }
     };
+    if let Some(l) = file.light.get(MAX_LIGHTS) {
+        return cx.err(l.direction.span(), format!("this is [[light]] number {}; a scene has at most {MAX_LIGHTS} lights", MAX_LIGHTS + 1));
+    }
     let lights = file
         .light
         .iter()
@@ -488,7 +508,7 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
         Some(a) => cx.vec3("ambient", a)?.to_array(),
         None => DEFAULT_AMBIENT,
     };
-    let root = AssetRoot::of_file(path, options.allow_outside_assets);
+    let root = AssetRoot::of_file(path, options);
     let dir = path.parent().unwrap_or(Path::new(""));
     let environment = file.environment.as_ref().map(|e| cx.environment(&root, dir, e)).transpose()?;
     if file.object.is_empty() && !environment.as_ref().is_some_and(|e| e.skybox) {
@@ -521,15 +541,15 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
                     Ok(p) => p,
                     Err(e) => return cx.err(o.mesh.span(), format!("`mesh`: {e}")),
                 };
-                if !mesh_path.is_file() {
-                    return cx.err(
-                        o.mesh.span(),
-                        format!("mesh file {} not found (built-ins: {})", mesh_path.display(), primitives::NAMES.join(", ")),
-                    );
+                if let Some(why) = crate::asset::unreadable(&mesh_path) {
+                    return cx.err(o.mesh.span(), format!("mesh file {} {why} (built-ins: {})", mesh_path.display(), primitives::NAMES.join(", ")));
                 }
                 load_mesh_with(&mesh_path, options, normals)?
             }
         };
+        if let Some(t) = o.texture.get(MAX_UNITS) {
+            return cx.err(t.span(), format!("this is [[object.texture]] number {}; an object has at most {MAX_UNITS} texture units", MAX_UNITS + 1));
+        }
         let units = o.texture.iter().map(|t| cx.unit(&root, dir, t)).collect::<Result<Vec<_>, _>>()?;
         let normal_map = o.normal_map.as_ref().map(|t| cx.normal_map(&root, dir, t)).transpose()?;
         let bump_map = o.bump_map.as_ref().map(|t| cx.bump_map(&root, dir, t)).transpose()?;

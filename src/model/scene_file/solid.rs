@@ -186,7 +186,10 @@ impl Ctx<'_> {
         }
         let path = root.resolve(dir, &t.raw).or_else(|e| self.err(span.clone(), format!("raw `source`: {e}")))?;
         let want = voxels * format.bytes();
-        let len = std::fs::metadata(&path).map_err(|e| AssetError::new(&path, None, format!("cannot read the raw volume: {e}")))?.len();
+        let cannot = |e: std::io::Error| AssetError::new(&path, None, format!("cannot read the raw volume: {e}"));
+        // One handle for the size check and the read, checked against the folder itself.
+        let mut file = root.open(&path).map_err(cannot)?;
+        let len = file.metadata().map_err(cannot)?.len();
         if len != want {
             return Err(AssetError::new(
                 &path,
@@ -194,7 +197,11 @@ impl Ctx<'_> {
                 format!("the raw volume is {len} bytes; size {:?} in {} needs {want} (line {} of {})", t.size, t.format, self.line(span.start), self.path.display()),
             ));
         }
-        let bytes = std::fs::read(&path).map_err(|e| AssetError::new(&path, None, format!("cannot read the raw volume: {e}")))?;
+        let mut bytes = Vec::with_capacity(want as usize);
+        std::io::Read::read_to_end(&mut file, &mut bytes).map_err(cannot)?;
+        if bytes.len() as u64 != want {
+            return Err(AssetError::new(&path, None, format!("the raw volume changed size while it was read: {} bytes, expected {want}", bytes.len())));
+        }
         Ok(SolidStorage::Raw { path, size: t.size, format, bytes: Arc::new(bytes) })
     }
 }

@@ -29,9 +29,8 @@ use crate::model::noise::{Interp, Noise};
 use crate::model::terrain::{HeightField, Resolution, Terrain, TerrainColor, TerrainLayer, TerrainNormals, TerrainShading, MAX_LAYERS};
 use crate::model::{Mesh, TextureSource};
 
-/// An object's `mesh`: a file or built-in name, or a terrain table.
-#[derive(Deserialize)]
-#[serde(untagged, expecting = "`mesh` must be a file name, a built-in (quad, plane, cube, sphere, cylinder), or { terrain = {...} }")]
+/// An object's `mesh`: a file or built-in name, or a terrain table (deserialized in
+/// `untagged.rs`, so a mistake inside the table is named).
 pub(super) enum MeshSpec {
     Name(String),
     Terrain { terrain: TerrainTable },
@@ -51,9 +50,8 @@ pub(super) struct TerrainTable {
     skirts: Option<bool>,
 }
 
-#[derive(Deserialize)]
-#[serde(untagged, expecting = "`height` must be a height-map file or { noise = {...} }")]
-enum HeightSpec {
+/// Deserialized in `untagged.rs`.
+pub(super) enum HeightSpec {
     File(String),
     Noise { noise: NoiseTable },
 }
@@ -109,10 +107,10 @@ impl Ctx<'_> {
         let (field, source) = match &t.height {
             HeightSpec::File(f) => {
                 let path = root.resolve(dir, f).or_else(|e| self.err(span.clone(), format!("terrain `height`: {e}")))?;
-                if !path.is_file() {
-                    return self.err(span.clone(), format!("height map {} not found", path.display()));
+                if let Some(why) = crate::asset::unreadable(&path) {
+                    return self.err(span.clone(), format!("height map {} {why}", path.display()));
                 }
-                (HeightField::from_heights(heightmap::load(&path)?), path.display().to_string())
+                (HeightField::from_heights(heightmap::load_in(&path, root)?), path.display().to_string())
             }
             HeightSpec::Noise { noise } => {
                 let n = self.noise(&span, noise, Noise { octaves: 6, ..Noise::new(2, 8, Interp::Quintic) })?;
@@ -151,6 +149,15 @@ impl Ctx<'_> {
             Some("tessellation") => true,
             Some(o) => return self.err(span, format!("unknown terrain `method` `{o}`; expected mesh or tessellation")),
         };
+        if let Some(i) = field.values.iter().position(|&v| !(v * t.height_scale).is_finite()) {
+            let (x, y) = (i as u32 % field.width, i as u32 / field.width);
+            return self.err(span, format!("terrain height {:e} at texel ({x}, {y}) times `height_scale` {:e} is not a finite f32", field.values[i], t.height_scale));
+        }
+        if let Resolution::Fixed(n) = resolution {
+            // The grid's vertices (position, normal, UV), its triangles and normal field.
+            let what = format!("terrain `resolution` {n} (line {})", self.line(span.start));
+            root.budget.check(what, &[(n as u64 * n as u64, "vertices"), (68, "bytes")]).map_err(|e| AssetError::new(self.path, Some(self.line(span.start)), e.to_string()))?;
+        }
         let terrain = Terrain { source, field, size: t.size, height_scale: t.height_scale, resolution, normals, pixel_error, skirts: t.skirts.unwrap_or(true), tessellated };
         let n = match resolution {
             Resolution::Fixed(n) => n,

@@ -1,0 +1,213 @@
+//! Bounds, as a hostile user tests them: every size a file or flag asks for is multiplied out
+//! and checked against the memory budget or the device's limits before anything is
+//! allocated (exit 2 naming the parameter, the figure and the limit; never an abort), values
+//! that would make NaN or infinity are refused, and scene errors name the file and line.
+
+mod common;
+
+use std::path::Path;
+use std::process::Output;
+use std::time::{Duration, Instant};
+
+use common::ashlar;
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Exit 2, quickly, with a message that contains every one of `names`.
+fn refused(o: &Output, names: &[&str]) {
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(o));
+    for n in names {
+        assert!(stderr(o).contains(n), "the message names {n}: {}", stderr(o));
+    }
+}
+
+fn timed(dir: &Path, args: &[&str]) -> (Output, Duration) {
+    let t = Instant::now();
+    let o = ashlar(dir, args);
+    (o, t.elapsed())
+}
+
+#[test]
+fn sizes_past_the_memory_budget_exit_2_before_allocating() {
+    let d = tempfile::tempdir().unwrap();
+    image::GrayImage::from_fn(2, 2, |x, y| image::Luma([(x * 100 + y * 50) as u8])).save(d.path().join("h.png")).unwrap();
+    image::RgbImage::from_pixel(64, 32, image::Rgb([90, 120, 200])).save(d.path().join("sky.png")).unwrap();
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n";
+    std::fs::write(d.path().join("t.obj"), obj).unwrap();
+    let cases: [(&[&str], &[&str]); 6] = [
+        (&["cubemap", "test-pattern:16384", "-o", "x.png"], &["test-pattern:16384", "memory budget"]),
+        (&["cubemap", "test-pattern:1024", "-o", "x.png", "--max-memory", "64M"], &["test-pattern:1024", "64.0 MiB", "--max-memory"]),
+        (&["cubemap", "sky.png", "--size", "8192", "-o", "x.png", "--max-memory", "1G"], &["--size 8192", "1.0 GiB"]),
+        (&["terrain", "h.png", "--size", "1,1", "--height-scale", "1", "--resolution", "8193", "-o", "t8.obj", "--max-memory", "1G"], &["--resolution 8193", "vertices"]),
+        (&["bake-normals", "t.obj", "t.obj", "--size", "16384", "-o", "n.png", "--max-memory", "2G"], &["--size 16384", "texels"]),
+        (&["noise", "--dims", "2", "--size", "11585x11585", "--period", "8", "--octaves", "2", "--interp", "linear", "-o", "n.exr", "--max-memory", "1G"], &["--size 11585x11585", "samples"]),
+    ];
+    for (args, names) in cases {
+        let (o, t) = timed(d.path(), args);
+        refused(&o, names);
+        assert!(t < Duration::from_secs(20), "{args:?} took {t:?}: refused before the work, not after");
+    }
+    // The environment variable sets the budget too, and a size within it runs.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .args(["cubemap", "test-pattern:512", "-o", "x.png"])
+        .current_dir(d.path())
+        .env("ASHLAR_MAX_MEMORY", "16M")
+        .env("LP_NUM_THREADS", "2")
+        .output()
+        .unwrap();
+    refused(&o, &["ASHLAR_MAX_MEMORY", "16.0 MiB"]);
+    let o = ashlar(d.path(), &["cubemap", "test-pattern:64", "-o", "x.png", "--max-memory", "1G"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_dir(d.path()).unwrap().flatten().all(|e| !e.file_name().to_string_lossy().ends_with(".tmp")));
+}
+
+#[test]
+fn scene_sizes_past_the_budget_name_the_file_and_line() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(d.path().join("env.toml"), "[output]\nsize = [8, 8]\n[environment]\nsource = { test_pattern = 16384 }\nskybox = true\n").unwrap();
+    refused(&ashlar(d.path(), &["render", "env.toml", "-o", "o.png", "--max-memory", "1G"]), &["env.toml:4", "test_pattern", "16384", "memory budget"]);
+    std::fs::write(d.path().join("ter.toml"), "[output]\nsize = [8, 8]\n[[object]]\nmesh = { terrain = { height = { noise = { period = 4 } }, size = [1.0, 1.0], height_scale = 1.0, resolution = 8193 } }\n").unwrap();
+    refused(&ashlar(d.path(), &["render", "ter.toml", "-o", "o.png", "--max-memory", "1G"]), &["ter.toml:4", "resolution", "8193"]);
+}
+
+#[test]
+fn images_past_the_devices_limits_are_refused_before_they_are_made() {
+    let d = tempfile::tempdir().unwrap();
+    image::RgbImage::from_pixel(64, 32, image::Rgb([90, 120, 200])).save(d.path().join("sky.png")).unwrap();
+    // The budget allows it; lavapipe's maxResourceSize does not: refused by name, with no
+    // validation message (the harness fails on any) and no out-of-memory.
+    let o = ashlar(d.path(), &["cubemap", "sky.png", "--size", "16384", "-o", "x.png", "--max-memory", "1T"]);
+    refused(&o, &["16384"]);
+    assert!(stderr(&o).contains("maxResourceSize") || stderr(&o).contains("exceeds this device"), "{}", stderr(&o));
+    assert!(!d.path().join("x.png").exists());
+}
+
+#[test]
+fn noise_that_would_overflow_is_refused_never_written_as_nan() {
+    let d = tempfile::tempdir().unwrap();
+    let base = ["noise", "--dims", "2", "--size", "8x8", "--period", "16", "--interp", "smoothstep", "-o", "n.f32"];
+    let o = ashlar(d.path(), &[&base[..], &["--octaves", "3", "--lacunarity", "1e154"]].concat());
+    refused(&o, &["lacunarity", "e154"]);
+    assert!(!stderr(&o).contains("000000000000"), "numbers in e-notation, not 155 digits: {}", stderr(&o));
+    assert!(!d.path().join("n.f32").exists());
+    // A fractional lacunarity far from the origin: the reach is what overflows.
+    let o = ashlar(d.path(), &[&base[..], &["--octaves", "32", "--lacunarity", "1e10", "--origin", "1e300,0,0"]].concat());
+    refused(&o, &["lacunarity"]);
+    // The same noise as a scene terrain is refused at its line.
+    std::fs::write(
+        d.path().join("t.toml"),
+        "[output]\nsize = [8, 8]\n[[object]]\nmesh = { terrain = { height = { noise = { period = 16, octaves = 3, lacunarity = 1e154, interp = \"smoothstep\" } }, size = [1.0, 1.0], height_scale = 1.0 } }\n",
+    )
+    .unwrap();
+    refused(&ashlar(d.path(), &["render", "t.toml", "-o", "o.png"]), &["t.toml:4", "lacunarity"]);
+    // Within range, every value is finite.
+    let o = ashlar(d.path(), &[&base[..], &["--octaves", "8", "--lacunarity", "2"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bytes = std::fs::read(d.path().join("n.f32")).unwrap();
+    assert!(bytes.chunks(4).all(|c| f32::from_le_bytes(c.try_into().unwrap()).is_finite()));
+}
+
+#[test]
+fn terrain_refuses_heights_that_scale_past_f32() {
+    let d = tempfile::tempdir().unwrap();
+    image::Rgb32FImage::from_fn(4, 4, |x, _| image::Rgb([if x == 2 { 3e38 } else { 1.0 }; 3])).save(d.path().join("h.exr")).unwrap();
+    let o = ashlar(d.path(), &["terrain", "h.exr", "--size", "1,1", "--height-scale", "10", "-o", "t.obj"]);
+    refused(&o, &["h.exr", "texel (2, 0)", "--height-scale"]);
+    assert!(!d.path().join("t.obj").exists());
+}
+
+#[test]
+fn light_counts_are_checked_when_the_scene_is_read_with_the_line() {
+    let d = tempfile::tempdir().unwrap();
+    let lights: String = (0..5).map(|_| "[[light]]\ndirection = [0.0, -1.0, 0.0]\n").collect();
+    std::fs::write(d.path().join("l.toml"), format!("[[object]]\nmesh = \"cube\"\n{lights}")).unwrap();
+    let o = ashlar(d.path(), &["render", "l.toml", "-o", "o.png"]);
+    refused(&o, &["l.toml:12", "at most 4 lights"]);
+}
+
+#[test]
+fn cubemap_tells_an_image_by_its_content_not_its_name() {
+    let d = tempfile::tempdir().unwrap();
+    let img = image::RgbImage::from_fn(64, 32, |x, y| image::Rgb([x as u8 * 4, y as u8 * 8, 128]));
+    img.save_with_format(d.path().join("sky.png"), image::ImageFormat::Jpeg).unwrap();
+    let o = ashlar(d.path(), &["cubemap", "sky.png", "-o", "x.png"]);
+    assert!(o.status.success(), "a JPEG named .png converts: {}", stderr(&o));
+}
+
+/// A FIFO where the pipeline cache file should be is a miss with a warning, not a hang.
+#[cfg(unix)]
+#[test]
+fn a_pipeline_cache_that_is_not_a_regular_file_is_a_miss() {
+    let d = tempfile::tempdir().unwrap();
+    let cache = d.path().join("cache");
+    let run = || {
+        std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+            .args(["render", "-o", "o.png", "--size", "16x16"])
+            .current_dir(d.path())
+            .env("ASHLAR_CACHE_DIR", &cache)
+            .env("LP_NUM_THREADS", "2")
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    assert!(run().wait().unwrap().success());
+    let file = std::fs::read_dir(&cache).unwrap().flatten().map(|e| e.path()).find(|p| p.extension().is_some_and(|e| e == "bin")).expect("a cache file");
+    std::fs::remove_file(&file).unwrap();
+    assert!(std::process::Command::new("mkfifo").arg(&file).status().unwrap().success());
+    let mut child = run();
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        assert!(start.elapsed() < Duration::from_secs(60), "render hangs on a FIFO cache");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("ignoring the pipeline cache"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_mistake_inside_a_table_names_the_field_and_the_variant_meant() {
+    let d = tempfile::tempdir().unwrap();
+    let cases = [
+        ("mesh = { terrain = { heigth = \"h.png\", size = [1.0, 1.0], height_scale = 1.0 } }", &["t.toml:2", "terrain", "heigth"][..]),
+        ("mesh = { terrain = { height = { noise = { perod = 4 } }, size = [1.0, 1.0], height_scale = 1.0 } }", &["t.toml:2", "noise", "perod"]),
+        ("mesh = { terrain = { height = \"h.png\", size = [1.0, 1.0], height_scale = \"high\" } }", &["t.toml:2", "height_scale"]),
+        ("mesh = \"quad\"\nrotate = { axes = [1.0, 0.0, 0.0], degrees = 90.0 }", &["t.toml:3", "axes", "axis"]),
+        ("mesh = \"quad\"\n[[object.texture]]\nsource = { normal_bumps = { size = 64 } }", &["t.toml:4", "normal_bumps", "cells"]),
+        ("mesh = \"quad\"\n[[object.texture]]\nsource = { checker = { size = 64 } }", &["t.toml:4", "checker", "checkerboard"]),
+    ];
+    for (object, names) in cases {
+        std::fs::write(d.path().join("t.toml"), format!("[[object]]\n{object}\n")).unwrap();
+        let o = ashlar(d.path(), &["render", "t.toml", "-o", "o.png"]);
+        refused(&o, names);
+        assert!(!stderr(&o).contains("did not match any variant"), "{}", stderr(&o));
+    }
+    // A tiny rotation axis is a direction, not zero.
+    std::fs::write(d.path().join("t.toml"), "[output]\nsize = [8, 8]\n[[object]]\nmesh = \"quad\"\nrotate = { axis = [1e-30, 0.0, 0.0], degrees = 30.0 }\n").unwrap();
+    let o = ashlar(d.path(), &["render", "t.toml", "-o", "o.png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn warnings_read_like_errors_and_reports_name_things_one_way() {
+    let d = tempfile::tempdir().unwrap();
+    common::quad_obj(d.path(), "m");
+    std::fs::write(d.path().join("q.mtl"), "newmtl m\nKd 1 1 1\nmade_up 1\nmade_up 2\nPr 0.5\n").unwrap();
+    let o = ashlar(d.path(), &["render", "q.obj", "-o", "o.png", "--size", "16x16", "--report"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.matches("unknown MTL statement `made_up`").count(), 1, "warned once a file: {err}");
+    assert!(err.contains("warning: q.mtl:3: unknown MTL statement"), "{err}");
+    assert!(!err.contains("WARN") && !err.contains("Pr"), "{err}");
+    // A skybox-only scene lists its pipelines without an empty first entry.
+    std::fs::write(d.path().join("sky.toml"), "[output]\nsize = [8, 8]\n[environment]\nsource = { test_pattern = 8 }\nskybox = true\n").unwrap();
+    let o = ashlar(d.path(), &["render", "sky.toml", "-o", "s.png", "--report"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("made pipelines: skybox\n"), "{}", stderr(&o));
+    // --up takes an axis, and refuses anything else by name.
+    assert!(ashlar(d.path(), &["render", "q.obj", "-o", "u.png", "--size", "16x16", "--up", "+Z"]).status.success());
+    refused(&ashlar(d.path(), &["render", "q.obj", "-o", "u.png", "--up", "W"]), &["--up", "+Z"]);
+}
