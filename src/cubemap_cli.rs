@@ -32,7 +32,7 @@ pub struct CubemapArgs {
     #[arg(short, long, value_name = "OUT")]
     pub output: PathBuf,
     /// Face size when converting an equirectangular image [default: its height / 2]
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub size: Option<u32>,
     /// Layout of the output
     #[arg(long, value_enum, default_value_t = CubeLayout::Cross)]

@@ -70,7 +70,7 @@ struct RenderArgs {
     #[arg(long, value_name = "DIR", conflicts_with = "output")]
     out_dir: Option<PathBuf>,
     /// Image size, overriding the scene's
-    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    #[arg(long, value_name = "WxH", value_parser = parse_size, allow_hyphen_values = true)]
     size: Option<[u32; 2]>,
     /// MSAA samples (1 = off), overriding the scene's
     #[arg(long, value_parser = ["1", "2", "4", "8"])]

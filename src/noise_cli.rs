@@ -52,29 +52,29 @@ pub struct NoiseArgs {
     #[arg(long, value_name = "W[xH[xD]]")]
     pub size: String,
     /// Lattice period n in lattice units, 1..=65536: the noise repeats every n on each axis
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub period: u32,
     /// Terms of the fractal sum, 1..=32
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
     pub octaves: u32,
     /// How g blends neighbouring lattice values
     #[arg(long, value_name = "linear|cosine|smoothstep|quintic")]
     pub interp: Interp,
     /// Seeds the lattice hash and the per-octave offsets
-    #[arg(long, value_name = "S", default_value_t = 0)]
+    #[arg(long, value_name = "S", default_value_t = 0, allow_hyphen_values = true)]
     pub seed: u32,
     /// Frequency ratio between octaves
-    #[arg(long, value_name = "L", default_value_t = 2.0, allow_negative_numbers = true)]
+    #[arg(long, value_name = "L", default_value_t = 2.0, allow_hyphen_values = true)]
     pub lacunarity: f64,
     /// Amplitude ratio between octaves
-    #[arg(long, value_name = "G", default_value_t = 0.5, allow_negative_numbers = true)]
+    #[arg(long, value_name = "G", default_value_t = 0.5, allow_hyphen_values = true)]
     pub gain: f64,
     /// Position of sample (0, 0, 0), in lattice units; missing trailing components are 0
     #[arg(long, value_name = "X,Y,Z", default_value = "0,0,0", allow_hyphen_values = true)]
     pub origin: String,
     /// Lattice units between neighbouring samples [default: period / W, one period across
     /// the width, so the image tiles]
-    #[arg(long, value_name = "F", allow_negative_numbers = true)]
+    #[arg(long, value_name = "F", allow_hyphen_values = true)]
     pub scale: Option<f64>,
     /// Output format [default: from OUT's extension: .png, .exr, or .f32/.raw/.bin]
     #[arg(long, value_enum)]

@@ -34,14 +34,14 @@ pub struct SimplifyArgs {
     pub input: PathBuf,
     /// The triangle budget; met unless topology prevents it (no error limit applies unless
     /// --error is given too)
-    #[arg(long, value_name = "N", conflicts_with = "ratio", allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", conflicts_with = "ratio", allow_hyphen_values = true)]
     pub triangles: Option<i64>,
     /// The budget as a fraction of the input's triangles, in (0, 1]
-    #[arg(long, value_name = "R", allow_negative_numbers = true)]
+    #[arg(long, value_name = "R", allow_hyphen_values = true)]
     pub ratio: Option<f64>,
     /// The largest error, relative to the model's extent (meshoptimizer's measure, 0.01 = 1%);
     /// alone, simplifies as far as it allows
-    #[arg(long, value_name = "E", allow_negative_numbers = true)]
+    #[arg(long, value_name = "E", allow_hyphen_values = true)]
     pub error: Option<f64>,
     /// Keep every vertex on the mesh's open border in place
     #[arg(long)]

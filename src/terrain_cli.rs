@@ -56,15 +56,15 @@ pub struct TerrainArgs {
     #[arg(long, value_name = "X,Z")]
     pub size: String,
     /// World height of normalised height 1.0 (y = h · H)
-    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    #[arg(long, value_name = "H", allow_hyphen_values = true)]
     pub height_scale: f64,
     /// Write the plain N × N grid (2..=8193), sampled bilinearly, no skirts [default: one
     /// vertex per texel]
-    #[arg(long, value_name = "N", conflicts_with_all = ["pixel_error", "camera"], allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", conflicts_with_all = ["pixel_error", "camera"], allow_hyphen_values = true)]
     pub resolution: Option<i64>,
     /// Level of detail: the largest projected geometric error, pixels (needs --camera)
     /// [default with --camera: 1]
-    #[arg(long, value_name = "P", requires = "camera", allow_negative_numbers = true)]
+    #[arg(long, value_name = "P", requires = "camera", allow_hyphen_values = true)]
     pub pixel_error: Option<f64>,
     /// Level of detail for this camera: eye and target, six numbers; writes the selected
     /// patches with their skirts
@@ -74,7 +74,7 @@ pub struct TerrainArgs {
     #[arg(long, value_name = "WxH", default_value = "1024x1024", requires = "camera")]
     pub viewport: String,
     /// With --camera: vertical field of view, degrees
-    #[arg(long, value_name = "DEG", default_value_t = 45.0, requires = "camera", allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEG", default_value_t = 45.0, requires = "camera", allow_hyphen_values = true)]
     pub fov: f64,
     /// How normals are taken from the height field (in world units, not from the triangles)
     #[arg(long, value_enum, default_value_t = TerrainNormalsArg::Central)]

@@ -24,7 +24,7 @@ pub struct BakeNormalsArgs {
     #[arg(short, long, value_name = "OUT.png")]
     pub output: PathBuf,
     /// The map's side in texels (1..=16384)
-    #[arg(long, default_value_t = 1024)]
+    #[arg(long, default_value_t = 1024, allow_hyphen_values = true)]
     pub size: u32,
     /// tangent (LOW's tangent frame) or object (LOW's own coordinates)
     #[arg(long, default_value = "tangent", value_parser = parse_space)]
@@ -34,13 +34,13 @@ pub struct BakeNormalsArgs {
     pub tangents: TangentMethod,
     /// How far from LOW, either way along its normal, HIGH is searched [default: 5% of the
     /// bounds' diagonal]
-    #[arg(long, value_name = "D")]
+    #[arg(long, value_name = "D", allow_hyphen_values = true)]
     pub max_distance: Option<f64>,
     /// Samples per texel (1..=256), averaged
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     pub samples: u32,
     /// Pad each UV island by this many texels, so filtering and mips at seams read the island
-    #[arg(long, value_name = "PX", default_value_t = 4)]
+    #[arg(long, value_name = "PX", default_value_t = 4, allow_hyphen_values = true)]
     pub dilate: u32,
     /// LOW has no UVs: give every triangle its own cell of a grid atlas, write LOW with those
     /// UVs to this OBJ, and bake against it

@@ -93,7 +93,7 @@ pub struct DiffOptions {
     pub background: [u8; 3],
     /// Resize ACTUAL to EXPECTED's size instead of refusing different sizes.
     pub resize: bool,
-    /// What decoding and comparing one pair may allocate (see [`load::BYTES_PER_PIXEL`]).
+    /// What decoding and comparing one pair may allocate (32 bytes a pixel of each image).
     pub budget: crate::asset::MemoryBudget,
 }
 

@@ -74,7 +74,7 @@ pub(super) fn thumbnail(img: &RgbImage) -> String {
     png_bytes(&small).map(|b| base64::engine::general_purpose::STANDARD.encode(b)).unwrap_or_default()
 }
 
-/// The HTML page for `entries`, whose full-size images [`write_images`] puts beside `report`.
+/// The HTML page for `entries`, whose full-size images [`stage_images`] puts beside `report`.
 pub fn html_report(entries: &[Entry], report: &Path) -> String {
     let s = summary(entries);
     let mut rows = String::new();
