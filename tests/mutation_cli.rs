@@ -122,27 +122,9 @@ fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
 }
 
 fn run(dir: &Path, case: &Case) -> Result<(), String> {
-    common::setup();
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
-        .args(&case.args)
-        .arg("--max-memory")
-        .arg("4G")
-        .current_dir(dir)
-        .env("LP_NUM_THREADS", "2")
-        .env("ASHLAR_CACHE_DIR", common::target_dir().join("test-pipeline-cache"))
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > CAP {
-            let _ = child.kill();
-            return Err(format!("{:?}: still running after {CAP:?}", case.args));
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let o = child.wait_with_output().unwrap();
+    let mut args = case.args.clone();
+    args.extend(["--max-memory".to_string(), "4G".to_string()]);
+    let o = common::ashlar_within(dir, &args, CAP)?;
     let err = String::from_utf8_lossy(&o.stderr);
     match o.status.code() {
         Some(0) => Ok(()),

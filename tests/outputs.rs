@@ -6,7 +6,7 @@ mod common;
 
 use std::path::Path;
 use std::process::Output;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use common::ashlar;
 
@@ -326,27 +326,11 @@ fn a_link_swapped_during_a_render_never_shows_the_outside_file() {
     eprintln!("{shown} renders showed the inside texture, {refusals} were refused, over {swaps} swaps");
 }
 
-/// Runs ashlar, killing it if it has not finished within `limit` (a FIFO must not hang it).
+/// Runs ashlar, failing if it has not finished within `limit` (a FIFO must not hang it).
 #[cfg(unix)]
 fn within(dir: &Path, args: &[&str], limit: Duration) -> Output {
-    common::setup();
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
-        .args(args)
-        .current_dir(dir)
-        .env("LP_NUM_THREADS", "2")
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > limit {
-            let _ = child.kill();
-            panic!("ashlar {args:?} still running after {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().unwrap()
+    let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+    common::ashlar_within(dir, &args, limit).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[cfg(unix)]

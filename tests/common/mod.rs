@@ -55,6 +55,31 @@ pub fn ashlar(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
     o
 }
 
+/// Runs the `ashlar` binary in `dir` as [`ashlar`] does, killing it if it has not finished
+/// within `limit`: `Err` then, so a hang (a FIFO waited on) fails the test instead of stalling it.
+pub fn ashlar_within(dir: &std::path::Path, args: &[String], limit: std::time::Duration) -> Result<std::process::Output, String> {
+    setup();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .args(args)
+        .current_dir(dir)
+        .env("LP_NUM_THREADS", "2")
+        .env("ASHLAR_CACHE_DIR", target_dir().join("test-pipeline-cache"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run ashlar");
+    let start = std::time::Instant::now();
+    while child.try_wait().expect("wait for ashlar").is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(format!("ashlar {args:?} still running after {limit:?}"));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    Ok(child.wait_with_output().expect("ashlar's output"))
+}
+
 /// The options every test context uses: validation (required where the test script says
 /// so), the shared pipeline cache, and `compiler` (None: glslang).
 pub fn options(compiler: Option<ShaderCompiler>) -> ContextOptions {
