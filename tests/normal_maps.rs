@@ -83,3 +83,43 @@ fn bump_maps_by_derivatives_and_by_a_generated_normal_map_follow_the_exact_norma
     drop(renderer);
     common::finish(ctx);
 }
+
+/// `[object.materials."a"] normal_map = { y = "-y" }` reads one material's own MTL `norm` map
+/// as DirectX-style and leaves the other as it was: the same image as flipping that map's
+/// green channel on disk and reading it +y.
+#[test]
+fn one_materials_normal_map_convention_can_be_set_apart() {
+    let d = tempfile::tempdir().unwrap();
+    let map = |g: fn(u32, u32) -> u8| image::RgbImage::from_fn(16, 16, |x, y| image::Rgb([128, g(x, y), 220]));
+    map(|_, y| (40 + y * 10) as u8).save(d.path().join("n.png")).unwrap();
+    map(|_, y| 255 - (40 + y * 10) as u8).save(d.path().join("flipped.png")).unwrap();
+    let obj = "mtllib m.mtl\nv -2 -1 0\nv 0 -1 0\nv 0 1 0\nv -2 1 0\nv 2 -1 0\nv 2 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n\
+               usemtl a\nf 1/1/1 2/2/1 3/3/1 4/4/1\nusemtl b\nf 2/1/1 5/2/1 6/3/1 3/4/1\n";
+    std::fs::write(d.path().join("m.obj"), obj).unwrap();
+    std::fs::write(d.path().join("m.mtl"), "newmtl a\nKd 0.8 0.8 0.8\nnorm n.png\nnewmtl b\nKd 0.8 0.8 0.8\nnorm n.png\n").unwrap();
+    std::fs::write(d.path().join("f.mtl"), "newmtl a\nKd 0.8 0.8 0.8\nnorm flipped.png\nnewmtl b\nKd 0.8 0.8 0.8\nnorm n.png\n").unwrap();
+    std::fs::write(d.path().join("f.obj"), obj.replace("mtllib m.mtl", "mtllib f.mtl")).unwrap();
+    let scene = |mesh: &str, extra: &str| {
+        format!("[output]\nsize = [64, 32]\nsamples = 1\n[camera]\neye = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\n[[light]]\ndirection = [0.0, -0.7, -0.7]\n[[object]]\nmesh = \"{mesh}\"\n{extra}")
+    };
+    std::fs::write(d.path().join("set.toml"), scene("m.obj", "[object.materials.\"a\"]\nnormal_map = { y = \"-y\" }\n")).unwrap();
+    std::fs::write(d.path().join("disk.toml"), scene("f.obj", "")).unwrap();
+    std::fs::write(d.path().join("plain.toml"), scene("m.obj", "")).unwrap();
+    for s in ["set", "disk", "plain"] {
+        let o = common::ashlar(d.path(), &["render", &format!("{s}.toml"), "-o", &format!("{s}.png")]);
+        assert!(o.status.success(), "{s}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    let img = |s: &str| image::open(d.path().join(format!("{s}.png"))).unwrap().to_rgb8();
+    let (set, disk, plain) = (img("set"), img("disk"), img("plain"));
+    let max_diff = |a: &image::RgbImage, b: &image::RgbImage, x0: u32, x1: u32| {
+        (x0..x1).flat_map(|x| (0..32).map(move |y| (x, y))).map(|(x, y)| (0..3).map(|c| a.get_pixel(x, y)[c].abs_diff(b.get_pixel(x, y)[c])).max().unwrap()).max().unwrap()
+    };
+    assert!(max_diff(&set, &disk, 0, 64) <= 1, "set apart = flipped on disk");
+    assert!(max_diff(&set, &plain, 0, 32) > 8, "material a changed");
+    assert_eq!(max_diff(&set, &plain, 40, 64), 0, "material b did not");
+    // A material that does not exist, or has no map to change, is named with the line.
+    std::fs::write(d.path().join("bad.toml"), scene("m.obj", "[object.materials.\"stone\"]\nnormal_map = { y = \"-y\" }\n")).unwrap();
+    let o = common::ashlar(d.path(), &["render", "bad.toml", "-o", "bad.png"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && err.contains("bad.toml:11") && err.contains("stone") && err.contains("a, b"), "{err}");
+}

@@ -19,7 +19,9 @@ use crate::model::TextureSource;
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct NormalMapTable {
-    source: SourceSpec,
+    /// Required at object level; in `[object.materials."name"]` it may be left out to change
+    /// how the material's own (MTL `norm`) map is read.
+    source: Option<SourceSpec>,
     y: Option<Spanned<String>>,
     strength: Option<Spanned<f32>>,
     tangents: Option<Spanned<String>>,
@@ -141,9 +143,29 @@ impl Ctx<'_> {
 
     /// The object's normal map, applied to every material of its mesh.
     pub(super) fn normal_map(&self, root: &AssetRoot, dir: &Path, t: &Spanned<NormalMapTable>) -> Result<NormalMap, AssetError> {
-        let span = t.span();
+        let Some(source) = &t.get_ref().source else {
+            return self.err(t.span(), "[object.normal_map] needs `source` (a file or { normal_bumps = {...} })");
+        };
+        let mut n = NormalMap::new(self.source(root, dir, &t.span(), source)?);
+        self.normal_settings(&mut n, t)?;
+        Ok(n)
+    }
+
+    /// A material's own normal map (`have`, from its MTL `norm`) as `t` changes it: replaced
+    /// when `t` has a `source`, else read with `t`'s `y`, `strength`, `tangents` and `space`.
+    pub(super) fn material_normal_map(&self, root: &AssetRoot, dir: &Path, t: &Spanned<NormalMapTable>, have: Option<NormalMap>, material: &str) -> Result<NormalMap, AssetError> {
+        match (have, &t.get_ref().source) {
+            (_, Some(_)) => self.normal_map(root, dir, t),
+            (Some(mut n), None) => {
+                self.normal_settings(&mut n, t)?;
+                Ok(n)
+            }
+            (None, None) => self.err(t.span(), format!("material `{material}` has no normal map (MTL `norm`) to change; give `source`")),
+        }
+    }
+
+    fn normal_settings(&self, n: &mut NormalMap, t: &Spanned<NormalMapTable>) -> Result<(), AssetError> {
         let t = t.get_ref();
-        let mut n = NormalMap::new(self.source(root, dir, &span, &t.source)?);
         if let Some(f) = t.flip_y {
             n.texture.flip_y = f;
         }
@@ -166,6 +188,6 @@ impl Ctx<'_> {
         if let Some(sp) = &t.space {
             n.space = sp.get_ref().parse::<NormalSpace>().or_else(|e| self.err(sp.span(), e))?;
         }
-        Ok(n)
+        Ok(())
     }
 }

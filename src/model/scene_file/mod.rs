@@ -99,6 +99,7 @@ use crate::asset::AssetError;
 
 mod env;
 mod maps;
+mod materials;
 mod solid;
 mod terrain;
 mod untagged;
@@ -167,6 +168,9 @@ struct ObjectTable {
     displacement: Option<Spanned<maps::DisplacementTable>>,
     /// "opaque", "cutout" or "blend" for every material, over what MTL `d` and `map_d` say.
     alpha: Option<Spanned<String>>,
+    /// Per-material overrides, `[object.materials."stone"]`; see `materials.rs`.
+    #[serde(default)]
+    materials: std::collections::BTreeMap<String, Spanned<materials::MaterialTable>>,
     /// A solid (3D) texture on every material; see `solid.rs`.
     solid: Option<Spanned<solid::SolidTable>>,
 }
@@ -580,6 +584,7 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
                 m.solid = solid.clone();
             }
         }
+        cx.material_overrides(&root, dir, &mut mesh, &o.materials, &name)?;
         // `subdivide = N` refines the whole mesh once, here (its limits were checked above);
         // "adaptive" waits for the device, which may fall back to levels of its own.
         if let Some(crate::model::Subdivision::Levels(n)) = displacement.as_ref().map(|d| d.subdivide) {
