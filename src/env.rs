@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use crate::asset::budget::{parse_bytes, MemoryBudget};
+use crate::asset::Progress;
 use crate::gpu::{ContextOptions, ShaderCompiler, Validation};
 use crate::{Error, Result};
 
@@ -125,4 +126,31 @@ impl MemoryArgs {
     pub fn budget(&self) -> Result<MemoryBudget> {
         memory_budget(self.max_memory)
     }
+}
+
+/// A [`Progress`] that draws an indicatif bar on stderr when it is a terminal and the work has
+/// run for over a second (so quick steps never flash a bar); none otherwise.
+pub fn terminal_progress() -> Progress {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return Progress::none();
+    }
+    let start = std::time::Instant::now();
+    let bar = indicatif::ProgressBar::hidden();
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{msg} {bar:40} {pos}/{len}, {eta} left") {
+        bar.set_style(style);
+    }
+    let shown = std::sync::atomic::AtomicBool::new(false);
+    Progress::new(move |what, done, total| {
+        if !shown.load(std::sync::atomic::Ordering::Relaxed) && start.elapsed().as_secs_f32() > 1.0 {
+            shown.store(true, std::sync::atomic::Ordering::Relaxed);
+            bar.set_message(what.to_string());
+            bar.set_length(total);
+            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+        }
+        bar.set_position(done);
+        if done >= total {
+            bar.finish_and_clear();
+        }
+    })
 }

@@ -32,7 +32,7 @@ mod terrain_cli;
 
 pub use ash::vk;
 pub use bake::{bake as bake_normals, overlapping_texels, BakeError, BakeOptions, BakeTimes, Baked};
-pub use env::{memory_budget, pipeline_cache_dir, MemoryArgs};
+pub use env::{memory_budget, pipeline_cache_dir, terminal_progress, MemoryArgs};
 pub use error::{exit, Error, Result};
 pub use gpu::{
     Access, Adapter, Context, ContextOptions, Device, DeviceRequirements, Features, GpuError, HostVulkan, ShaderCompiler, Validation,

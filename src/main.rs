@@ -231,7 +231,12 @@ fn jobs(args: &RenderArgs) -> Result<Vec<Job>> {
 }
 
 fn load_scene(job: &Job, args: &RenderArgs, reads: &ReadLog) -> Result<Scene> {
-    let options = ObjOptions { allow_outside_assets: args.allow_outside_assets, reads: Some(reads.clone()), budget: args.memory.budget()? };
+    let options = ObjOptions {
+        allow_outside_assets: args.allow_outside_assets,
+        reads: Some(reads.clone()),
+        budget: args.memory.budget()?,
+        progress: ashlar::terminal_progress(),
+    };
     let mut scene = match &job.input {
         None => Scene::builtin_default(),
         Some(p) => Scene::load_with(p, &options)?,

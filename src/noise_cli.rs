@@ -129,7 +129,7 @@ pub fn run(args: &NoiseArgs) -> Result<()> {
             let ctx = crate::Context::new(&crate::ContextOptions::from_env()?)?;
             crate::render::noise_on_gpu(&ctx, &plan.noise, plan.size, plan.origin, plan.scale)?
         } else {
-            crate::render::noise_on_cpu(&plan.noise, plan.size, plan.origin, plan.scale)?
+            crate::render::noise_on_cpu_with(&plan.noise, plan.size, plan.origin, plan.scale, &crate::terminal_progress())?
         };
         // The checks above keep every octave finite; this is the last word, so no NaN is
         // ever written as if it were noise.

@@ -288,7 +288,7 @@ pub fn run(args: &Obj2JsonArgs) -> Result<()> {
         outputs.check(p)?;
     }
     let reads = crate::asset::ReadLog::new();
-    let model = obj::load(&args.input, &ObjOptions { allow_outside_assets: args.allow_outside_assets, reads: Some(reads.clone()), budget: args.memory.budget()? })?;
+    let model = obj::load(&args.input, &ObjOptions { allow_outside_assets: args.allow_outside_assets, reads: Some(reads.clone()), budget: args.memory.budget()?, ..Default::default() })?;
     outputs.reads_all(reads.files().iter());
     let text = match args.tangents {
         Some(method) => convert_with_tangents(&model, args.js, args.materials, method)?,

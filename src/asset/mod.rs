@@ -10,10 +10,12 @@ pub mod mtl;
 pub mod obj;
 mod outputs;
 mod paths;
+mod progress;
 
 pub use atomic::write_atomic;
 pub use budget::{BudgetError, MemoryBudget};
 pub use error::AssetError;
 pub use outputs::{OutputError, Outputs};
 pub use paths::ReadLog;
+pub use progress::Progress;
 pub(crate) use paths::{open_regular, unreadable, AssetRoot};

@@ -20,6 +20,8 @@ pub struct AssetRoot {
     pub log: Option<ReadLog>,
     /// What decoding a file found here may allocate.
     pub budget: super::MemoryBudget,
+    /// Where long work on what is read here reports its progress.
+    pub progress: super::Progress,
 }
 
 /// The files a load opened, so a command can refuse to write over any of them.
@@ -48,12 +50,12 @@ impl ReadLog {
 impl AssetRoot {
     /// No confinement: for files a person or host named themselves.
     pub fn anywhere() -> Self {
-        Self { dir: PathBuf::new(), allow_outside: true, log: None, budget: super::MemoryBudget::UNLIMITED }
+        Self { dir: PathBuf::new(), allow_outside: true, log: None, budget: super::MemoryBudget::UNLIMITED, progress: super::Progress::none() }
     }
 
     /// Files under `dir` only.
     pub fn confined(dir: impl Into<PathBuf>) -> Self {
-        Self { dir: dir.into(), allow_outside: false, log: None, budget: super::MemoryBudget::UNLIMITED }
+        Self { dir: dir.into(), allow_outside: false, log: None, budget: super::MemoryBudget::UNLIMITED, progress: super::Progress::none() }
     }
 
     /// The folder of `file`, confined unless `options` allow outside files, noting reads and
@@ -64,6 +66,7 @@ impl AssetRoot {
             allow_outside: options.allow_outside_assets,
             log: options.reads.clone(),
             budget: options.budget,
+            progress: options.progress.clone(),
         }
     }
 

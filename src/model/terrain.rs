@@ -48,12 +48,31 @@ impl HeightField {
     /// The fractal noise over one period in each axis, `size`² texels: texel (i, j) is
     /// N(i·n/size, j·n/size), as the `{ noise = ... }` texture source is.
     pub fn from_noise(noise: &Noise, size: u32) -> Result<Self, String> {
+        Self::from_noise_with(noise, size, &crate::asset::Progress::none())
+    }
+
+    /// As [`HeightField::from_noise`], rows in parallel (each sample is independent, so the
+    /// values are the same), reporting rows done to `progress`. It costs octaves × size² noise
+    /// lookups: about 140 ns each (2D, quintic) on one core of this 2-core machine, so 8192² ×
+    /// 32 octaves is ~300 s of CPU, ~150 s here.
+    pub fn from_noise_with(noise: &Noise, size: u32, progress: &crate::asset::Progress) -> Result<Self, String> {
+        use rayon::prelude::*;
+        use std::sync::atomic::{AtomicU64, Ordering};
         noise.check()?;
         if !(2..=crate::asset::heightmap::MAX_SIDE).contains(&size) {
             return Err(format!("noise `size` must be 2..={}, got {size}", crate::asset::heightmap::MAX_SIDE));
         }
         let step = noise.period as f64 / size as f64;
-        let values = (0..size * size).map(|k| noise.fractal([(k % size) as f64 * step, (k / size) as f64 * step, 0.0]) as f32).collect();
+        let n = size as usize;
+        let mut values = vec![0.0f32; n * n];
+        let done = AtomicU64::new(0);
+        values.par_chunks_mut(n).enumerate().for_each(|(j, row)| {
+            for (i, v) in row.iter_mut().enumerate() {
+                *v = noise.fractal([i as f64 * step, j as f64 * step, 0.0]) as f32;
+            }
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress.report("terrain noise rows", d, size as u64);
+        });
         Ok(Self { width: size, height: size, values: Arc::new(values) })
     }
 

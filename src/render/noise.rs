@@ -59,6 +59,12 @@ pub fn noise_gpu_exact(noise: &Noise) -> bool {
 /// Errors name the parameter: a `noise` that fails [`Noise::check`], a `size` with a zero or
 /// above [`NOISE_MAX_VOXELS`] (or too large to allocate), a non-finite `origin` or `scale`.
 pub fn noise_on_cpu(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64) -> Result<Vec<f32>> {
+    noise_on_cpu_with(noise, size, origin, scale, &crate::asset::Progress::none())
+}
+
+/// As [`noise_on_cpu`], reporting rows done to `progress` (octaves × samples lookups, about
+/// 140 ns each for 2D quintic on one core of this 2-core machine).
+pub fn noise_on_cpu_with(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, progress: &crate::asset::Progress) -> Result<Vec<f32>> {
     let total = check_grid(noise, size, origin, scale)?;
     let mut out: Vec<f32> = Vec::new();
     out.try_reserve_exact(total as usize)
@@ -71,6 +77,8 @@ pub fn noise_on_cpu(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64)
     let threads = std::thread::available_parallelism().map_or(1, |t| t.get()).min(rows).max(1);
     let per = rows.div_ceil(threads);
     // Each sample is independent, so splitting the rows between threads changes no value.
+    let done = std::sync::atomic::AtomicU64::new(0);
+    let done = &done;
     std::thread::scope(|s| {
         for (c, chunk) in out.chunks_mut(per * w).enumerate() {
             s.spawn(move || {
@@ -82,6 +90,8 @@ pub fn noise_on_cpu(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64)
                         let p = [base[0] + i as f64 * scale, base[1] + j * scale, base[2] + k * scale];
                         *v = noise.fractal(p) as f32;
                     }
+                    let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                    progress.report("noise rows", d, rows as u64);
                 }
             });
         }

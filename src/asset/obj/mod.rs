@@ -31,6 +31,8 @@ pub struct ObjOptions {
     /// What decoding one texture, environment or height map may allocate (default: no limit
     /// beyond the fixed caps; the CLI passes `--max-memory`'s).
     pub budget: super::MemoryBudget,
+    /// Where long work while loading (a scene terrain's noise field) reports its progress.
+    pub progress: super::Progress,
 }
 
 /// One object, group and material range, in polygons.

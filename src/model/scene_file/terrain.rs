@@ -118,7 +118,11 @@ impl Ctx<'_> {
                     return self.err(span.clone(), "a terrain's noise is 2D (`dims` = 2) with no `scale`: one period spans the terrain");
                 }
                 let size = noise.size.unwrap_or(512);
-                let field = HeightField::from_noise(&n, size).or_else(|e| self.err(span.clone(), format!("terrain {e}")))?;
+                let texels = size as u64 * size as u64;
+                root.budget
+                    .check(format!("terrain noise `size` {size}"), &[(texels, "texels"), (4, "bytes")])
+                    .map_err(|e| AssetError::new(self.path, Some(self.line(span.start)), e.to_string()))?;
+                let field = HeightField::from_noise_with(&n, size, &root.progress).or_else(|e| self.err(span.clone(), format!("terrain {e}")))?;
                 (field, format!("noise {size}² period {} octaves {}", n.period, n.octaves))
             }
         };
