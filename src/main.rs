@@ -247,10 +247,8 @@ fn load_scene(job: &Job, args: &RenderArgs, reads: &ReadLog) -> Result<Scene> {
     if let Some(s) = &args.samples {
         scene.output.samples = s.parse().map_err(|_| Error::Usage(format!("bad sample count {s}")))?;
     }
-    if let (Some(up), None) = (args.up, scene.camera) {
-        let bounds = scene.bounds().unwrap_or(ashlar::model::Bounds { min: glam::Vec3::splat(-1.0), max: glam::Vec3::splat(1.0) });
-        let c = ashlar::model::Camera::framing_up(bounds, ashlar::model::DEFAULT_FOV_Y, scene.aspect(), up);
-        scene.camera = Some(ashlar::model::CameraSpec { eye: c.eye, target: c.target, up: c.up, fov_y: c.fov_y });
+    if let Some(up) = args.up {
+        scene.framing.up = up;
     }
     Ok(scene)
 }

@@ -211,3 +211,15 @@ fn warnings_read_like_errors_and_reports_name_things_one_way() {
     assert!(ashlar(d.path(), &["render", "q.obj", "-o", "u.png", "--size", "16x16", "--up", "+Z"]).status.success());
     refused(&ashlar(d.path(), &["render", "q.obj", "-o", "u.png", "--up", "W"]), &["--up", "+Z"]);
 }
+
+#[test]
+fn quoted_input_is_cut_not_echoed_whole() {
+    let d = tempfile::tempdir().unwrap();
+    let mut obj = b"v 1 2 x".to_vec();
+    obj.extend(std::iter::repeat_n(b'9', 10_000_000));
+    obj.extend_from_slice(b"\nf 1 1 1\n");
+    std::fs::write(d.path().join("big.obj"), obj).unwrap();
+    let o = ashlar(d.path(), &["obj2json", "big.obj", "-o", "o.json"]);
+    refused(&o, &["big.obj:1", "bytes in all"]);
+    assert!(o.stderr.len() < 400, "{} bytes of message", o.stderr.len());
+}

@@ -183,3 +183,28 @@ fn a_texture_linked_outside_the_folder_is_refused() {
     let o = ashlar(dir.path(), &["render", "s.toml", "-o", "out.png", "--allow-outside-assets"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// A Z-up model framed with `--up +Z` and with `[camera] up = [0, 0, 1]` (no eye, no target)
+/// gives the same image; framed Y-up, a Z-up ground is seen edge-on and looks different.
+#[test]
+fn z_up_models_frame_alike_from_the_flag_and_the_scene_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // A wide ground in XY (Z-up) with a post along +Z.
+    let obj = "v -5 -5 0\nv 5 -5 0\nv 5 5 0\nv -5 5 0\nv -0.2 -0.2 0\nv 0.2 -0.2 0\nv 0.2 -0.2 3\nv -0.2 -0.2 3\nf 1 2 3 4\nf 5 6 7 8\n";
+    std::fs::write(d.join("z.obj"), obj).unwrap();
+    std::fs::write(d.join("z.toml"), "[output]\nsize = [48, 32]\nsamples = 1\n[camera]\nup = [0.0, 0.0, 1.0]\n[[object]]\nmesh = \"z.obj\"\n").unwrap();
+    for (args, out) in [(&["render", "z.obj", "--up", "+Z"][..], "flag.png"), (&["render", "z.toml"][..], "scene.png"), (&["render", "z.obj"][..], "y.png")] {
+        let mut a = args.to_vec();
+        a.extend_from_slice(&["-o", out, "--size", "48x32", "--samples", "1"]);
+        assert_ok(&ashlar(d, &a));
+    }
+    let img = |n: &str| image::open(d.join(n)).unwrap().to_rgb8();
+    assert_eq!(img("flag.png"), img("scene.png"));
+    assert_ne!(img("flag.png"), img("y.png"));
+    // eye without target is refused by line.
+    std::fs::write(d.join("bad.toml"), "[camera]\neye = [1.0, 1.0, 1.0]\n[[object]]\nmesh = \"z.obj\"\n").unwrap();
+    let o = ashlar(d, &["render", "bad.toml", "-o", "b.png"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("bad.toml:2") && stderr(&o).contains("`target` together"), "{}", stderr(&o));
+}

@@ -29,3 +29,24 @@ impl fmt::Display for AssetError {
         }
     }
 }
+
+/// Input quoted in a message: at most 80 characters, the rest counted, so a 10 MB token in a
+/// file is not echoed whole to the terminal.
+pub fn quote(bytes: &[u8]) -> String {
+    const KEEP: usize = 80;
+    let text = String::from_utf8_lossy(bytes);
+    match text.char_indices().nth(KEEP) {
+        None => text.into_owned(),
+        Some((cut, _)) => format!("{}… ({} bytes in all)", &text[..cut], bytes.len()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn long_quotes_are_cut() {
+        assert_eq!(super::quote(b"1.5e3"), "1.5e3");
+        let q = super::quote("9".repeat(10_000_000).as_bytes());
+        assert!(q.len() < 120 && q.ends_with("(10000000 bytes in all)"), "{q}");
+    }
+}

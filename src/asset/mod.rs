@@ -14,7 +14,7 @@ mod progress;
 
 pub use atomic::write_atomic;
 pub use budget::{BudgetError, MemoryBudget};
-pub use error::AssetError;
+pub use error::{quote, AssetError};
 pub use outputs::{OutputError, Outputs};
 pub use paths::ReadLog;
 pub use progress::Progress;

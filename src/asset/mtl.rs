@@ -219,7 +219,7 @@ impl Ctx<'_> {
         match tok.parse::<f32>() {
             Ok(v) if v.is_finite() => Ok(v),
             Ok(_) => Err(self.err(format!("`{key}`: {tok} is not a finite number"))),
-            Err(_) => Err(self.err(format!("`{key}`: expected a number, found `{tok}`"))),
+            Err(_) => Err(self.err(format!("`{key}`: expected a number, found `{}`", super::quote(tok.as_bytes())))),
         }
     }
     /// `Ka r g b`, or `Ka r` meaning grey (the MTL spec allows one value).

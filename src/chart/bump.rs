@@ -168,6 +168,7 @@ fn scene(method: Method, size: u32) -> Result<Scene> {
         lights: vec![Light { direction: LIGHT, color: Vec3::ONE }],
         objects: vec![o],
         environment: None,
+        framing: Default::default(),
     })
 }
 

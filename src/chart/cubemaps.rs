@@ -229,7 +229,7 @@ fn camera(eye: Vec3, target: Vec3, fov_y: f32) -> CameraSpec {
 }
 
 fn scene(size: u32, camera: CameraSpec, objects: Vec<Object>, environment: Option<Environment>) -> Scene {
-    Scene { output: Output { size: [size, size], samples: 1, background: BACKGROUND }, ambient: DEFAULT_AMBIENT, camera: Some(camera), lights: Vec::new(), objects, environment }
+    Scene { output: Output { size: [size, size], samples: 1, background: BACKGROUND }, ambient: DEFAULT_AMBIENT, camera: Some(camera), lights: Vec::new(), objects, environment, framing: Default::default() }
 }
 
 /// The mirror sphere of `mesh` in `env` at face size `face`, skybox off.

@@ -49,6 +49,7 @@ pub fn plane_scene(size: [u32; 2], min: MinFilter, anisotropy: f32, uv_offset: [
         lights: Vec::new(),
         objects: vec![Object::new("plane".into(), mesh)],
         environment: None,
+        framing: Default::default(),
     }
 }
 

@@ -91,6 +91,7 @@ fn scene(shape: Shape, mut mesh: Mesh, map: &NormalTexture, method: TangentMetho
         lights: vec![Light { direction: LIGHT, color: Vec3::ONE }],
         objects: vec![Object::new(shape.name().into(), mesh)],
         environment: None,
+        framing: Default::default(),
     }
 }
 

@@ -180,6 +180,7 @@ fn scene_of(t: Terrain, ramp: &Path, image: [u32; 2]) -> Scene {
         lights: vec![Light { direction: Vec3::new(-0.6, -0.55, -0.5).normalize(), color: Vec3::new(1.0, 0.96, 0.9) }],
         objects: vec![object],
         environment: None,
+        framing: Default::default(),
     }
 }
 

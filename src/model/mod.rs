@@ -39,7 +39,7 @@ pub use normal_map::{NormalMap, NormalSpace};
 pub use mesh::{Bounds, DrawRange, GroupRange, Mesh};
 pub use normals::{NormalMode, DEFAULT_CREASE_ANGLE};
 pub use sampler::{MagFilter, MinFilter, SamplerDesc, Wrap, MIN_FILTERS};
-pub use scene::{load_mesh, load_mesh_with, CameraSpec, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y, MAX_LIGHTS, MAX_UNITS};
+pub use scene::{load_mesh, load_mesh_with, CameraSpec, Framing, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y, MAX_LIGHTS, MAX_UNITS};
 pub use scene_file::MAX_SIZE;
 pub use solid::{SolidFrame, SolidPattern, SolidStorage, SolidTexture, VolumeFormat};
 pub use subdivide::{subdivide, subdivided_triangles, SubdivideError};

@@ -109,6 +109,24 @@ pub struct Scene {
     pub objects: Vec<Object>,
     /// The cube-map environment (`[environment]`): a skybox and what objects reflect.
     pub environment: Option<Environment>,
+    /// How the camera is framed when `camera` is `None`.
+    pub framing: Framing,
+}
+
+/// How a scene without an explicit camera is framed: the 3/4 view of its bounds, turned so
+/// that `up` (a model axis, +Y unless a Z-up file says otherwise) is up in the image.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Framing {
+    /// The model's up.
+    pub up: Vec3,
+    /// Vertical field of view, degrees.
+    pub fov_y: f32,
+}
+
+impl Default for Framing {
+    fn default() -> Self {
+        Self { up: Vec3::Y, fov_y: DEFAULT_FOV_Y }
+    }
 }
 
 /// The most directional lights a scene has (the frame uniforms hold this many).
@@ -134,6 +152,7 @@ impl Scene {
             lights: Vec::new(),
             objects: vec![Object::new(name, mesh)],
             environment: None,
+            framing: Framing::default(),
         }
     }
 
@@ -250,7 +269,7 @@ impl Scene {
             Some(c) => Camera::looking_at(c.eye, c.target, c.up, c.fov_y, bounds),
             None => {
                 let b = bounds.unwrap_or(Bounds { min: Vec3::splat(-1.0), max: Vec3::splat(1.0) });
-                Camera::framing(b, DEFAULT_FOV_Y, aspect)
+                Camera::framing_up(b, self.framing.fov_y, aspect, self.framing.up)
             }
         }
     }

@@ -270,7 +270,7 @@ impl<R: BufRead> Pass<R> {
         for w in words(line).skip(1) {
             if count < keep {
                 if !numberish(w) {
-                    let w = String::from_utf8_lossy(w);
+                    let w = crate::asset::quote(w);
                     let lower = w.to_ascii_lowercase();
                     let what = if lower.contains("nan") || lower.contains("inf") || lower.contains("#ind") {
                         format!("`{w}` is NaN or infinite; coordinates must be finite numbers")
@@ -298,7 +298,7 @@ impl<R: BufRead> Pass<R> {
     fn resolve(&mut self, raw: &[u8], slot: usize, n: usize) -> Result<u32, AssetError> {
         let i = parse_index(raw).ok_or_else(|| {
             let what = ["vertex", "texture coordinate", "normal"][slot];
-            self.err(n, format!("`f`: expected a {what} index, found `{}`", String::from_utf8_lossy(raw)))
+            self.err(n, format!("`f`: expected a {what} index, found `{}`", crate::asset::quote(raw)))
         })?;
         self.resolve_value(i, slot, n)
     }
@@ -360,7 +360,7 @@ impl<R: BufRead> Pass<R> {
                 _ => NONE,
             };
             if parts.next().is_some() {
-                return Err(self.err(n, format!("`f`: `{}` has more than v/vt/vn", String::from_utf8_lossy(w))));
+                return Err(self.err(n, format!("`f`: `{}` has more than v/vt/vn", crate::asset::quote(w))));
             }
             corners.push((v, vt, vn));
         }

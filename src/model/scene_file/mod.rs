@@ -7,9 +7,9 @@
 //! samples = 4
 //! background = [0.05, 0.05, 0.08] # linear RGB
 //! [camera]
-//! eye = [3.0, 2.5, 4.0]
+//! eye = [3.0, 2.5, 4.0]           # with target, or neither: automatic framing with up, fov_y
 //! target = [0.0, 0.0, 0.0]
-//! up = [0.0, 1.0, 0.0]            # optional
+//! up = [0.0, 1.0, 0.0]            # optional; [0.0, 0.0, 1.0] frames a Z-up model
 //! fov_y = 45.0
 //! [[light]]
 //! direction = [-0.4, -1.0, -0.6]  # the way the light travels
@@ -133,8 +133,9 @@ struct OutputTable {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CameraTable {
-    eye: Spanned<[f32; 3]>,
-    target: Spanned<[f32; 3]>,
+    /// With `target`; both left out, the camera is framed automatically with `up` and `fov_y`.
+    eye: Option<Spanned<[f32; 3]>>,
+    target: Option<Spanned<[f32; 3]>>,
     up: Option<Spanned<[f32; 3]>>,
     fov_y: Option<Spanned<f32>>,
 }
@@ -470,6 +471,7 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
     if let Some(bg) = &file.output.background {
         output.background = cx.vec3("background", bg)?.to_array();
     }
+    let mut framing = super::scene::Framing::default();
     let camera = match &file.camera {
         None => None,
         Some(c) => {
@@ -480,16 +482,27 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
                 Some(f) => *f.get_ref(),
                 None => DEFAULT_FOV_Y,
             };
-            let eye = cx.vec3("eye", &c.eye)?;
-            let target = cx.vec3("target", &c.target)?;
-            if eye == target {
-                return cx.err(c.target.span(), "`target` must differ from `eye`");
-            }
             let up = match &c.up {
                 Some(u) => cx.nonzero("up", u)?,
                 None => Vec3::Y,
             };
-            Some(CameraSpec { eye, target, up, fov_y })
+            match (&c.eye, &c.target) {
+                (Some(e), Some(t)) => {
+                    let (eye, target) = (cx.vec3("eye", e)?, cx.vec3("target", t)?);
+                    if eye == target {
+                        return cx.err(t.span(), "`target` must differ from `eye`");
+                    }
+                    Some(CameraSpec { eye, target, up, fov_y })
+                }
+                // Automatic framing of a model whose up is `up` (a Z-up scan, say).
+                (None, None) => {
+                    framing = super::scene::Framing { up, fov_y };
+                    None
+                }
+                (Some(s), None) | (None, Some(s)) => {
+                    return cx.err(s.span(), "[camera] takes `eye` and `target` together, or neither (automatic framing, with `up` and `fov_y`)");
+                }
+            }
         }
     };
     if let Some(l) = file.light.get(MAX_LIGHTS) {
@@ -605,5 +618,5 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
         };
         objects.push(Object { name, mesh, transform, environment: object_env, alpha, terrain: terrain.map(|(_, t)| t) });
     }
-    Ok(Scene { output, ambient, camera, lights, objects, environment })
+    Ok(Scene { output, ambient, camera, lights, objects, environment, framing })
 }
