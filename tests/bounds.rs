@@ -223,3 +223,19 @@ fn quoted_input_is_cut_not_echoed_whole() {
     refused(&o, &["big.obj:1", "bytes in all"]);
     assert!(o.stderr.len() < 400, "{} bytes of message", o.stderr.len());
 }
+
+/// The budget is the scene's: textures each within it cannot add up past it.
+#[test]
+fn a_scenes_textures_share_one_budget() {
+    let d = tempfile::tempdir().unwrap();
+    for (name, c) in [("a.png", 10u8), ("b.png", 200)] {
+        image::RgbaImage::from_fn(256, 256, |x, y| image::Rgba([c, x as u8, y as u8, 255])).save(d.path().join(name)).unwrap();
+    }
+    let object = |tex: &str| format!("[[object]]\nmesh = \"quad\"\n[[object.texture]]\nsource = \"{tex}\"\n");
+    std::fs::write(d.path().join("one.toml"), format!("[output]\nsize = [8, 8]\n{}", object("a.png"))).unwrap();
+    std::fs::write(d.path().join("two.toml"), format!("[output]\nsize = [8, 8]\n{}{}", object("a.png"), object("b.png"))).unwrap();
+    // 256² decodes with 2 MiB of transient room and keeps 256 KiB: one fits in 2200 KiB, two do not.
+    let o = ashlar(d.path(), &["render", "one.toml", "-o", "one.png", "--max-memory", "2200K"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    refused(&ashlar(d.path(), &["render", "two.toml", "-o", "two.png", "--max-memory", "2200K"]), &["b.png", "left of the budget"]);
+}

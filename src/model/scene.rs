@@ -199,10 +199,15 @@ impl Scene {
 
     /// As [`Scene::decode_textures`], each file opened through `root`'s policy (checked again
     /// on the opened handle, so a link swapped since the scene was parsed is refused).
-    fn decode_in(&mut self, root: &crate::asset::AssetRoot) -> Result<(), AssetError> {
+    ///
+    /// The budget is the scene's, not each file's: every texture is decoded against what the
+    /// textures decoded before it left, so many images each under the budget cannot add up
+    /// past it.
+    fn decode_in(&mut self, scene_root: &crate::asset::AssetRoot) -> Result<(), AssetError> {
         let max = super::MAX_SIZE;
         let mut cache = std::collections::HashMap::new();
         let mut envs = environment::Cache::new();
+        let root = &mut scene_root.clone();
         if let Some(e) = &mut self.environment {
             e.decode_with(max, max, &mut envs, root)?;
         }
@@ -214,6 +219,8 @@ impl Scene {
                     for l in &mut u.texture.levels {
                         l.decode(max, &mut cache, root)?;
                     }
+                    root.budget.bytes = scene_root.budget.bytes.saturating_sub(decoded_bytes(&cache));
+                    root.budget.origin = "what the scene's earlier textures left of the budget";
                 }
                 resolve_alpha(m);
                 // A normal map that does not decode is dropped with a warning, as the issue
@@ -282,6 +289,15 @@ impl Scene {
             self.lights.clone()
         }
     }
+}
+
+/// Bytes the decoded images hold.
+fn decoded_bytes(cache: &std::collections::HashMap<std::path::PathBuf, std::sync::Arc<crate::asset::image::TexelImage>>) -> u64 {
+    use crate::asset::image::Texels;
+    cache.values().map(|i| match &i.texels {
+        Texels::Rgba8(v) => v.len() as u64,
+        Texels::Rgba32F(v) => v.len() as u64 * 4,
+    }).sum()
 }
 
 /// A bump map whose texels look like a tangent-space normal map (mean blue above 0.7, mean
