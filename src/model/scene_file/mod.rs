@@ -92,11 +92,12 @@ use super::primitives;
 use super::transform::{Rotation, Transform};
 use super::texture::{ColorSpace, Texture, TextureSource, TextureUnit};
 use super::material_maps::{AlphaMode, Channel, UnitRole};
-use super::scene::{load_mesh_with, CameraSpec, Light, Object, Output, Scene, DEFAULT_AMBIENT, DEFAULT_FOV_Y, MAX_LIGHTS, MAX_UNITS};
+use super::scene::{load_mesh_with, Light, Object, Output, Scene, DEFAULT_AMBIENT, MAX_LIGHTS, MAX_UNITS};
 use crate::asset::obj::ObjOptions;
 use crate::asset::AssetRoot;
 use crate::asset::AssetError;
 
+mod camera;
 mod env;
 mod maps;
 mod materials;
@@ -113,7 +114,7 @@ struct File {
     ambient: Option<Spanned<[f32; 3]>>,
     #[serde(default)]
     output: OutputTable,
-    camera: Option<CameraTable>,
+    camera: Option<camera::CameraTable>,
     #[serde(default)]
     light: Vec<LightTable>,
     #[serde(default)]
@@ -128,16 +129,6 @@ struct OutputTable {
     size: Option<Spanned<[u32; 2]>>,
     samples: Option<Spanned<u32>>,
     background: Option<Spanned<[f32; 3]>>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CameraTable {
-    /// With `target`; both left out, the camera is framed automatically with `up` and `fov_y`.
-    eye: Option<Spanned<[f32; 3]>>,
-    target: Option<Spanned<[f32; 3]>>,
-    up: Option<Spanned<[f32; 3]>>,
-    fov_y: Option<Spanned<f32>>,
 }
 
 #[derive(Deserialize)]
@@ -471,39 +462,9 @@ pub fn load(path: &Path, options: &ObjOptions) -> Result<Scene, AssetError> {
     if let Some(bg) = &file.output.background {
         output.background = cx.vec3("background", bg)?.to_array();
     }
-    let mut framing = super::scene::Framing::default();
-    let camera = match &file.camera {
-        None => None,
-        Some(c) => {
-            let fov_y = match &c.fov_y {
-                Some(f) if !(f.get_ref().is_finite() && *f.get_ref() > 0.0 && *f.get_ref() < 180.0) => {
-                    return cx.err(f.span(), "`fov_y` must be a number of degrees between 0 and 180");
-                }
-                Some(f) => *f.get_ref(),
-                None => DEFAULT_FOV_Y,
-            };
-            let up = match &c.up {
-                Some(u) => cx.nonzero("up", u)?,
-                None => Vec3::Y,
-            };
-            match (&c.eye, &c.target) {
-                (Some(e), Some(t)) => {
-                    let (eye, target) = (cx.vec3("eye", e)?, cx.vec3("target", t)?);
-                    if eye == target {
-                        return cx.err(t.span(), "`target` must differ from `eye`");
-                    }
-                    Some(CameraSpec { eye, target, up, fov_y })
-                }
-                // Automatic framing of a model whose up is `up` (a Z-up scan, say).
-                (None, None) => {
-                    framing = super::scene::Framing { up, fov_y };
-                    None
-                }
-                (Some(s), None) | (None, Some(s)) => {
-                    return cx.err(s.span(), "[camera] takes `eye` and `target` together, or neither (automatic framing, with `up` and `fov_y`)");
-                }
-            }
-        }
+    let (camera, framing) = match &file.camera {
+        None => (None, super::scene::Framing::default()),
+        Some(c) => cx.camera(c)?,
     };
     if let Some(l) = file.light.get(MAX_LIGHTS) {
         return cx.err(l.direction.span(), format!("this is [[light]] number {}; a scene has at most {MAX_LIGHTS} lights", MAX_LIGHTS + 1));
