@@ -244,10 +244,7 @@ fn srgb8(channel: usize, v: f32) -> u8 {
 
 fn write_png8(outputs: &mut Outputs, path: &Path, w: u32, h: u32, px: Vec<u8>) -> Result<()> {
     let img = image::RgbaImage::from_raw(w, h, px).ok_or_else(|| Error::Usage("image size mismatch".into()))?;
-    outputs.stage_with(path, |out| {
-        let mut out = std::io::BufWriter::new(out);
-        img.write_with_encoder(image::codecs::png::PngEncoder::new(&mut out)).map_err(std::io::Error::other)
-    })?;
+    outputs.stage_with(path, |out| img.write_with_encoder(image::codecs::png::PngEncoder::new(out)).map_err(std::io::Error::other))?;
     Ok(())
 }
 

@@ -10,7 +10,7 @@ use ashlar::asset::obj::ObjOptions;
 use ashlar::exit;
 use ashlar::{Context, ContextOptions, ShaderCompiler};
 use ashlar::Scene;
-use ashlar::asset::{Outputs, ReadLog};
+use ashlar::asset::{same_file, Outputs, ReadLog};
 use ashlar::render::encode_png;
 use ashlar::{RenderOptions, Renderer};
 use ashlar::{Error, Result};
@@ -273,12 +273,6 @@ fn check_outputs(jobs: &[Job], args: &RenderArgs, reads: &[PathBuf]) -> Result<(
         }
     }
     Ok(())
-}
-
-fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
-    let mut o = Outputs::new();
-    o.reads(a);
-    o.check(b).is_err() && !b.is_dir()
 }
 
 fn diff_path(output: &std::path::Path) -> PathBuf {

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::asset::obj::{self, mtllib_names, ObjOptions};
-use crate::asset::{AssetError, Outputs, ReadLog};
+use crate::asset::{same_file, AssetError, Outputs, ReadLog};
 use crate::model::obj_write::{obj_text, ObjWrite};
 use crate::model::simplify::{simplify, NormalsOut, SimplifyOptions, Target};
 use crate::model::Mesh;
@@ -227,9 +227,3 @@ fn file_name(p: &Path) -> String {
     p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string())
 }
 
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
-    }
-}

@@ -17,7 +17,7 @@ use std::time::Instant;
 use glam::{Mat4, Vec3};
 
 use crate::asset::heightmap;
-use crate::asset::Outputs;
+use crate::asset::{same_file, Outputs};
 use crate::model::terrain::{HeightField, Resolution, Terrain, TerrainNormals};
 use crate::model::terrain_lod::{LodCamera, LodTree};
 use crate::model::obj_write::{self, ObjWrite};
@@ -149,7 +149,7 @@ pub fn run(args: &TerrainArgs) -> Result<()> {
         (None, None) => Kind::Grid { nx: 0, nz: 0, full: true },
     };
     let budget = args.memory.budget()?;
-    let heights = heightmap::load_budgeted(&args.height, &crate::asset::AssetRoot::anywhere(), &budget)?;
+    let heights = heightmap::load_in(&args.height, &crate::asset::AssetRoot { budget, ..crate::asset::AssetRoot::anywhere() })?;
     let (bits, (w, h)) = (heights.bits, (heights.width, heights.height));
     if let Some(i) = heights.values.iter().position(|&v| !(v * height_scale as f32).is_finite()) {
         return Err(Error::Usage(format!(
@@ -366,13 +366,6 @@ fn file_name(p: &Path) -> String {
 
 fn dir_of(p: &Path) -> PathBuf {
     p.parent().filter(|d| !d.as_os_str().is_empty()).map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
-    }
 }
 
 /// The terrain's box: the extent in X and Z, the field's height range in Y.

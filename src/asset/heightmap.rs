@@ -32,13 +32,10 @@ pub fn load(path: &Path) -> Result<Heights, AssetError> {
 }
 
 /// As [`load`], opening `path` through `root`'s policy.
+/// A map whose decode would pass `root`'s budget is refused from its header, before decoding:
+/// up to 8 bytes a texel decoded (16-bit RGBA) plus the 4-byte height.
 pub(crate) fn load_in(path: &Path, root: &super::AssetRoot) -> Result<Heights, AssetError> {
-    load_budgeted(path, root, &root.budget)
-}
-
-/// As [`load_in`], refusing (from the header, before decoding) a map whose decode would pass
-/// `budget`: up to 8 bytes a texel decoded (16-bit RGBA) plus the 4-byte height.
-pub(crate) fn load_budgeted(path: &Path, root: &super::AssetRoot, budget: &super::MemoryBudget) -> Result<Heights, AssetError> {
+    let budget = &root.budget;
     let err = |m: String| AssetError::new(path, None, m);
     let size_ok = |w: u32, h: u32| match w < 2 || h < 2 || w > MAX_SIDE || h > MAX_SIDE {
         true => Err(format!("the height map is {w}x{h}; it must be 2..={MAX_SIDE} texels on each side (a grid needs two points an axis)")),

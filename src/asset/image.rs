@@ -59,7 +59,12 @@ pub fn load(path: &Path, max_dim: u32) -> Result<TexelImage, AssetError> {
 pub(crate) fn load_in(path: &Path, max_dim: u32, root: &AssetRoot) -> Result<TexelImage, AssetError> {
     let size_ok = |w: u32, h: u32| match w == 0 || h == 0 || w > max_dim || h > max_dim {
         true => Err(format!("the image is {w}x{h}; textures must be 1..={max_dim} on each side on this device")),
-        false => Ok(()),
+        // Decoded (up to 16 bytes a texel, f32 RGBA) and widened to four channels (16 more).
+        false => root
+            .budget
+            .check(format!("the {w}x{h} image"), &[(w as u64 * h as u64, "texels"), (32, "bytes (decoded and widened to RGBA)")])
+            .map(|_| ())
+            .map_err(|e| e.to_string()),
     };
     let img = decode(path, root, "texture", "", size_ok, max_dim, MAX_ALLOC)?;
     Ok(from_dynamic(img))
@@ -80,12 +85,6 @@ pub(crate) fn decode(
 ) -> Result<DynamicImage, AssetError> {
     let err = |m: String| AssetError::new(path, None, m);
     let file = root.open(path).map_err(|e| err(format!("cannot read {what}: {e}")))?;
-    let size_ok = |w: u32, h: u32| {
-        size_ok(w, h)?;
-        // Decoded (up to 16 bytes a texel, f32 RGBA) and widened to four channels (16 more).
-        let what = format!("the {w}x{h} image");
-        root.budget.check(what, &[(w as u64 * h as u64, "texels"), (32, "bytes (decoded and widened to RGBA)")]).map(|_| ()).map_err(|e| e.to_string())
-    };
     let mut reader = ImageReader::new(std::io::BufReader::new(file));
     // The format is told by the content, as a renamed file deserves; the name is the fallback.
     if let Ok(f) = image::ImageFormat::from_path(path) {

@@ -15,7 +15,7 @@ mod progress;
 pub use atomic::write_atomic;
 pub use budget::{BudgetError, MemoryBudget};
 pub use error::{quote, AssetError};
-pub use outputs::{OutputError, Outputs};
+pub use outputs::{same_file, OutputError, Outputs};
 pub use paths::ReadLog;
 pub use progress::Progress;
 pub(crate) use paths::{open_regular, unreadable, AssetRoot};

@@ -167,11 +167,6 @@ impl Outputs {
         Ok(true)
     }
 
-    /// The files staged so far, in order.
-    pub fn staged(&self) -> impl Iterator<Item = &Path> {
-        self.staged.iter().map(|s| s.dest.as_path())
-    }
-
     /// Renames every staged file into place, in the order staged. Each rename is within one
     /// folder, so it replaces its file whole; the writes that can fail are all behind us.
     pub fn commit(mut self) -> Result<Vec<PathBuf>, OutputError> {
@@ -207,6 +202,18 @@ impl Drop for Outputs {
         for d in self.made_dirs.iter().rev() {
             let _ = std::fs::remove_dir(d);
         }
+    }
+}
+
+/// Whether `a` and `b` name one file: the same name, or (both existing) the same file under
+/// any name, links followed and hard links included.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    if a == b {
+        return true;
+    }
+    match (file_id(a), file_id(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y),
     }
 }
 

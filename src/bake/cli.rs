@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use super::{bake, unwrap, BakeError, BakeOptions, Baked, MAX_SIZE};
 use crate::asset::obj::ObjOptions;
-use crate::asset::{Outputs, ReadLog};
+use crate::asset::{same_file, Outputs, ReadLog};
 use crate::model::obj_write::{obj_text, ObjWrite};
 use crate::model::{load_mesh, Mesh, NormalSpace, TangentMethod};
 use crate::{Error, Result};
@@ -101,7 +101,7 @@ pub fn run(args: &BakeNormalsArgs) -> Result<()> {
     outputs.check(&args.output)?;
     if let Some(u) = &args.unwrap {
         outputs.check(u)?;
-        if u == &args.output || (u.exists() && same_file(u, &args.output)) {
+        if same_file(u, &args.output) {
             return Err(Error::Usage(format!("--unwrap {} and -o name the same file; the unwrap is an OBJ, the map a PNG", u.display())));
         }
     }
@@ -204,12 +204,6 @@ fn report(b: &Baked, load: f64) {
     let total = (b.size as u64 * b.size as u64).max(1);
     eprintln!("covered: {} texels ({:.1}%)", b.covered, 100.0 * b.covered as f64 / total as f64);
     println!("no hit: {} texels", b.no_hit);
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    let mut o = Outputs::new();
-    o.reads(a);
-    o.check(b).is_err()
 }
 
 fn write_png(outputs: &mut Outputs, path: &Path, b: &Baked) -> Result<()> {
