@@ -5,10 +5,19 @@ layout(set = 2, binding = 1) uniform sampler env_sampler;
 layout(set = 2, binding = 2) uniform Environment {
     vec4 sh[9];      // irradiance / pi as SH coefficients (sh_irradiance.comp); zero if not made
     mat4 rotation;   // world direction to map direction: the inverse of rotate_y
-    vec4 params;     // x: exposure scale (2^stops), y: the glossy chain's last level, z: 1 = sh made
+    vec4 params;     // x: exposure scale (2^stops), y: glossy lobes made, z: 1 = sh made
 } env;
-// The prefiltered (glossy) chain; the environment itself where no material is glossy.
-layout(set = 2, binding = 3) uniform textureCube env_glossy;
+// The prefiltered glossy lobes, one cube per distinct Ns (render::ibl::GlossyLobes); the
+// environment itself in slots no material reads. Separate bindings, not an array: an index
+// that is not a constant would need shaderSampledImageArrayDynamicIndexing.
+layout(set = 2, binding = 3) uniform textureCube env_glossy0;
+layout(set = 2, binding = 4) uniform textureCube env_glossy1;
+layout(set = 2, binding = 5) uniform textureCube env_glossy2;
+layout(set = 2, binding = 6) uniform textureCube env_glossy3;
+layout(set = 2, binding = 7) uniform textureCube env_glossy4;
+layout(set = 2, binding = 8) uniform textureCube env_glossy5;
+layout(set = 2, binding = 9) uniform textureCube env_glossy6;
+layout(set = 2, binding = 10) uniform textureCube env_glossy7;
 
 vec3 env_direction(vec3 world) {
     return mat3(env.rotation) * world;
@@ -19,9 +28,22 @@ vec3 env_sample(vec3 world) {
     return texture(samplerCube(env_map, env_sampler), env_direction(world)).rgb * env.params.x;
 }
 
-// The glossy chain along a world-space direction at an explicit level.
-vec3 env_sample_glossy(vec3 world, float lod) {
-    return textureLod(samplerCube(env_glossy, env_sampler), env_direction(world), lod).rgb * env.params.x;
+// Glossy lobe `slot` along a world-space direction. Level 0 only: each lobe is one level at
+// the face size its width needs.
+vec3 env_sample_glossy(vec3 world, uint slot) {
+    vec3 d = env_direction(world);
+    vec3 c;
+    switch (slot) {
+        case 0u: c = textureLod(samplerCube(env_glossy0, env_sampler), d, 0.0).rgb; break;
+        case 1u: c = textureLod(samplerCube(env_glossy1, env_sampler), d, 0.0).rgb; break;
+        case 2u: c = textureLod(samplerCube(env_glossy2, env_sampler), d, 0.0).rgb; break;
+        case 3u: c = textureLod(samplerCube(env_glossy3, env_sampler), d, 0.0).rgb; break;
+        case 4u: c = textureLod(samplerCube(env_glossy4, env_sampler), d, 0.0).rgb; break;
+        case 5u: c = textureLod(samplerCube(env_glossy5, env_sampler), d, 0.0).rgb; break;
+        case 6u: c = textureLod(samplerCube(env_glossy6, env_sampler), d, 0.0).rgb; break;
+        default: c = textureLod(samplerCube(env_glossy7, env_sampler), d, 0.0).rgb; break;
+    }
+    return c * env.params.x;
 }
 
 // E(n) / pi from the SH coefficients: the diffuse light a white Lambertian surface reflects.

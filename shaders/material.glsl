@@ -10,9 +10,9 @@ layout(set = 1, binding = 0) uniform Material {
     uvec4 combine[2];       // per unit: 0 modulate, 1 decal, 2 add
     uvec4 flags;            // x: 1 = unlit (colour = Kd, then the units); y: 1 = blended (alpha
                             // is opacity; otherwise 1, coverage)
-    uvec4 env_mode;         // x: 0 none, 1 reflect, 2 refract, 3 fresnel, 4 position; y: 1 = glossy (Ns picks
-                            // the level); z: 1 = irradiance lights the diffuse term
-    vec4 env_params;        // x: ior, y: mix (1 = environment only, 0 = Blinn-Phong only), z: glossy level
+    uvec4 env_mode;         // x: 0 none, 1 reflect, 2 refract, 3 fresnel, 4 position; y: 1 = glossy;
+                            // z: 1 = irradiance lights the diffuse term; w: the glossy lobe's slot
+    vec4 env_params;        // x: ior, y: mix (1 = environment only, 0 = Blinn-Phong only)
     vec4 normal;            // normal map: x strength, y green sign, z 1 = object space
     vec4 displacement;      // x: world height of a stored 1.0 (scale), y: bias, z: the level
                             // textureLod reads, w: 1 = displaced

@@ -1,10 +1,9 @@
 #version 450
-// One level of the glossy chain: each texel, as a surface normal N with V = R = N (the
-// split-sum assumption), is the source cube convolved with the GGX lobe of roughness alpha,
-// by importance sampling. Each sample reads the source at the level whose texel matches the
-// sample's solid angle (filtered importance sampling, Krivanek and Colbert), so a few dozen
-// samples do not alias. Level l of the chain has perceptual roughness l / last and alpha its
-// square (see render::uniforms::glossy_level for the Ns mapping).
+// One glossy lobe: each texel, as a surface normal N with V = R = N (the split-sum
+// assumption), is the source cube convolved with the GGX lobe of roughness alpha, weighted by
+// n.l, by importance sampling. Each sample reads the source at the level whose texel matches
+// the sample's solid angle (filtered importance sampling, Krivanek and Colbert), so a few
+// hundred samples do not alias. One cube per distinct Ns (render::ibl::GlossyLobes).
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 
 layout(set = 0, binding = 0) uniform textureCube source;
@@ -13,7 +12,7 @@ layout(set = 0, binding = 2, rgba16f) uniform writeonly image2DArray level;
 
 layout(push_constant) uniform Push {
     uvec4 size;    // x: this level's face size, y: samples, z: the source's face size
-    vec4 params;   // x: alpha (GGX), y: the source's last level
+    vec4 params;   // x: alpha (GGX), y: the source's last level, z: bias added to each sample's level
 } pc;
 
 const float PI = 3.14159265358979;
@@ -63,7 +62,7 @@ void main() {
             float ndh = max(dot(N, H), 0.0);
             float d = a2 / (PI * pow(ndh * ndh * (a2 - 1.0) + 1.0, 2.0));
             float sample_angle = 1.0 / (float(count) * d * 0.25 + 1e-6);
-            float lod = clamp(0.5 * log2(sample_angle / texel) + 1.0, 0.0, pc.params.y);
+            float lod = clamp(0.5 * log2(sample_angle / texel) + pc.params.z, 0.0, pc.params.y);
             acc += textureLod(samplerCube(source, source_sampler), L, lod).rgb * ndl;
             total += ndl;
         }

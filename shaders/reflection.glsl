@@ -38,9 +38,9 @@ vec3 apply_environment(vec3 lit, vec3 normal, vec3 position, vec3 kd, vec3 ka) {
     vec3 r = reflect(-v, n);
     vec3 reflected = vec3(0.0);
     if (mode != 2u) {
-        // Glossy: the material's Ns picks a level of the chain (see README, "Glossy reflection and irradiance").
+        // Glossy: the lobe of the material's own Ns (see README, "Glossy reflection and irradiance").
         reflected = material.env_mode.y == 1u
-            ? env_sample_glossy(r, material.env_params.z)
+            ? env_sample_glossy(r, material.env_mode.w)
             : env_sample(r);
     }
     vec3 refracted = vec3(0.0);

@@ -40,7 +40,7 @@ pub use gpu::{
 };
 pub use model::Scene;
 pub use obj2json::convert as obj2json;
-pub use render::{noise_gpu_exact, noise_image_on_gpu, noise_on_cpu, noise_on_gpu, render, Frame, HostDepth, HostTarget, Prepared, PreparedScene, RenderOptions, Renderer, Target, Timings};
+pub use render::{ggx_alpha, GlossyOptions, noise_gpu_exact, noise_image_on_gpu, noise_on_cpu, noise_on_gpu, render, Frame, HostDepth, HostTarget, Prepared, PreparedScene, RenderOptions, Renderer, Target, Timings};
 
 /// CPU references that `ashlar chart` and the stability tests measure renders against.
 pub mod reference {

@@ -137,6 +137,30 @@ fn quick_cubemaps_chart_is_valid_and_its_orderings_hold() {
     let (ci, ai) = (num(&cube["interior_flip"]), num(&atlas["interior_flip"]));
     assert!((ci - ai).abs() <= 0.1 * ci, "interiors differ: cube map {ci}, atlas {ai}");
     assert!(num(&atlas["border_flip"]) > 1.5 * num(&cube["border_flip"]), "atlas borders {} vs cube map {}", atlas["border_flip"], cube["border_flip"]);
+    glossy_holds_to_its_lobe(&f);
+}
+
+/// Issue 22, section 5: with the default prefilter every Ns is within 3 % of the brute-force
+/// GGX convolution on both skies; few samples are measurably worse; the reference converged.
+fn glossy_holds_to_its_lobe(f: &Value) {
+    for check in f["measurements"]["glossy_references"].as_array().unwrap() {
+        assert!(num(&check["blocked_vs_every_texel_max"]) < 0.005, "the blocked reference sum is off: {check}");
+    }
+    let all: Vec<&Value> = f["points"].as_array().unwrap().iter().filter(|p| p["method"].as_str().unwrap().starts_with("glossy")).collect();
+    for sky in ["courtyard.exr", "generated sun"] {
+        for ns in [1.0, 20.0, 1000.0] {
+            let of = |sweep: &str| -> Vec<&Value> {
+                all.iter().copied().filter(|p| p["params"]["subject"].as_str().unwrap().ends_with(sky) && num(&p["params"]["ns"]) == ns && p["params"]["sweep"] == sweep).collect()
+            };
+            let default = of("default");
+            assert_eq!(default.len(), 1, "{sky} Ns {ns}: one default point");
+            let err = num(&default[0]["flip"]);
+            assert!(err <= 0.03, "{sky} Ns {ns}: the default prefilter is {:.2} % from the GGX reference", err * 100.0);
+            assert!(err >= num(&default[0]["extra"]["error_of_the_reference_in_8_bits"]), "{sky} Ns {ns}: below the 8-bit floor");
+            let few = of("samples").into_iter().find(|p| num(&p["params"]["samples"]) == 64.0).expect("a 64-sample point");
+            assert!(num(&few["flip"]) > 1.3 * err, "{sky} Ns {ns}: 64 samples {} not worse than the default {err}", few["flip"]);
+        }
+    }
 }
 
 #[test]

@@ -434,7 +434,7 @@ fn mtl_refl_cube_faces_make_a_mirror_of_the_material_and_nothing_unused_is_made(
     let target = ashlar::Target::new(ctx.device(), 64, 64, 1).unwrap();
     let prepared = renderer.prepare(&scene, &target).unwrap();
     assert_eq!((prepared.environment_count(), prepared.has_skybox()), (1, false));
-    assert!(prepared.report().iter().any(|l| l.contains("environment of material mirror") && l.contains("no glossy chain") && l.contains("no irradiance")), "{:?}", prepared.report());
+    assert!(prepared.report().iter().any(|l| l.contains("environment of material mirror") && l.contains("no glossy lobes") && l.contains("no irradiance")), "{:?}", prepared.report());
     renderer.draw(&prepared, &target).unwrap();
     let f = renderer.read(&target).unwrap();
     // The sphere's centre reflects straight back at the camera: +Z, cube_back, blue.
@@ -464,7 +464,7 @@ fn uploads_recorded_into_a_callers_command_buffer_run_the_compute_passes_too() {
     let ctx = common::context(None);
     let renderer = Renderer::new(&ctx, RenderOptions::default());
     let (direct, _, made) = renderer.render_reported(&scene).unwrap();
-    assert!(made.iter().any(|l| l.contains("converted on the GPU") && l.contains("glossy chain") && l.contains("SH irradiance")), "{made:?}");
+    assert!(made.iter().any(|l| l.contains("converted on the GPU") && l.contains("glossy lobes") && l.contains("SH irradiance")), "{made:?}");
     let [w, h] = scene.output.size;
     let target = ashlar::Target::new(ctx.device(), w, h, scene.output.samples).unwrap();
     let (prepared, pending) = ctx

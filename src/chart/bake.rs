@@ -136,6 +136,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
         simplified.push(json!({ "budget": b, "triangles": tris, "relative_error": low.relative_error, "absolute_error": low.absolute_error }));
         let mut point = |method: &str, m: [f64; 4], per: Vec<f64>, extra: serde_json::Value| {
             points.push(Point {
+                spread: Default::default(),
                 method: method.into(),
                 params: json!({ "label": human(tris), "triangles": tris }),
                 time_ms: m[3],

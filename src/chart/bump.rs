@@ -313,6 +313,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
             _ => {}
         }
         points.push(Point {
+            spread: Default::default(),
             method: m.method.series().into(),
             params,
             time_ms,

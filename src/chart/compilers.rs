@@ -65,6 +65,7 @@ pub fn run(args: &ChartArgs, quick: bool, progress: &Progress) -> Result<Family>
         let (flip, rmse) = errors(&rgb(&other.5), &rgb(frame));
         let identical = other.5 == *frame;
         points.push(Point {
+            spread: Default::default(),
             method: compiler.to_string(),
             params: json!({ "scene": name, "label": format!("{compiler} {name}") }),
             time_ms: *ms,

@@ -56,14 +56,15 @@ struct Sizes {
 fn sizes(quick: bool) -> Sizes {
     match quick {
         true => Sizes { image: 256, gpu: &[64, 128, 256], cpu: &[64, 128], fixed: 128, runs: 1, frames: 3 },
-        false => Sizes { image: 256, gpu: &[64, 128, 256, 512, 1024, 2048], cpu: &[64, 128, 256, 512], fixed: 512, runs: 5, frames: 15 },
+        false => Sizes { image: 256, gpu: &[64, 128, 256, 512, 1024, 2048], cpu: &[64, 128, 256, 512], fixed: 512, runs: 3, frames: 5 },
     }
 }
 
-/// Progress steps: two references, every point, and the baseline measured again.
+/// Progress steps: two references, every point, and the baseline measured again, a sweep;
+/// then the glossy series.
 pub fn steps(quick: bool) -> u64 {
     let s = sizes(quick);
-    (2 + s.gpu.len() + s.cpu.len() + TESSELLATIONS.len() + 2 + 1) as u64
+    (2 + s.gpu.len() + s.cpu.len() + TESSELLATIONS.len() + 2 + 1) as u64 * super::timing::sweeps(quick) as u64 + super::glossy::steps(quick)
 }
 
 /// The equirectangular source in linear light (8-bit sources linearised), for the reference.
@@ -120,8 +121,13 @@ impl Rays {
         Self { inv: (proj * view).inverse(), eye: d(c.eye), size: size as f64 }
     }
 
+    /// The eye.
+    pub(super) fn eye(&self) -> DVec3 {
+        self.eye
+    }
+
     /// The unit ray through framebuffer position (sx, sy), pixels from the top left.
-    fn at(&self, sx: f64, sy: f64) -> DVec3 {
+    pub(super) fn at(&self, sx: f64, sy: f64) -> DVec3 {
         let far = self.inv * DVec4::new(sx / self.size * 2.0 - 1.0, sy / self.size * 2.0 - 1.0, 1.0, 1.0);
         (far.truncate() / far.w - self.eye).normalize()
     }
@@ -310,15 +316,44 @@ fn bake(renderer: &Renderer, env: &Environment, face: u32, cpu: bool, mipmaps: b
     Ok((median_ms(times), last.expect("at least one run")))
 }
 
-/// Runs the family.
+/// Runs the family: the mirror and inside series in whole sweeps, then the glossy series
+/// (`glossy.rs`), which interleaves its own rounds.
 pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
-    let started = Instant::now();
-    let sz = sizes(quick);
-    let n = sz.image;
+    let sweeps = (0..super::timing::sweeps(quick)).map(|_| mirror(ctx, quick, progress)).collect::<Result<Vec<_>>>()?;
+    let mut family = super::timing::merge(sweeps)?;
+    let env = courtyard(ctx)?;
+    let (glossy, measurements) = super::glossy::run(ctx, &env, quick, progress)?;
+    family.points.extend(super::timing::collapse(glossy));
+    if let (Some(m), serde_json::Value::Object(g)) = (family.measurements.as_object_mut(), measurements) {
+        m.extend(g);
+    }
+    family.note.push_str(GLOSSY_NOTE);
+    Ok(family)
+}
+
+const GLOSSY_NOTE: &str = " The glossy panels: a glossy sphere (reflect, mix 1, 192x96 mesh, one sample a pixel) for Ns 1, 5, 20, 100 and \
+     1000 in courtyard.exr and in a generated sky with a small bright sun (1.25 degrees, 100 times the horizon), against \
+     a brute-force f64 convolution of the equirectangular texels with the GGX lobe of alpha = sqrt(2/(Ns+2)) weighted by \
+     n.l (N = V = R, as the prefilter assumes). Error: the mean over the sphere's pixels and channels of |render - \
+     reference| / (reference + 0.002) in linear light, at an exposure putting the reference's brightest pixel at 0.9. \
+     Each Ns sweeps its lobe's face size (at the default samples) and its sample count (at the default face); time is \
+     the scene's upload (environment conversion and prefilter) and one draw, median of interleaved rounds.";
+
+/// courtyard.exr decoded at the exposure of the mirror series.
+fn courtyard(ctx: &Context) -> Result<Environment> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/assets/hdri/courtyard.exr");
     let mut env = Environment::new(EnvironmentSource::Equirect(path));
     env.exposure = EXPOSURE;
     env.decode(ctx.device().limits().max_image_dimension_cube, crate::model::MAX_SIZE).map_err(|e| Error::Usage(format!("the cubemaps chart reads courtyard.exr: {e}")))?;
+    Ok(env)
+}
+
+/// One sweep of the mirror-sphere and inside-view series.
+fn mirror(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
+    let started = Instant::now();
+    let sz = sizes(quick);
+    let n = sz.image;
+    let env = courtyard(ctx)?;
     let source = Source::new(&env)?;
     let background = BACKGROUND.map(f64::from);
 
@@ -371,18 +406,18 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
     for &face in sz.gpu {
         let r = sphere_point(&gpu, face, false, (48, 24), None)?;
         gpu_make.insert(face, r.make_ms);
-        rows.push(Row { method: "GPU conversion", params: json!({ "face": face, "label": format!("GPU {face}") }), ..r });
+        rows.push(Row { method: "GPU conversion", params: json!({ "subject": "mirror sphere", "face": face, "label": format!("GPU {face}") }), ..r });
         progress.step("cubemaps", &format!("GPU conversion {face}"));
     }
     for &face in sz.cpu {
         let r = sphere_point(&cpu, face, true, (48, 24), None)?;
-        rows.push(Row { method: "CPU conversion", params: json!({ "face": face, "label": format!("CPU {face}") }), ..r });
+        rows.push(Row { method: "CPU conversion", params: json!({ "subject": "mirror sphere", "face": face, "label": format!("CPU {face}") }), ..r });
         progress.step("cubemaps", &format!("CPU conversion {face}"));
     }
     for (seg, rings) in TESSELLATIONS {
         let make = gpu_make.get(&sz.fixed).copied();
         let r = sphere_point(&gpu, sz.fixed, false, (seg, rings), make)?;
-        rows.push(Row { method: "tessellation", params: json!({ "face": sz.fixed, "mesh": format!("{seg}x{rings}"), "label": format!("{seg}x{rings}") }), ..r });
+        rows.push(Row { method: "tessellation", params: json!({ "subject": "mirror sphere", "face": sz.fixed, "mesh": format!("{seg}x{rings}"), "label": format!("{seg}x{rings}") }), ..r });
         progress.step("cubemaps", &format!("sphere {seg}x{rings}"));
     }
     // The baseline, GPU conversion at the smallest face, measured again last; the faster kept.
@@ -431,7 +466,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
             ("interior_flip".into(), json!(inner_flip)),
             ("interior_rmse".into(), json!(inner_rmse)),
         ]);
-        Ok(Row { method, params: json!({ "face": sz.fixed, "label": label }), make_ms, frame_ms, flip, rmse, extra })
+        Ok(Row { method, params: json!({ "subject": "inside view", "face": sz.fixed, "label": label }), make_ms, frame_ms, flip, rmse, extra })
     };
     let sky_env = Environment { size: Some(sz.fixed), skybox: true, ..env.clone() };
     let sky_make = match gpu_make.get(&sz.fixed) {
@@ -457,6 +492,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
     let points = rows
         .into_iter()
         .map(|r| Point {
+            spread: Default::default(),
             method: r.method.into(),
             params: r.params,
             time_ms: r.make_ms + r.frame_ms,

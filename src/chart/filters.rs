@@ -114,6 +114,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
     let points = raw
         .iter()
         .map(|&(min, aniso, ms, flip, rmse, far_flip, far_rmse)| Point {
+            spread: Default::default(),
             method: min.name().into(),
             params: json!({ "anisotropy": aniso }),
             time_ms: ms,

@@ -165,6 +165,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
             let mean = |v: &[f64]| if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 };
             level1.push((method, levels.first().cloned().unwrap_or_default()));
             raw.push(Point {
+                spread: Default::default(),
                 method: method.into(),
                 params: json!({ "image": name, "size": format!("{w}x{h}") }),
                 time_ms: ms,

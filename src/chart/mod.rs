@@ -24,6 +24,8 @@ mod bump;
 mod compilers;
 mod cubemaps;
 pub(crate) mod filters;
+mod glossy;
+mod glossy_reference;
 mod loglog;
 mod mips;
 mod msaa;
@@ -38,6 +40,7 @@ mod tangent_bake;
 mod tangent_surfaces;
 mod tangents;
 mod terrain;
+mod timing;
 // For `ashlar bench terrain`'s field.
 pub(crate) use terrain::dem_field;
 
@@ -47,6 +50,7 @@ use std::time::Duration;
 use image::RgbImage;
 use serde::Serialize;
 
+pub use timing::Spread;
 use crate::gpu::{Context, ContextOptions};
 use crate::render::Frame;
 use crate::{Error, Result};
@@ -85,6 +89,8 @@ pub struct Point {
     pub flip: f64,
     /// RMSE against the reference, 0..1 of full scale.
     pub rmse: f64,
+    /// Every sample of the time, one a sweep (`timing.rs`); `time_ms` and `ratio` are their medians.
+    pub spread: Spread,
     /// Family-specific figures (far-field error, edge error, per-level errors, ...).
     pub extra: serde_json::Value,
 }
@@ -178,22 +184,12 @@ pub fn run(args: &ChartArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out_dir).map_err(|source| Error::Io { path: args.out_dir.clone(), source })?;
     plot::load_font()?;
     let ctx = context(args)?;
-    let progress = Progress::new(names.iter().map(|n| steps(n, &ctx, args.quick)).sum());
+    let sweeps = timing::sweeps(args.quick);
+    let progress = Progress::new(names.iter().map(|n| steps(n, &ctx, args.quick) * sweeps_of(n, sweeps) as u64).sum());
     let mut done = Vec::new();
     for name in &names {
-        let family = match *name {
-            "filters" => filters::run(&ctx, args.quick, &progress)?,
-            "mips" => mips::run(&ctx, args.quick, &progress)?,
-            "msaa" => msaa::run(&ctx, args.quick, &progress)?,
-            "cubemaps" => cubemaps::run(&ctx, args.quick, &progress)?,
-            "tangents" => tangents::run(&ctx, args.quick, &progress)?,
-            "bump" => bump::run(&ctx, args.quick, &progress)?,
-            "noise" => noise::run(&ctx, args.quick, &progress)?,
-            "solid" => solid::run(&ctx, args.quick, &progress)?,
-            "terrain" => terrain::run(&ctx, args.quick, &progress)?,
-            "bake" => bake::run(&ctx, args.quick, &progress)?,
-            _ => compilers::run(args, args.quick, &progress)?,
-        };
+        let runs = (0..sweeps_of(name, sweeps)).map(|_| run_family(name, &ctx, args, &progress)).collect::<Result<Vec<_>>>()?;
+        let family = timing::merge(runs)?;
         write_family(&args.out_dir, &family)?;
         done.push(family);
     }
@@ -203,6 +199,29 @@ pub fn run(args: &ChartArgs) -> Result<()> {
         eprintln!("wrote {}/{}.{{svg,png,json}} ({} points)", args.out_dir.display(), f.name, f.points.len());
     }
     Ok(())
+}
+
+/// Whole sweeps a family runs: `cubemaps` sweeps its mirror series and interleaves its glossy
+/// rounds itself, so its glossy series' references are made once.
+fn sweeps_of(name: &str, sweeps: usize) -> usize {
+    if name == "cubemaps" { 1 } else { sweeps }
+}
+
+/// One sweep of family `name`.
+fn run_family(name: &str, ctx: &Context, args: &ChartArgs, progress: &Progress) -> Result<Family> {
+    Ok(match name {
+        "filters" => filters::run(ctx, args.quick, progress)?,
+        "mips" => mips::run(ctx, args.quick, progress)?,
+        "msaa" => msaa::run(ctx, args.quick, progress)?,
+        "cubemaps" => cubemaps::run(ctx, args.quick, progress)?,
+        "tangents" => tangents::run(ctx, args.quick, progress)?,
+        "bump" => bump::run(ctx, args.quick, progress)?,
+        "noise" => noise::run(ctx, args.quick, progress)?,
+        "solid" => solid::run(ctx, args.quick, progress)?,
+        "terrain" => terrain::run(ctx, args.quick, progress)?,
+        "bake" => bake::run(ctx, args.quick, progress)?,
+        _ => compilers::run(args, args.quick, progress)?,
+    })
 }
 
 /// Steps a family takes, for the progress bar.

@@ -75,6 +75,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
             let (flip, rmse) = errors(&reference, &img);
             let base = *baseline.get_or_insert(ms.max(1e-6));
             points.push(Point {
+                spread: Default::default(),
                 method: format!("{n}x"),
                 params: json!({ "scene": name, "label": format!("{n}x {name}") }),
                 time_ms: ms,

@@ -137,6 +137,7 @@ fn speed(ctx: &Context, s: &Settings, dims: u32, progress: &Progress, points: &m
                 let (max, rms) = error(&values, &want)?;
                 let time_ms = median_ms(times);
                 points.push(Point {
+                    spread: Default::default(),
                     method: format!("{path} {dims}D"),
                     params: json!({ "dims": dims, "octaves": octaves, "interp": name, "size": size, "samples": samples }),
                     time_ms,

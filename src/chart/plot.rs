@@ -183,7 +183,7 @@ fn short(method: &str) -> String {
 }
 
 /// A point's label: its method and the parameters that tell it from its series' others.
-fn label_of(p: &super::Point) -> String {
+pub(crate) fn label_of(p: &super::Point) -> String {
     if let Some(a) = p.params.get("anisotropy").and_then(|a| a.as_f64()) {
         return format!("{} x{a}", short(&p.method));
     }

@@ -82,6 +82,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
     let (flip, rmse) = errors(&reference, &rgb(&frame));
     let base = base.max(1e-6);
     let mut points = vec![Point {
+        spread: Default::default(),
         method: "procedural".into(),
         params: json!({ "label": "procedural, 0 B" }),
         time_ms: base,
@@ -105,6 +106,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
         let (frame, ms) = measure(&renderer, &target, &scene(side, SolidStorage::Baked { resolution: r }), frames)?;
         let (flip, rmse) = errors(&reference, &rgb(&frame));
         points.push(Point {
+            spread: Default::default(),
             method: "stored 3D".into(),
             params: json!({ "label": format!("{r}³, {}", human(bytes)), "resolution": r }),
             time_ms: ms,

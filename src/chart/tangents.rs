@@ -183,6 +183,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
                 let (flip, rmse) = masked_errors(&reference, &img, &mask);
                 let (flip_whole, _) = errors(&reference, &img);
                 points.push(Point {
+                    spread: Default::default(),
                     method: method.name().into(),
                     params: json!({ "shape": shape.name(), "triangles": i.len() / 3, "resolution": format!("{}x{}", 2 * res, res) }),
                     time_ms: ms[k],

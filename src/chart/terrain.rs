@@ -247,6 +247,7 @@ fn sweep_terrain(renderer: &Renderer, ctx: &Context, quick: bool, name: &str, ba
         let (frame, ms, d) = measure(renderer, &target, &scene(base, ramp, Resolution::Fixed(n), 1.0, s.image), s.frames)?;
         let (flip, rmse) = errors(&reference, &rgb(&frame));
         points.push(Point {
+            spread: Default::default(),
             method: format!("full grid ({name})"),
             params: json!({ "label": count(d.triangles), "terrain": name, "resolution": n }),
             time_ms: ms,
@@ -261,6 +262,7 @@ fn sweep_terrain(renderer: &Renderer, ctx: &Context, quick: bool, name: &str, ba
         let (frame, ms, d) = measure(renderer, &target, &scene(base, ramp, Resolution::Auto, p, s.image), s.frames)?;
         let (flip, rmse) = errors(&reference, &rgb(&frame));
         points.push(Point {
+            spread: Default::default(),
             method: format!("auto LOD ({name})"),
             params: json!({ "label": count(d.triangles), "terrain": name, "pixel_error": p }),
             time_ms: ms,
@@ -279,6 +281,7 @@ fn sweep_terrain(renderer: &Renderer, ctx: &Context, quick: bool, name: &str, ba
         let (frame, ms, d) = measure(renderer, &target, &tessellated(base, ramp, s.image), s.frames)?;
         let (flip, rmse) = errors(&reference, &rgb(&frame));
         points.push(Point {
+            spread: Default::default(),
             method: format!("tessellation ({name})"),
             params: json!({ "label": format!("{TESS_PATCHES}² patches"), "terrain": name, "patches": TESS_PATCHES }),
             time_ms: ms,

@@ -14,7 +14,7 @@ use std::sync::Arc;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-use super::ibl::{stage_glossy, stage_irradiance, IblPipelines};
+use super::ibl::{stage_glossy, stage_irradiance, GlossyLobes, GlossyOptions, IblPipelines, MAX_GLOSSY_LOBES};
 use super::shaders;
 use super::uniforms::EnvironmentUniforms;
 use crate::gpu::compute::ComputePipeline;
@@ -29,6 +29,8 @@ use crate::{Error, Result};
 
 /// The descriptor set of the environment (see `shaders/environment.glsl`).
 pub const ENV_SET: u32 = 2;
+/// The binding of glossy lobe 0; lobe i is at this plus i.
+const GLOSSY_BINDING: u32 = 3;
 /// The cube format of HDR sources and of every converted equirectangular image.
 pub const HDR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 /// The cube format of 8-bit faces and crosses.
@@ -273,22 +275,23 @@ pub fn cube_sampler(samplers: &SamplerCache) -> Result<vk::Sampler, GpuError> {
 }
 
 /// What the materials reading an environment need beyond its cube.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct EnvNeeds {
-    /// Some material is glossy: make the prefiltered chain.
-    pub glossy: bool,
+    /// The Phong exponents of the glossy materials: a lobe is prefiltered for each.
+    pub glossy: Vec<f32>,
     /// Some material is lit by the environment: project it onto SH.
     pub irradiance: bool,
 }
 
 /// The environment's descriptor set: its cube, a trilinear sampler, its uniforms and, where
-/// asked for, the glossy chain and the SH irradiance.
+/// asked for, the glossy lobes and the SH irradiance.
 pub struct GpuEnvironment {
     pub(crate) set: vk::DescriptorSet,
     _cube: Cube,
-    pub(crate) glossy: Option<Arc<Texture>>,
-    /// The last level a glossy lookup reads (of the glossy chain when made).
-    pub(crate) last_level: f32,
+    /// Each lobe's cube and samples a texel.
+    glossy: Vec<(Arc<Texture>, u32)>,
+    /// The lobes `glossy` holds, by slot.
+    pub(crate) lobes: GlossyLobes,
     _uniform: Buffer,
     _pool: DescriptorPool,
 }
@@ -305,7 +308,8 @@ impl GpuEnvironment {
         staging: &mut Staging,
         ibl: impl FnOnce() -> Result<Arc<IblPipelines>, GpuError>,
         cube: Cube,
-        needs: EnvNeeds,
+        needs: &EnvNeeds,
+        glossy_options: &GlossyOptions,
         rotation: glam::DMat3,
         exposure_scale: f32,
     ) -> Result<Self> {
@@ -315,21 +319,20 @@ impl GpuEnvironment {
         let size = std::mem::size_of::<EnvironmentUniforms>() as u64;
         let usage = vk::BufferUsageFlags::UNIFORM_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER;
         let mut uniform = Buffer::new(device, "ashlar environment uniforms", size, usage, MemoryLocation::CpuToGpu)?;
-        let ibl = if needs.glossy || needs.irradiance { Some(ibl()?) } else { None };
-        let glossy = match (&ibl, needs.glossy) {
-            (Some(p), true) => Some(stage_glossy(device, p, samplers, staging, &cube.texture)?),
-            _ => None,
+        let ibl = if !needs.glossy.is_empty() || needs.irradiance { Some(ibl()?) } else { None };
+        let lobes = GlossyLobes::for_shininess(&needs.glossy);
+        let glossy = match &ibl {
+            Some(p) if !needs.glossy.is_empty() => stage_glossy(device, p, samplers, staging, &cube.texture, &lobes, glossy_options)?,
+            _ => Vec::new(),
         };
         if let (Some(p), true) = (&ibl, needs.irradiance) {
             stage_irradiance(device, p, samplers, staging, &cube.texture, uniform.raw())?;
         }
-        let chain = glossy.as_ref().unwrap_or(&cube.texture);
-        let last_level = (chain.image.desc().mip_levels - 1) as f32;
         let u = EnvironmentUniforms {
             sh: [[0.0; 4]; 9],
             // World to map: the inverse (transpose) of the rotation.
             rotation: glam::Mat4::from_mat3(rotation.transpose().as_mat3()).to_cols_array_2d(),
-            params: [exposure_scale, last_level, needs.irradiance as u32 as f32, 0.0],
+            params: [exposure_scale, glossy.len() as f32, needs.irradiance as u32 as f32, 0.0],
         };
         // The SH pass writes bytes 0..144 later, on the GPU; the host writes the rest now.
         let tail = std::mem::offset_of!(EnvironmentUniforms, rotation);
@@ -342,16 +345,23 @@ impl GpuEnvironment {
         write_image(device, set, 0, vk::DescriptorType::SAMPLED_IMAGE, cube.texture.image.view(), read);
         write_sampler(device, set, 1, sampler);
         write_uniform(device, set, 2, &uniform, 0, size);
-        write_image(device, set, 3, vk::DescriptorType::SAMPLED_IMAGE, chain.image.view(), read);
+        // Every binding is written: slots no material reads hold the environment itself.
+        for slot in 0..MAX_GLOSSY_LOBES {
+            let texture = glossy.get(slot).map_or(&cube.texture, |g| &g.0);
+            write_image(device, set, GLOSSY_BINDING + slot as u32, vk::DescriptorType::SAMPLED_IMAGE, texture.image.view(), read);
+        }
         device.set_name(set, "ashlar environment set");
-        Ok(Self { set, _cube: cube, glossy, last_level, _uniform: uniform, _pool: pool })
+        Ok(Self { set, _cube: cube, glossy, lobes, _uniform: uniform, _pool: pool })
     }
 
-    /// Lines for the render report: the glossy chain and irradiance, made or not.
-    pub fn describe_extras(&self, needs: EnvNeeds) -> String {
-        let glossy = match &self.glossy {
-            Some(g) => format!("glossy chain {}² x {} levels (GGX)", g.image.desc().extent.width, g.image.desc().mip_levels),
-            None => "no glossy chain".into(),
+    /// Lines for the render report: the glossy lobes and irradiance, made or not.
+    pub fn describe_extras(&self, needs: &EnvNeeds) -> String {
+        let glossy = match self.glossy.is_empty() {
+            true => "no glossy lobes".to_string(),
+            false => {
+                let each: Vec<String> = self.lobes.alphas().iter().zip(&self.glossy).map(|(a, (g, n))| format!("α {a:.3} {}² {n} samples", g.image.desc().extent.width)).collect();
+                format!("glossy lobes (GGX) {}", each.join(", "))
+            }
         };
         let sh = if needs.irradiance { "SH irradiance (9 coefficients)" } else { "no irradiance" };
         format!("{glossy}, {sh}")

@@ -1,7 +1,8 @@
 //! Image-based lighting beyond the seed, made only when a material asks for it:
-//! - the glossy chain: a cube whose level l is the environment convolved with the GGX lobe of
-//!   perceptual roughness l / last (`shaders/prefilter_cube.comp`); a material's `Ns` picks
-//!   its level through α = sqrt(2 / (Ns + 2)) (see `uniforms::glossy_level`);
+//! - glossy lobes: for each distinct `Ns` of the glossy materials, a cube that is the
+//!   environment convolved with the GGX lobe of α = √(2 / (Ns + 2)), at a face size chosen
+//!   from α (`shaders/prefilter_cube.comp`): each material reads exactly its own lobe, never
+//!   a blend of two;
 //! - irradiance: 9 spherical-harmonic coefficients of the environment, convolved with the
 //!   cosine lobe (`shaders/sh_irradiance.comp`), written into the environment's uniforms.
 
@@ -14,17 +15,98 @@ use super::shaders;
 use crate::gpu::compute::ComputePipeline;
 use crate::gpu::{record_buffer_barrier, BufferAccess};
 use crate::gpu::descriptors::{write_image, write_sampler, DescriptorPool, write_buffer};
-use crate::gpu::{full_mip_count, image_barrier as transition, Access, Context, Device, GpuError, Image, ImageDesc};
+use crate::gpu::{image_barrier as transition, Access, Context, Device, GpuError, Image, ImageDesc};
 use crate::gpu::{MipPath, Pass, SamplerCache, Staging, Texture, View};
 use crate::Result;
 
-/// The largest face of the glossy chain: its sharpest level is already a lobe, so it needs
-/// less resolution than the environment, and each level costs samples × texels.
-pub const MAX_GLOSSY_SIZE: u32 = 128;
-/// GGX samples per glossy texel (filtered importance sampling keeps so few smooth).
-const GLOSSY_SAMPLES: u32 = 64;
+/// The most distinct glossy lobes one environment prefilters (bindings 3 to 10 of set 2).
+pub const MAX_GLOSSY_LOBES: usize = 8;
 /// The SH pass reads the first level at most this wide.
 const SH_LEVEL_SIZE: u32 = 32;
+
+/// How the glossy lobes are prefiltered. The defaults are what `ashlar chart cubemaps` (its
+/// glossy series, against a brute-force f64 convolution) showed to keep every Ns from 1 to
+/// 1000 within 3 % on a real HDRI and on a small bright sun; see the README, "Glossy
+/// reflection and irradiance".
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GlossyOptions {
+    /// GGX samples per texel, at most: a lobe that covers fewer of the source's texels takes
+    /// one a texel it covers (at least 16), so a near-mirror costs no more than it needs.
+    pub samples: u32,
+    /// A lobe's face size is the power of two at least this over its α (a GGX lobe of α is
+    /// about 2α radians wide, so this many texels per quarter-turn span it): finer for
+    /// sharper lobes, no finer than the blur needs.
+    pub texels_per_alpha: f32,
+    /// The smallest face (bilinear filtering across a face of a few texels is not a lobe).
+    pub min_face: u32,
+    /// The largest face; never above the environment cube's own.
+    pub max_face: u32,
+    /// Added to the level each sample reads (filtered importance sampling; Křivánek and
+    /// Colbert add 1, which blurs rough lobes visibly more than their α).
+    pub lod_bias: f32,
+}
+
+impl Default for GlossyOptions {
+    fn default() -> Self {
+        Self { samples: 1024, texels_per_alpha: 2.5, min_face: 16, max_face: 256, lod_bias: 0.0 }
+    }
+}
+
+impl GlossyOptions {
+    /// The face size of the lobe of `alpha` prefiltered from a cube of `source` texels a side.
+    pub fn face(&self, alpha: f32, source: u32) -> u32 {
+        let want = (self.texels_per_alpha / alpha.max(1e-4)).ceil().clamp(1.0, 65536.0) as u32;
+        want.next_power_of_two().clamp(self.min_face.max(1), self.max_face.max(1)).min(source.max(1))
+    }
+
+    /// The samples per texel of the lobe of `alpha` from a cube of `source` texels a side:
+    /// [`GlossyOptions::samples`], or the source texels the lobe covers (about π(2α)² over a
+    /// texel's 4π / 6n²) where fewer, and never under 16.
+    pub fn samples_for(&self, alpha: f32, source: u32) -> u32 {
+        let covered = std::f64::consts::PI * (2.0 * alpha as f64).powi(2) / (4.0 * std::f64::consts::PI / (6.0 * (source as f64).powi(2)));
+        (covered.ceil().min(u32::MAX as f64) as u32).clamp(16, self.samples.max(16)).min(self.samples.max(1))
+    }
+}
+
+/// GGX α of a Phong exponent: Walter et al.'s Phong–Beckmann correspondence, α = √(2 / (Ns + 2)).
+pub fn ggx_alpha(shininess: f32) -> f32 {
+    (2.0 / (shininess.max(0.0) + 2.0)).sqrt()
+}
+
+/// The lobes an environment prefilters, one per distinct Ns of the glossy materials reading it,
+/// by ascending α; a material reads the slot of its own α (or, past [`MAX_GLOSSY_LOBES`]
+/// distinct values, the nearest in log α of that many spread over their range).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GlossyLobes {
+    alphas: Vec<f32>,
+}
+
+impl GlossyLobes {
+    /// The lobes for materials of these Phong exponents.
+    pub fn for_shininess(ns: &[f32]) -> Self {
+        let mut alphas: Vec<f32> = ns.iter().map(|&n| ggx_alpha(n)).collect();
+        alphas.sort_by(f32::total_cmp);
+        alphas.dedup();
+        if alphas.len() > MAX_GLOSSY_LOBES {
+            let (lo, hi) = (alphas[0].ln(), alphas[alphas.len() - 1].ln());
+            let step = (hi - lo) / (MAX_GLOSSY_LOBES - 1) as f32;
+            alphas = (0..MAX_GLOSSY_LOBES).map(|i| (lo + step * i as f32).exp()).collect();
+        }
+        Self { alphas }
+    }
+
+    /// The α of each slot.
+    pub fn alphas(&self) -> &[f32] {
+        &self.alphas
+    }
+
+    /// The slot a material of `shininess` reads: its α's, or the nearest in log terms.
+    pub fn slot(&self, shininess: f32) -> u32 {
+        let a = ggx_alpha(shininess).ln();
+        let nearest = self.alphas.iter().enumerate().min_by(|(_, x), (_, y)| (x.ln() - a).abs().total_cmp(&(y.ln() - a).abs()));
+        nearest.map_or(0, |(i, _)| i as u32)
+    }
+}
 
 /// The two compute pipelines, made once per renderer when a scene first needs either.
 pub struct IblPipelines {
@@ -42,73 +124,88 @@ impl IblPipelines {
     }
 }
 
-/// Stages the glossy chain of `source` (a cube in `SHADER_SAMPLED` by the time the pass runs).
-pub fn stage_glossy(device: &Device, ibl: &Arc<IblPipelines>, samplers: &Arc<SamplerCache>, staging: &mut Staging, source: &Arc<Texture>) -> Result<Arc<Texture>> {
+/// One prefiltered lobe: its cube (one level) and what its dispatch writes through.
+struct Lobe {
+    set: vk::DescriptorSet,
+    alpha: f32,
+    samples: u32,
+    _view: View,
+    cube: Arc<Texture>,
+}
+
+/// Stages one cube per lobe of `lobes`, each `source` (a cube in `SHADER_SAMPLED` by the time
+/// the pass runs) convolved with that GGX lobe; returns them in slot order, with the samples
+/// each texel takes.
+pub fn stage_glossy(
+    device: &Device,
+    ibl: &Arc<IblPipelines>,
+    samplers: &Arc<SamplerCache>,
+    staging: &mut Staging,
+    source: &Arc<Texture>,
+    lobes: &GlossyLobes,
+    options: &GlossyOptions,
+) -> Result<Vec<(Arc<Texture>, u32)>> {
     let src = source.image.desc();
-    let size = src.extent.width.min(MAX_GLOSSY_SIZE);
-    let levels = full_mip_count(size, size, 1);
     let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::STORAGE;
-    let image = Image::new(device, "ashlar glossy chain", ImageDesc::cube(super::environment::HDR_FORMAT, size, usage).with_mips(levels))?;
     let layout = &ibl.prefilter.layout;
-    let pool = DescriptorPool::new(device, layout, &[(0, levels)])?;
+    let pool = DescriptorPool::new(device, layout, &[(0, lobes.alphas.len().max(1) as u32)])?;
     let sampler = cube_sampler(samplers)?;
-    let mut views = Vec::new();
-    let mut sets = Vec::new();
-    for l in 0..levels {
-        let view = View::level_array(device, &image, l, &format!("ashlar glossy level {l} storage"))?;
+    let mut made = Vec::new();
+    for (i, &alpha) in lobes.alphas.iter().enumerate() {
+        let face = options.face(alpha, src.extent.width);
+        let image = Image::new(device, &format!("ashlar glossy lobe {i}"), ImageDesc::cube(super::environment::HDR_FORMAT, face, usage))?;
+        let view = View::level_array(device, &image, 0, &format!("ashlar glossy lobe {i} storage"))?;
         let set = pool.allocate(layout, 0)?;
         write_image(device, set, 0, vk::DescriptorType::SAMPLED_IMAGE, source.image.view(), vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
         write_sampler(device, set, 1, sampler);
         write_image(device, set, 2, vk::DescriptorType::STORAGE_IMAGE, view.raw(), vk::ImageLayout::GENERAL);
-        views.push(view);
-        sets.push(set);
+        let samples = options.samples_for(alpha, src.extent.width);
+        made.push(Lobe { set, alpha, samples, _view: view, cube: Arc::new(Texture::from_image(image, MipPath::Given)) });
     }
-    let glossy = Arc::new(Texture::from_image(image, MipPath::Given));
+    let cubes = made.iter().map(|l| (l.cube.clone(), l.samples)).collect();
     staging.push_pass(Box::new(GlossyPass {
-        sets,
+        lobes: made,
+        lod_bias: options.lod_bias,
         source_size: src.extent.width,
         source_last: (src.mip_levels - 1) as f32,
         _pool: pool,
-        _views: views,
         _source: source.clone(),
-        glossy: glossy.clone(),
         ibl: ibl.clone(),
         _samplers: samplers.clone(),
     }));
-    Ok(glossy)
+    Ok(cubes)
 }
 
 struct GlossyPass {
-    sets: Vec<vk::DescriptorSet>,
+    // Drop order: the lobes' sets and views before their pool and images.
+    lobes: Vec<Lobe>,
+    lod_bias: f32,
     source_size: u32,
     source_last: f32,
-    // Drop order: sets' pool, views, then the images.
     _pool: DescriptorPool,
-    _views: Vec<View>,
     _source: Arc<Texture>,
-    glossy: Arc<Texture>,
     ibl: Arc<IblPipelines>,
     _samplers: Arc<SamplerCache>,
 }
 
 impl Pass for GlossyPass {
     fn record(&self, device: &Device, cmd: vk::CommandBuffer) {
-        let image = &self.glossy.image;
-        transition(device, cmd, &[(image, image.range(), Access::UNDEFINED, Access::COMPUTE_WRITE)]);
-        let last = (self.sets.len() - 1).max(1) as f32;
-        for (l, set) in self.sets.iter().enumerate() {
-            let n = image.desc().level_extent(l as u32).width;
-            let r = l as f32 / last;
-            let alpha = if self.sets.len() == 1 { 0.0 } else { r * r };
+        let begin: Vec<_> = self.lobes.iter().map(|l| (&l.cube.image, l.cube.image.range(), Access::UNDEFINED, Access::COMPUTE_WRITE)).collect();
+        transition(device, cmd, &begin);
+        for lobe in &self.lobes {
+            let n = lobe.cube.image.desc().extent.width;
             let mut push = [0u8; 32];
-            push[..16].copy_from_slice(bytemuck::bytes_of(&[n, GLOSSY_SAMPLES, self.source_size, 0]));
-            push[16..].copy_from_slice(bytemuck::bytes_of(&[alpha, self.source_last, 0.0, 0.0]));
+            push[..16].copy_from_slice(bytemuck::bytes_of(&[n, lobe.samples, self.source_size, 0]));
+            push[16..].copy_from_slice(bytemuck::bytes_of(&[lobe.alpha, self.source_last, self.lod_bias, 0.0]));
             // SAFETY: `cmd` is recording outside a render pass; the set, views and images are
             // owned by this pass, which the batch keeps until it has executed.
-            unsafe { self.ibl.prefilter.dispatch(cmd, &[*set], &push, [n, n, 6], [8, 8, 1]) };
+            unsafe { self.ibl.prefilter.dispatch(cmd, &[lobe.set], &push, [n, n, 6], [8, 8, 1]) };
         }
-        transition(device, cmd, &[(image, image.range(), Access::COMPUTE_WRITE, Access::SHADER_SAMPLED)]);
-        image.set_state(Access::SHADER_SAMPLED);
+        let end: Vec<_> = self.lobes.iter().map(|l| (&l.cube.image, l.cube.image.range(), Access::COMPUTE_WRITE, Access::SHADER_SAMPLED)).collect();
+        transition(device, cmd, &end);
+        for lobe in &self.lobes {
+            lobe.cube.image.set_state(Access::SHADER_SAMPLED);
+        }
     }
 }
 

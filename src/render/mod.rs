@@ -26,6 +26,7 @@ mod upload;
 pub use bake::BakedCube;
 pub use conv::TARGET_FORMATS;
 pub use environment::{Cube, CubeMade, CubeOptions, HDR_FORMAT, LDR_FORMAT};
+pub use ibl::{ggx_alpha, GlossyLobes, GlossyOptions, MAX_GLOSSY_LOBES};
 pub use noise::{noise_gpu_exact, noise_image_on_gpu, noise_on_cpu, noise_on_cpu_with, noise_on_gpu, NOISE_MAX_VOXELS};
 // For `ashlar bench noise`'s GPU baseline.
 pub(crate) use noise::fill_on_gpu;

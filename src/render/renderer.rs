@@ -15,7 +15,7 @@ use super::environment::{stage_cube, Converter, CubeOptions, EnvNeeds, GpuEnviro
 use super::height_normal::HeightToNormal;
 use super::noise::NoiseImagePipeline;
 use super::solid::{SolidBake, SolidKind};
-use super::ibl::IblPipelines;
+use super::ibl::{GlossyOptions, IblPipelines};
 use super::pipelines::{MeshPipeline, Permutation, PipelineSet};
 use super::skybox::SkyboxPipeline;
 use super::target::{Target, COLOR_FORMAT};
@@ -59,6 +59,8 @@ pub struct RenderOptions {
     pub force_cpu_mips: bool,
     /// Convert equirectangular environments with the CPU reference, not the compute pass.
     pub cpu_cubemap: bool,
+    /// How glossy lobes are prefiltered.
+    pub glossy: GlossyOptions,
 }
 
 /// What every scene drawn on one context shares: pipelines and samplers.
@@ -260,6 +262,7 @@ impl<'c> Renderer<'c> {
                 for r in &o.mesh.ranges {
                     let m = &o.mesh.materials[r.material];
                     let (glossy, irradiance) = o.environment.map_or((false, false), |e| (e.glossy, e.irradiance));
+                    let glossy = glossy.then_some(m.shininess);
                     let slot = if m.environment.as_ref().is_some_and(|e| e.image.is_some()) {
                         material_needs.entry((oi, r.material)).or_default()
                     } else if o.environment.is_some() || m.reflects {
@@ -267,7 +270,7 @@ impl<'c> Renderer<'c> {
                     } else {
                         continue;
                     };
-                    slot.glossy |= glossy;
+                    slot.glossy.extend(glossy);
                     slot.irradiance |= irradiance;
                 }
             }
@@ -275,21 +278,21 @@ impl<'c> Renderer<'c> {
                 let needs = scene_needs.unwrap_or_default();
                 let cube = stage_cube(device, || self.converter(), &self.samplers, staging, env, &self.cube_options())?;
                 let describe = cube.describe();
-                let e = GpuEnvironment::new(device, layout, &self.samplers, staging, || self.ibl(), cube, needs, env.rotation(), env.exposure_scale())?;
-                made.push(format!("environment: {describe}; {}", e.describe_extras(needs)));
-                envs.scene = Some((e.set, e.last_level));
+                let e = GpuEnvironment::new(device, layout, &self.samplers, staging, || self.ibl(), cube, &needs, &self.options.glossy, env.rotation(), env.exposure_scale())?;
+                made.push(format!("environment: {describe}; {}", e.describe_extras(&needs)));
+                envs.scene = Some((e.set, e.lobes.clone()));
                 environments.push(e);
             }
-            for (&(oi, mi), &needs) in &material_needs {
+            for (&(oi, mi), needs) in &material_needs {
                 let m = &scene.objects[oi].mesh.materials[mi];
                 let me = m.environment.as_ref().expect("filtered above");
                 let mut env = crate::model::Environment::new(me.source.clone());
                 env.image = me.image.clone();
                 let cube = stage_cube(device, || self.converter(), &self.samplers, staging, &env, &self.cube_options())?;
                 let describe = cube.describe();
-                let e = GpuEnvironment::new(device, layout, &self.samplers, staging, || self.ibl(), cube, needs, glam::DMat3::IDENTITY, 1.0)?;
+                let e = GpuEnvironment::new(device, layout, &self.samplers, staging, || self.ibl(), cube, needs, &self.options.glossy, glam::DMat3::IDENTITY, 1.0)?;
                 made.push(format!("environment of material {} of {}: {describe}; {}", m.name, scene.objects[oi].name, e.describe_extras(needs)));
-                envs.materials.insert((oi, mi), (e.set, e.last_level));
+                envs.materials.insert((oi, mi), (e.set, e.lobes.clone()));
                 environments.push(e);
             }
         }

@@ -4,6 +4,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 
+use super::ibl::GlossyLobes;
 use crate::model::Combine;
 use crate::model::{BumpMap, BumpMethod, Camera, Displacement, EnvMode, Light, Material, NormalMap, NormalSpace, ObjectEnvironment, Wrap};
 
@@ -81,9 +82,10 @@ pub struct MaterialUniforms {
     pub uv: [[f32; 4]; MAX_UNITS],
     pub combine: [u32; MAX_UNITS],
     pub flags: [u32; 4],
-    /// x: 0 none, 1 reflect, 2 refract, 3 fresnel, 4 position; y: 1 = glossy; z: 1 = irradiance.
+    /// x: 0 none, 1 reflect, 2 refract, 3 fresnel, 4 position; y: 1 = glossy; z: 1 = irradiance;
+    /// w: the glossy lobe's slot.
     pub env_mode: [u32; 4],
-    /// x: ior, y: mix, z: the glossy level.
+    /// x: ior, y: mix.
     pub env_params: [f32; 4],
     /// The normal map's x strength, y green sign, z 1 = object space.
     pub normal: [f32; 4],
@@ -159,9 +161,9 @@ impl MaterialUniforms {
         self
     }
 
-    /// With the object's environment lookup; `last_level` is the cube's last mip level, which
-    /// the glossy mapping spreads Ns over.
-    pub fn with_environment(mut self, env: Option<&ObjectEnvironment>, shininess: f32, last_level: f32) -> Self {
+    /// With the object's environment lookup; `lobes` are the glossy lobes its environment
+    /// prefiltered, of which a glossy material reads its own Ns's.
+    pub fn with_environment(mut self, env: Option<&ObjectEnvironment>, shininess: f32, lobes: &GlossyLobes) -> Self {
         if let Some(e) = env {
             let mode = match e.mode {
                 EnvMode::Reflect => 1,
@@ -169,19 +171,11 @@ impl MaterialUniforms {
                 EnvMode::Fresnel => 3,
                 EnvMode::Position => 4,
             };
-            self.env_mode = [mode, e.glossy as u32, e.irradiance as u32, 0];
-            self.env_params = [e.ior, e.mix, glossy_level(shininess, last_level), 0.0];
+            self.env_mode = [mode, e.glossy as u32, e.irradiance as u32, lobes.slot(shininess)];
+            self.env_params = [e.ior, e.mix, 0.0, 0.0];
         }
         self
     }
-}
-
-/// The mip level a Phong exponent reads in a chain whose level l was convolved with the lobe
-/// of perceptual roughness r = l / last (see `render::environment`): Ns maps to GGX
-/// α = sqrt(2 / (Ns + 2)) (Walter et al.'s Phong–Beckmann correspondence), and r = sqrt(α).
-pub fn glossy_level(shininess: f32, last_level: f32) -> f32 {
-    let alpha = (2.0 / (shininess.max(0.0) + 2.0)).sqrt();
-    (alpha.sqrt() * last_level).clamp(0.0, last_level.max(0.0))
 }
 
 /// `Environment` in `shaders/environment.glsl`: set 2, binding 2.
@@ -193,7 +187,7 @@ pub struct EnvironmentUniforms {
     pub sh: [[f32; 4]; 9],
     /// World direction to map direction.
     pub rotation: [[f32; 4]; 4],
-    /// x: exposure scale, y: the glossy chain's last level, z: 1 when the SH were made.
+    /// x: exposure scale, y: glossy lobes made, z: 1 when the SH were made.
     pub params: [f32; 4],
 }
 

@@ -10,6 +10,7 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use super::conv;
+use super::ibl::GlossyLobes;
 use super::pipelines::{MeshPipeline, Permutation};
 use super::noise::NoiseImagePipeline;
 use super::terrain::{self as terrain_gpu, TerrainKind, TerrainUniforms};
@@ -67,13 +68,13 @@ pub struct GpuObject {
 }
 
 /// The environment sets a scene's draws read: the scene's, and each material's own (MTL
-/// `refl`), with the last mip level of each cube (which glossy reflections spread Ns over).
+/// `refl`), with the glossy lobes each prefiltered.
 #[derive(Default)]
 pub struct EnvSets {
     /// The scene's `[environment]`.
-    pub scene: Option<(vk::DescriptorSet, f32)>,
+    pub scene: Option<(vk::DescriptorSet, GlossyLobes)>,
     /// By (object, material) index.
-    pub materials: BTreeMap<(usize, usize), (vk::DescriptorSet, f32)>,
+    pub materials: BTreeMap<(usize, usize), (vk::DescriptorSet, GlossyLobes)>,
 }
 
 /// Everything a scene uploaded.
@@ -221,7 +222,7 @@ impl GpuScene {
             frame_sets.insert(*perm, set);
         }
 
-        let env_of = |oi: usize, mi: usize| envs.materials.get(&(oi, mi)).copied().or(envs.scene);
+        let env_of = |oi: usize, mi: usize| envs.materials.get(&(oi, mi)).or(envs.scene.as_ref());
         // One buffer for all materials, each at an offset the device's alignment allows.
         let align = device.limits().min_uniform_buffer_offset_alignment.max(1);
         let size = std::mem::size_of::<MaterialUniforms>() as u64;
@@ -232,10 +233,10 @@ impl GpuScene {
             let m = &o.mesh.materials[mi];
             let u = match uses_environment(o, m, scene_env) {
                 true => {
-                    let Some((_, last)) = env_of(oi, mi) else {
+                    let Some((_, lobes)) = env_of(oi, mi) else {
                         return Err(Error::Usage(format!("`{}` looks up an environment, but the scene has no [environment]", o.name)));
                     };
-                    MaterialUniforms::from(m).with_environment(Some(&environment_of(o, m)), m.shininess, last)
+                    MaterialUniforms::from(m).with_environment(Some(&environment_of(o, m)), m.shininess, lobes)
                 }
                 false => MaterialUniforms::from(m),
             };
