@@ -37,6 +37,19 @@ pub struct PageReport {
     pub images: Vec<ImageStatus>,
     /// Console errors, uncaught exceptions, unhandled rejections and failed loads, in order.
     pub console_errors: Vec<String>,
+    /// Every inline `<svg>` of the page (the chart index shows its charts inline).
+    pub svgs: Vec<SvgStatus>,
+}
+
+/// One inline `<svg>`, as the browser laid it out.
+#[derive(Debug, Clone, Default)]
+pub struct SvgStatus {
+    /// The `id` of the `<section>` holding it.
+    pub section: String,
+    /// Its `<title>` elements (hover tooltips).
+    pub titles: usize,
+    /// The rendered boxes (left, top, width, height) of its `text.point-label` elements.
+    pub labels: Vec<[f64; 4]>,
 }
 
 /// One `<img>`: its source (data URLs shortened) and whether it decoded to a picture.
@@ -99,7 +112,16 @@ const PROBE: &str = r#"<script>/* ashlar browser check */
     await Promise.all(images.map((i) => i.complete ? null : new Promise((done) => {
       i.addEventListener("load", done); i.addEventListener("error", done);
     })));
+    const svgs = Array.from(document.querySelectorAll("svg")).map((svg) => ({
+      section: (svg.closest("section") || {}).id || "",
+      titles: svg.querySelectorAll("title").length,
+      labels: Array.from(svg.querySelectorAll("text.point-label")).map((t) => {
+        const r = t.getBoundingClientRect();
+        return [r.left, r.top, r.width, r.height];
+      }),
+    }));
     const report = {
+      svgs,
       images: images.map((i) => ({
         src: String(i.currentSrc || i.src).slice(0, 80),
         loaded: i.complete && i.naturalWidth > 0,
@@ -161,7 +183,7 @@ pub fn assert_page_ok(test: &str, html: &Path, screenshot_name: &str) -> Option<
     let report = check_page(html, Some(&shot)).unwrap_or_else(|e| panic!("{test}: {}: {e}", html.display()));
     let problems = report.problems();
     assert!(problems.is_empty(), "{test}: {} in the browser:\n  {}", html.display(), problems.join("\n  "));
-    assert!(report.images_found() > 0, "{test}: {} has no <img> at all", html.display());
+    assert!(report.images_found() + report.svgs.len() > 0, "{test}: {} has no <img> and no <svg> at all", html.display());
     eprintln!("{test}: {} images loaded, no console errors; screenshot {}", report.images_loaded(), shot.display());
     Some(report)
 }
@@ -190,6 +212,10 @@ pub fn check_page_within(html: &Path, screenshot: Option<&Path>, timeout: Durati
     let json = base64::engine::general_purpose::STANDARD.decode(encoded.trim()).map_err(|e| format!("probe report: {e}"))?;
     let value: serde_json::Value = serde_json::from_slice(&json).map_err(|e| format!("probe report: {e}"))?;
     let mut report = PageReport::default();
+    for v in value["svgs"].as_array().into_iter().flatten() {
+        let labels = v["labels"].as_array().into_iter().flatten().map(|r| std::array::from_fn(|k| r[k].as_f64().unwrap_or(0.0))).collect();
+        report.svgs.push(SvgStatus { section: v["section"].as_str().unwrap_or_default().into(), titles: v["titles"].as_u64().unwrap_or(0) as usize, labels });
+    }
     for i in value["images"].as_array().into_iter().flatten() {
         report.images.push(ImageStatus {
             src: i["src"].as_str().unwrap_or_default().to_string(),
@@ -502,5 +528,25 @@ fn chart_index_loads_in_chromium() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let Some(r) = assert_page_ok(TEST, &dir.path().join("index.html"), "chart-index.png") else { return };
-    assert_eq!(r.images.len(), 11, "one chart a family (filters, mips, msaa, compilers, cubemaps, tangents, bump, noise, solid, terrain, bake): {r:?}");
+    let families = ["filters", "mips", "msaa", "compilers", "cubemaps", "tangents", "bump", "noise", "solid", "terrain", "bake"];
+    assert_eq!(r.svgs.iter().map(|s| s.section.as_str()).collect::<Vec<_>>(), families, "one inline chart a family, in order");
+    for svg in &r.svgs {
+        // Every point has a tooltip, on the page as in the file.
+        let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join(format!("{}.json", svg.section))).unwrap()).unwrap();
+        let points = json["points"].as_array().unwrap().len();
+        assert!(svg.titles >= points, "{}: {} tooltips for {points} points", svg.section, svg.titles);
+        let file = std::fs::read_to_string(dir.path().join(format!("{}.svg", svg.section))).unwrap();
+        assert_eq!(file.matches("<title>").count(), svg.titles, "{}: the SVG file's tooltips are the page's", svg.section);
+        // No two labels' rendered boxes intersect.
+        for (i, a) in svg.labels.iter().enumerate() {
+            for b in &svg.labels[i + 1..] {
+                let apart = a[0] + a[2] <= b[0] || b[0] + b[2] <= a[0] || a[1] + a[3] <= b[1] || b[1] + b[3] <= a[1];
+                assert!(apart, "{}: labels at {a:?} and {b:?} overlap", svg.section);
+            }
+        }
+    }
+    let labelled = r.svgs.iter().filter(|s| !s.labels.is_empty()).count();
+    assert!(labelled >= 5, "the scatter charts label their fronts: {:?}", r.svgs.iter().map(|s| (&s.section, s.labels.len())).collect::<Vec<_>>());
+    let index = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
+    assert!(index.contains("<table id=\"summary\">") && index.contains("class=\"conclusions\""), "the index opens with its table and has conclusions");
 }

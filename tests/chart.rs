@@ -34,8 +34,9 @@ fn quick_charts_are_valid_and_the_promised_orderings_hold() {
         let svg = std::fs::read_to_string(out.join(format!("{name}.svg"))).unwrap();
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.contains("Pareto front"), "{name}.svg");
         let png = image::open(out.join(format!("{name}.png"))).unwrap();
-        assert_eq!((png.width(), png.height()), (960, 640));
-        assert!(index.contains(&format!("src=\"{name}.svg\"")), "index shows {name}");
+        assert!(png.width() >= 960 && png.height() >= 560, "{name}.png is {}x{}", png.width(), png.height());
+        assert!(index.contains(&format!("<section id=\"{name}\"")) && index.contains(&format!("href=\"{name}.svg\"")), "index shows {name}");
+        assert!(svg.contains("class=\"point-label\"") && svg.matches("<title>").count() >= family(&out, name)["points"].as_array().unwrap().len(), "{name}.svg: labels and a tooltip a point");
         let f = family(&out, name);
         assert_eq!(f["quick"], true);
         assert!(!f["note"].as_str().unwrap().is_empty() && !f["reference"].as_str().unwrap().is_empty());
@@ -46,12 +47,22 @@ fn quick_charts_are_valid_and_the_promised_orderings_hold() {
     }
 
     let filters = family(&out, "filters");
+    // Every (filter, anisotropy) was measured: as a point, or collapsed into the point whose
+    // image it repeats (its label in `same_image_as`); each point has its timing sweeps.
+    let names = |p: &Value| -> Vec<f64> {
+        let own = num(&p["params"]["anisotropy"]);
+        let same = p["params"]["same_image_as"].as_array().cloned().unwrap_or_default();
+        std::iter::once(own).chain(same.iter().map(|n| n.as_str().unwrap().rsplit_once(" x").unwrap().1.parse().unwrap())).collect()
+    };
     for min in ["NEAREST", "LINEAR", "NEAREST_MIPMAP_NEAREST", "LINEAR_MIPMAP_NEAREST", "NEAREST_MIPMAP_LINEAR", "LINEAR_MIPMAP_LINEAR"] {
-        let series = points(&filters, min);
-        let aniso: Vec<f64> = series.iter().map(|p| num(&p["params"]["anisotropy"])).collect();
+        let mut aniso: Vec<f64> = points(&filters, min).iter().flat_map(|p| names(p)).collect();
+        aniso.sort_by(f64::total_cmp);
         assert_eq!(aniso, [1.0, 2.0, 4.0, 8.0, 16.0], "{min}");
+        for p in points(&filters, min) {
+            assert!(p["spread"]["ms"].as_array().unwrap().len() >= 2, "two sweeps in a quick run: {p}");
+        }
     }
-    let at = |min: &str, a: f64| *points(&filters, min).iter().find(|p| num(&p["params"]["anisotropy"]) == a).unwrap();
+    let at = |min: &str, a: f64| *points(&filters, min).iter().find(|p| names(p).contains(&a)).unwrap();
     let (trilinear, nearest) = (at("LINEAR_MIPMAP_LINEAR", 1.0), at("NEAREST", 1.0));
     assert!(
         num(&trilinear["extra"]["far_flip"]) < num(&nearest["extra"]["far_flip"]),
@@ -60,8 +71,10 @@ fn quick_charts_are_valid_and_the_promised_orderings_hold() {
         nearest["extra"]["far_flip"]
     );
     assert!(num(&at("LINEAR_MIPMAP_LINEAR", 16.0)["flip"]) <= num(&trilinear["flip"]), "anisotropy 16 not worse than 1 under trilinear");
-    // Anisotropy is dropped for point and level-0 filters: their image does not change.
-    assert_eq!(at("NEAREST", 16.0)["flip"], nearest["flip"]);
+    // Anisotropy is dropped for point and level-0 filters: their image does not change, so
+    // they are one point.
+    assert_eq!(points(&filters, "NEAREST").len(), 1, "NEAREST x1 to x16 made one image");
+    assert!(!filters["conclusions"].as_array().unwrap().is_empty(), "a computed conclusion");
     // Far-off UV offsets render the board at offset 0 (the offset is wrapped on the CPU).
     for o in filters["measurements"]["uv_offsets"].as_array().unwrap() {
         assert!(num(&o["flip_vs_offset_0"]) < 1e-3, "{o}");
@@ -102,8 +115,8 @@ fn quick_cubemaps_chart_is_valid_and_its_orderings_hold() {
     let svg = std::fs::read_to_string(out.join("cubemaps.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.contains("Pareto front"));
     let png = image::open(out.join("cubemaps.png")).unwrap();
-    assert_eq!((png.width(), png.height()), (960, 640));
-    assert!(std::fs::read_to_string(out.join("index.html")).unwrap().contains("src=\"cubemaps.svg\""));
+    assert_eq!((png.width(), png.height()), (1600, 1160), "four panels: mirror, inside, and the two glossy skies");
+    assert!(std::fs::read_to_string(out.join("index.html")).unwrap().contains("<section id=\"cubemaps\""));
     let f = family(&out, "cubemaps");
     assert_eq!(f["quick"], true);
     for p in f["points"].as_array().unwrap() {
@@ -150,7 +163,7 @@ fn glossy_holds_to_its_lobe(f: &Value) {
     for sky in ["courtyard.exr", "generated sun"] {
         for ns in [1.0, 20.0, 1000.0] {
             let of = |sweep: &str| -> Vec<&Value> {
-                all.iter().copied().filter(|p| p["params"]["subject"].as_str().unwrap().ends_with(sky) && num(&p["params"]["ns"]) == ns && p["params"]["sweep"] == sweep).collect()
+                all.iter().copied().filter(|p| p["params"]["panel"].as_str().unwrap().ends_with(sky) && num(&p["params"]["ns"]) == ns && p["params"]["sweep"] == sweep).collect()
             };
             let default = of("default");
             assert_eq!(default.len(), 1, "{sky} Ns {ns}: one default point");
@@ -179,8 +192,8 @@ fn quick_tangents_chart_measures_the_seeds_claim() {
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.contains("mikktspace, torus"));
     assert!(image::open(out.join("tangents.png")).unwrap().width() > 0);
     let index = std::fs::read_to_string(out.join("index.html")).unwrap();
-    assert!(index.contains("src=\"tangents.svg\""));
-    let (mips, tangents) = (index.find("src=\"mips.svg\"").expect("the earlier family stays"), index.find("src=\"tangents.svg\"").unwrap());
+    assert!(index.contains("<section id=\"tangents\""));
+    let (mips, tangents) = (index.find("<section id=\"mips\"").expect("the earlier family stays"), index.find("<section id=\"tangents\"").unwrap());
     assert!(mips < tangents && index.contains("earlier &lt;mips&gt;"), "in FAMILIES order, escaped");
     let f = family(&out, "tangents");
     assert_eq!(f["quick"], true);
@@ -220,8 +233,8 @@ fn quick_bump_chart_orders_the_methods() {
     let svg = std::fs::read_to_string(out.join("bump.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.contains("Pareto front") && svg.contains("CPU ray-cast"));
     let png = image::open(out.join("bump.png")).unwrap();
-    assert_eq!((png.width(), png.height()), (1600, 640), "two panels");
-    assert!(std::fs::read_to_string(out.join("index.html")).unwrap().contains("src=\"bump.svg\""));
+    assert_eq!((png.width(), png.height()), (1600, 600), "two panels");
+    assert!(std::fs::read_to_string(out.join("index.html")).unwrap().contains("<section id=\"bump\""));
     let f = family(&out, "bump");
     assert_eq!(f["quick"], true);
     assert_eq!(f["points"].as_array().unwrap().len(), 14);
@@ -285,7 +298,7 @@ fn quick_noise_chart_keeps_far_coordinates_where_naive_f32_loses_them() {
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>") && svg.contains("naive f32, 2D") && svg.contains("GPU 3D"));
     let png = image::open(out.join("noise.png")).unwrap();
     assert_eq!((png.width(), png.height()), (1280, 640), "two panels");
-    assert!(std::fs::read_to_string(out.join("index.html")).unwrap().contains("src=\"noise.svg\""));
+    assert!(std::fs::read_to_string(out.join("index.html")).unwrap().contains("<section id=\"noise\""));
     let f = family(&out, "noise");
     assert_eq!(f["quick"], true);
     assert!(!f["note"].as_str().unwrap().is_empty() && !f["reference"].as_str().unwrap().is_empty());

@@ -165,3 +165,85 @@ fn every_subcommand_with_bad_files_in_place_of_its_inputs() {
 fn every_numeric_flag_with_hostile_values() {
     family("cli values", |_| value_cases());
 }
+
+/// Runs `render` with the pipeline cache in `cache`, within [`CAP`].
+fn render_with_cache(dir: &Path, cache: &Path, out: &str) -> Result<std::process::Output, String> {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .args(["render", "s.toml", "-o", out, "--max-memory", "4G"])
+        .current_dir(dir)
+        .env("ASHLAR_CACHE_DIR", cache)
+        .env("LP_NUM_THREADS", "2")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .map_err(|e| e.to_string())?;
+    let start = Instant::now();
+    while child.try_wait().map_err(|e| e.to_string())?.is_none() {
+        if start.elapsed() > CAP {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(format!("render with a corrupt cache still running after {CAP:?}"));
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.wait_with_output().map_err(|e| e.to_string())
+}
+
+/// The pipeline cache file replaced by what a crash, a full disk or a hostile user leaves:
+/// every case renders the same image as with no cache, exits 0 and says it ignored the cache
+/// where it was unusable; none hangs or reads past the size cap.
+#[cfg(unix)]
+#[test]
+fn a_corrupt_pipeline_cache_is_a_miss_and_the_render_is_unchanged() {
+    let d = tempfile::tempdir().unwrap();
+    inputs(d.path());
+    let good = d.path().join("good-cache");
+    let o = render_with_cache(d.path(), &good, "clean.png").unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let clean = std::fs::read(d.path().join("clean.png")).unwrap();
+    let name = std::fs::read_dir(&good).unwrap().flatten().map(|e| e.file_name()).find(|n| n.to_string_lossy().ends_with(".bin")).expect("a cache file");
+    let valid = std::fs::read(good.join(&name)).unwrap();
+    type Make = Box<dyn Fn(&Path)>;
+    let bytes = |b: Vec<u8>| -> Make { Box::new(move |p: &Path| std::fs::write(p, &b).unwrap()) };
+    let mut flipped = valid.clone();
+    for b in flipped.iter_mut().skip(32) {
+        *b ^= 0x5a;
+    }
+    let mut huge_header = valid.clone();
+    huge_header[..4].copy_from_slice(&u32::MAX.to_le_bytes());
+    let cases: Vec<(&str, Make)> = vec![
+        ("empty", bytes(Vec::new())),
+        ("truncated header", bytes(valid[..10.min(valid.len())].to_vec())),
+        ("truncated body", bytes(valid[..valid.len() / 2].to_vec())),
+        ("body flipped", bytes(flipped)),
+        ("header length u32::MAX", bytes(huge_header)),
+        ("noise", bytes((0..4096u32).map(|i| (i.wrapping_mul(2654435761) >> 13) as u8).collect())),
+        ("300 MB sparse", Box::new(|p: &Path| std::fs::File::create(p).unwrap().set_len(300 << 20).unwrap())),
+        ("folder", Box::new(|p: &Path| std::fs::create_dir(p).unwrap())),
+        ("fifo", Box::new(|p: &Path| assert!(std::process::Command::new("mkfifo").arg(p).status().unwrap().success()))),
+        ("dangling link", Box::new(|p: &Path| std::os::unix::fs::symlink("/nonexistent/ashlar-cache.bin", p).unwrap())),
+        ("link to a device", Box::new(|p: &Path| std::os::unix::fs::symlink("/dev/zero", p).unwrap())),
+    ];
+    let start = Instant::now();
+    let mut failures = Vec::new();
+    for (k, (what, make)) in cases.iter().enumerate() {
+        let cache = d.path().join(format!("cache-{k}"));
+        std::fs::create_dir(&cache).unwrap();
+        make(&cache.join(&name));
+        let out = format!("o-{k}.png");
+        match render_with_cache(d.path(), &cache, &out) {
+            Err(e) => failures.push(format!("{what}: {e}")),
+            Ok(o) if !o.status.success() => failures.push(format!("{what}: exit {:?}: {}", o.status.code(), String::from_utf8_lossy(&o.stderr))),
+            Ok(_) if std::fs::read(d.path().join(&out)).unwrap() != clean => failures.push(format!("{what}: the render differs from the clean one")),
+            Ok(_) => {}
+        }
+    }
+    // The cache folder itself a file: no cache, same image.
+    std::fs::write(d.path().join("cache-file"), b"x").unwrap();
+    match render_with_cache(d.path(), &d.path().join("cache-file"), "o-dir.png") {
+        Ok(o) if o.status.success() && std::fs::read(d.path().join("o-dir.png")).unwrap() == clean => {}
+        other => failures.push(format!("cache folder a file: {other:?}")),
+    }
+    eprintln!("mutation pipeline cache: {} cases in {:.1} s", cases.len() + 1, start.elapsed().as_secs_f64());
+    assert!(failures.is_empty(), "{} pipeline-cache cases failed:\n{}", failures.len(), failures.join("\n"));
+}

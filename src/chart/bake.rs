@@ -194,6 +194,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
         quick,
         points,
         measurements: json!({ "dense_triangles": dense.triangle_count(), "dense_ms": dense_ms, "simplified": simplified, "views": VIEWS.map(|v| json!({ "name": v.0, "eye": v.1 })) }),
+        conclusions: Vec::new(),
     })
 }
 

@@ -365,6 +365,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
             "raycast": { "rays_per_pixel": 16, "ms": raycast_ms },
             "reference_vs_raycast": { "flip": ref_flip, "rmse": ref_rmse, "mean_abs_linear": mean_abs_linear(&exact, &reference) },
         }),
+        conclusions: Vec::new(),
     })
 }
 

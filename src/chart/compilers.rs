@@ -95,5 +95,6 @@ pub fn run(args: &ChartArgs, quick: bool, progress: &Progress) -> Result<Family>
         quick,
         points,
         measurements: json!({}),
+        conclusions: Vec::new(),
     })
 }

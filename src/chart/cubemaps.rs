@@ -543,6 +543,7 @@ fn mirror(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
             "gpu_vs_cpu_conversion": agreement,
             "family_wall_s": started.elapsed().as_secs_f64(),
         }),
+        conclusions: Vec::new(),
     })
 }
 

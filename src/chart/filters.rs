@@ -155,5 +155,6 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
         quick,
         points,
         measurements: json!({ "far_field_rows": [y0, y1], "uv_offsets": offsets }),
+        conclusions: Vec::new(),
     })
 }

@@ -271,7 +271,14 @@ pub(super) fn run(ctx: &Context, courtyard: &Environment, quick: bool, progress:
 fn point(c: &Config, sky: &str, kind: &str, face: u32, samples: u32, label: String, spread: &Spread, [mean, p95, rmse]: [f64; 3], stops: f32, made: &str) -> Point {
     Point {
         method: format!("glossy Ns {}", c.ns),
-        params: json!({ "subject": format!("glossy sphere, {sky}"), "ns": c.ns, "alpha": ggx_alpha(c.ns), "face": face, "samples": samples, "sweep": kind, "label": label }),
+        params: json!({
+            "panel": format!("glossy sphere, {sky}"),
+            "subject": format!("glossy sphere, {sky}, Ns {}", c.ns),
+            "metric": "mean relative error",
+            "baseline": "glossy Ns 1 default, courtyard.exr",
+            "ns": c.ns, "alpha": ggx_alpha(c.ns), "face": face, "samples": samples, "sweep": kind,
+            "label": label,
+        }),
         time_ms: spread.median(),
         ratio: spread.median_ratio(),
         flip: mean,

@@ -100,6 +100,12 @@ where
         } else {
             chart.draw_series(xy.iter().map(|&(x, y)| Circle::new((x, y), 4, c.filled()))).map_err(e)?;
         }
+        for (p, &(x, y)) in pts.iter().zip(&xy) {
+            // Whiskers: the time's min to max over the sweeps.
+            let (lo, hi) = p.spread.ms_range(p.time_ms);
+            chart.draw_series(std::iter::once(PathElement::new([(lo.max(xr.start), y), (hi.max(xr.start), y)], c.stroke_width(1)))).map_err(e)?;
+            super::overlay::tip(p, chart.backend_coord(&(x, y)), y_desc);
+        }
         for (p, &(x, y)) in pts.iter().zip(&xy).filter(|(p, _)| std::ptr::eq(**p, pts[0]) || std::ptr::eq(**p, pts[pts.len() - 1])) {
             if let Some(t) = p.params.get("triangles") {
                 let style = ("sans-serif", 10).into_font().color(&RGBColor(70, 70, 70));

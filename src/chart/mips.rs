@@ -234,5 +234,6 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
         quick,
         points: raw,
         measurements: json!({ "baselines": baselines, "plane": plane }),
+        conclusions: Vec::new(),
     })
 }

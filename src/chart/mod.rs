@@ -32,7 +32,9 @@ mod msaa;
 mod noise;
 mod noise_naive;
 mod noise_plot;
+mod overlay;
 mod solid;
+mod summary;
 // pub(crate): `ashlar noise` draws its 1D plot with the same font setup.
 pub(crate) mod plot;
 pub(crate) mod reference;
@@ -48,7 +50,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use image::RgbImage;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 pub use timing::Spread;
 use crate::gpu::{Context, ContextOptions};
@@ -75,7 +77,7 @@ pub struct ChartArgs {
 pub const FAMILIES: [&str; 11] = ["filters", "mips", "msaa", "compilers", "cubemaps", "tangents", "bump", "noise", "solid", "terrain", "bake"];
 
 /// One measured method.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Point {
     /// The series: the WebGL name where one applies (`LINEAR_MIPMAP_LINEAR`), else the method.
     pub method: String,
@@ -90,13 +92,14 @@ pub struct Point {
     /// RMSE against the reference, 0..1 of full scale.
     pub rmse: f64,
     /// Every sample of the time, one a sweep (`timing.rs`); `time_ms` and `ratio` are their medians.
+    #[serde(default)]
     pub spread: Spread,
     /// Family-specific figures (far-field error, edge error, per-level errors, ...).
     pub extra: serde_json::Value,
 }
 
 /// One family's chart.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Family {
     /// `filters`, `mips`, `msaa`, `compilers`, `cubemaps`, `tangents`, `bump`, `noise`, `solid`, `terrain` or `bake`.
     pub name: String,
@@ -111,11 +114,16 @@ pub struct Family {
     /// The device the times come from.
     pub device: String,
     /// Whether this was a `--quick` run.
+    #[serde(default)]
     pub quick: bool,
     /// The points.
     pub points: Vec<Point>,
     /// Further measurements that are not points of the chart.
+    #[serde(default)]
     pub measurements: serde_json::Value,
+    /// What the chart says, a line per subject, computed from the points (`summary.rs`).
+    #[serde(default)]
+    pub conclusions: Vec<String>,
 }
 
 /// The median of some durations, in milliseconds.
@@ -189,12 +197,13 @@ pub fn run(args: &ChartArgs) -> Result<()> {
     let mut done = Vec::new();
     for name in &names {
         let runs = (0..sweeps_of(name, sweeps)).map(|_| run_family(name, &ctx, args, &progress)).collect::<Result<Vec<_>>>()?;
-        let family = timing::merge(runs)?;
+        let mut family = timing::merge(runs)?;
+        family.conclusions = summary::conclusions(&family);
         write_family(&args.out_dir, &family)?;
         done.push(family);
     }
     progress.0.finish_and_clear();
-    write_index(&args.out_dir, &done)?;
+    summary::write_index(&args.out_dir)?;
     for f in &done {
         eprintln!("wrote {}/{}.{{svg,png,json}} ({} points)", args.out_dir.display(), f.name, f.points.len());
     }
@@ -258,40 +267,6 @@ fn write_family(dir: &Path, f: &Family) -> Result<()> {
     };
     write(&dir.join(format!("{}.svg", f.name)), svg.as_bytes())?;
     write(&dir.join(format!("{}.png", f.name)), &png)
-}
-
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
-}
-
-/// The index of every family in `dir`: those just run, and those an earlier run left there
-/// (read back from their JSON), in [`FAMILIES`] order, so a run of one family keeps the rest.
-fn write_index(dir: &Path, families: &[Family]) -> Result<()> {
-    let mut html = String::from(
-        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>ashlar: speed against accuracy</title>\n\
-         <style>body{font-family:sans-serif;max-width:980px;margin:2em auto;color:#222}img{max-width:100%;border:1px solid #ccc}\
-         p.meta{color:#666;font-size:90%}</style></head><body>\n<h1>ashlar: speed against accuracy</h1>\n",
-    );
-    for name in FAMILIES {
-        let fields = match families.iter().find(|f| f.name == *name) {
-            Some(f) => [f.title.clone(), f.note.clone(), f.reference.clone(), f.baseline.clone(), f.device.clone()],
-            None => {
-                let Ok(text) = std::fs::read_to_string(dir.join(format!("{name}.json"))) else { continue };
-                let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else {
-                    log::warn!("{}/{name}.json does not parse; left out of the index", dir.display());
-                    continue;
-                };
-                ["title", "note", "reference", "baseline", "device"].map(|k| v[k].as_str().unwrap_or_default().to_string())
-            }
-        };
-        let [title, note, reference, baseline, device] = fields.map(|f| escape(&f));
-        html.push_str(&format!(
-            "<section id=\"{name}\"><h2>{title}</h2>\n<img src=\"{name}.svg\" alt=\"{title}\">\n<p>{note}</p>\n<p class=\"meta\">Reference: {reference}. Baseline: {baseline}. Device: {device}. \
-             <a href=\"{name}.json\">{name}.json</a>, <a href=\"{name}.png\">{name}.png</a>.</p></section>\n"
-        ));
-    }
-    html.push_str("</body></html>\n");
-    write(&dir.join("index.html"), html.as_bytes())
 }
 
 /// The points not dominated by another (faster and no worse, or no slower and better).

@@ -103,5 +103,6 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
         quick,
         points,
         measurements: json!({ "edges": edge_counts }),
+        conclusions: Vec::new(),
     })
 }

@@ -278,6 +278,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
                 "series": series,
             },
         }),
+        conclusions: Vec::new(),
     })
 }
 

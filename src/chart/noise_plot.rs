@@ -96,6 +96,9 @@ where
                 line.label(method).legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], c.stroke_width(3)));
             }
             chart.draw_series(xy.iter().map(|&(x, y)| EmptyElement::at((x, y)) + Polygon::new(shape(k, 5), c.filled()))).map_err(e)?;
+            for (p, &(x, y)) in pts.iter().zip(&xy) {
+                super::overlay::tip(p, chart.backend_coord(&(x, y)), "max |value - f64 reference|");
+            }
             if k == 0 {
                 for (p, &(x, y)) in pts.iter().zip(&xy) {
                     let style = ("sans-serif", 10).into_font().color(&RGBColor(70, 70, 70));

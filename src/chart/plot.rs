@@ -1,10 +1,15 @@
-//! Drawing a family's chart with plotters: time ratio on x, FLIP mean on y, a marker per
-//! point with its label, one colour per series, and the Pareto front as a line; optionally a
-//! second panel of the same points against a second reference ([`Second`]).
+//! Drawing a family's chart with plotters: time ratio on x (median of the sweeps, whiskers from
+//! min to max), FLIP mean on y (log axes where values span decades), a marker per point, one
+//! colour per series, a panel per subject (`params.panel` groups several), the Pareto front of
+//! each subject as a line, and text labels on front points only, placed without overlap
+//! (`overlay.rs`, which also gives every point its tooltip); optionally a second panel of the
+//! same points against a second reference ([`Second`]).
 
 use plotters::prelude::*;
 
-use super::{pareto, Family};
+use super::overlay::{self, Rect};
+use super::timing::subject_of;
+use super::{pareto, Family, Point};
 use crate::{Error, Result};
 
 const SIZE: (u32, u32) = (960, 640);
@@ -85,90 +90,224 @@ pub struct Second {
     pub y_desc: &'static str,
 }
 
+/// The panel a point is drawn in: `params.panel`, else its subject.
+fn panel_of(p: &Point) -> String {
+    p.params.get("panel").and_then(|s| s.as_str()).map(String::from).unwrap_or_else(|| subject_of(p))
+}
+
+/// One panel: its caption, its points, the figure on y and its name.
+struct Panel<'a> {
+    caption: String,
+    points: Vec<&'a Point>,
+    y: Box<dyn Fn(&Point) -> f64 + 'a>,
+    y_desc: String,
+}
+
+/// The panels of `f`: one a panel key, in order of first appearance; with `second`, each
+/// again with the second error on y.
+fn panels(f: &Family, second: Option<Second>) -> Vec<Panel<'_>> {
+    let mut keys: Vec<String> = Vec::new();
+    for p in &f.points {
+        if !keys.contains(&panel_of(p)) {
+            keys.push(panel_of(p));
+        }
+    }
+    let mut out = Vec::new();
+    for k in keys {
+        let points: Vec<&Point> = f.points.iter().filter(|p| panel_of(p) == k).collect();
+        let metric = points.first().and_then(|p| p.params.get("metric")).and_then(|m| m.as_str()).unwrap_or("FLIP mean").to_string();
+        out.push(Panel { caption: k.clone(), points: points.clone(), y: Box::new(|p: &Point| p.flip), y_desc: format!("{metric} vs reference") });
+        if let Some(s) = second {
+            out.push(Panel { caption: k.clone(), points, y: Box::new(move |p: &Point| p.extra.get(s.key).and_then(|v| v.as_f64()).unwrap_or(0.0)), y_desc: s.y_desc.to_string() });
+        }
+    }
+    out
+}
+
+/// (columns, rows) of a grid of `n` panels.
+fn grid(n: usize) -> (usize, usize) {
+    let cols = if n <= 1 { 1 } else { 2 };
+    (cols, n.div_ceil(cols).max(1))
+}
+
+/// The image size for `f`'s panels.
+fn size_for(f: &Family, second: Option<Second>) -> (u32, u32) {
+    match grid(panels(f, second).len()) {
+        (1, 1) => SIZE,
+        (c, r) => (c as u32 * 800, r as u32 * 560 + 40),
+    }
+}
+
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, f: &Family, second: Option<Second>) -> std::result::Result<(), String>
 where
     DB::ErrorType: 'static,
 {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     root.fill(&WHITE).map_err(e)?;
-    let Some(second) = second else {
-        panel(&root, f, Some(&f.title), "FLIP mean vs reference")?;
+    let panels = panels(f, second);
+    let series = methods(f);
+    if panels.len() == 1 {
+        panel(&root, f, &panels[0], Some(&f.title), &series)?;
         return root.present().map_err(e);
-    };
-    let titled = root.titled(&f.title, ("sans-serif", 22)).map_err(e)?;
-    let halves = titled.split_evenly((1, 2));
-    panel(&halves[0], f, None, "FLIP mean vs reference")?;
-    // The right panel's family: each point's FLIP replaced by the second error, so its axis
-    // range and Pareto front are that error's own.
-    let mut right = f.clone();
-    for p in &mut right.points {
-        p.flip = p.extra.get(second.key).and_then(|v| v.as_f64()).unwrap_or(0.0);
     }
-    panel(&halves[1], &right, None, second.y_desc)?;
+    let titled = root.titled(&f.title, ("sans-serif", 22)).map_err(e)?;
+    let (cols, rows) = grid(panels.len());
+    let areas = titled.split_evenly((rows, cols));
+    for (area, p) in areas.iter().zip(&panels) {
+        panel(area, f, p, None, &series)?;
+    }
     root.present().map_err(e)
 }
 
-fn panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, f: &Family, caption: Option<&str>, y_desc: &str) -> std::result::Result<(), String>
+/// An axis: linear from zero, or log10 where the values span more than `span`.
+#[derive(Clone, Copy)]
+struct Axis {
+    log: bool,
+    lo: f64,
+    hi: f64,
+}
+
+impl Axis {
+    fn new(values: impl Iterator<Item = f64> + Clone, span: f64, min_hi: f64) -> Self {
+        // Log only where every value is positive: an exact 0 has no place on a log axis.
+        let all_positive = values.clone().all(|v| v > 0.0);
+        let (lo, hi) = values.filter(|v| *v > 0.0 && v.is_finite()).fold((f64::MAX, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+        if all_positive && lo < f64::MAX && hi / lo > span {
+            return Self { log: true, lo: (lo / 1.4).log10(), hi: (hi * 1.4).log10() };
+        }
+        Self { log: false, lo: 0.0, hi: (hi * 1.15).max(min_hi) }
+    }
+
+    fn at(&self, v: f64) -> f64 {
+        match self.log {
+            true => v.max(1e-12).log10(),
+            false => v,
+        }
+    }
+
+    fn tick(&self, v: f64) -> String {
+        match self.log {
+            true => sig3(10f64.powf(v), 8),
+            false => sig3(v, 8),
+        }
+    }
+}
+
+/// The label of a front point: its own, and those of the configurations that made the same
+/// image, shared leading words written once (`N x1/x2/x4`).
+fn front_label(p: &Point) -> String {
+    let mut names = vec![label_of(p)];
+    names.extend(p.params.get("same_image_as").and_then(|v| v.as_array()).into_iter().flatten().filter_map(|v| v.as_str().map(String::from)));
+    let head = |s: &str| s.rsplit_once(' ').map(|(h, _)| h.to_string());
+    match head(&names[0]) {
+        Some(h) if names.len() > 1 && names.iter().all(|n| head(n).as_deref() == Some(h.as_str())) => {
+            let tails: Vec<&str> = names.iter().map(|n| n.rsplit_once(' ').map_or(n.as_str(), |(_, t)| t)).collect();
+            format!("{h} {}", tails.join("/"))
+        }
+        _ => names.join(" = "),
+    }
+}
+
+fn panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, f: &Family, p: &Panel, caption: Option<&str>, series: &[&str]) -> std::result::Result<(), String>
 where
     DB::ErrorType: 'static,
 {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
-    let (x_max, y_max) = f.points.iter().fold((0.0f64, 0.0f64), |(x, y), p| (x.max(p.ratio), y.max(p.flip)));
-    let (x_max, y_max) = ((x_max * 1.15).max(1.2), (y_max * 1.15).max(1e-3));
+    let xs = Axis::new(p.points.iter().map(|q| q.ratio), 20.0, 1.2);
+    let ys = Axis::new(p.points.iter().map(|q| (p.y)(q)), 30.0, 1e-3);
     let mut builder = ChartBuilder::on(area);
     builder.margin(16).x_label_area_size(44).y_label_area_size(64);
-    if let Some(c) = caption {
-        builder.caption(c, ("sans-serif", 22));
+    let caption = caption.map(String::from).unwrap_or_else(|| p.caption.clone());
+    if !caption.is_empty() {
+        builder.caption(&caption, ("sans-serif", if caption == f.title { 22 } else { 16 }));
     }
-    let mut chart = builder.build_cartesian_2d(0.0..x_max, 0.0..y_max).map_err(e)?;
+    let mut chart = builder.build_cartesian_2d(xs.lo..xs.hi, ys.lo..ys.hi).map_err(e)?;
+    let baseline = p.points.first().and_then(|q| q.params.get("baseline")).and_then(|b| b.as_str()).unwrap_or(&f.baseline).to_string();
+    let x_fmt = |v: &f64| xs.tick(*v);
+    let y_fmt = |v: &f64| ys.tick(*v);
     chart
         .configure_mesh()
-        .x_desc(format!("time / baseline ({})", f.baseline))
-        .y_desc(y_desc)
+        .x_desc(format!("time / baseline ({baseline}){}", if xs.log { ", log" } else { "" }))
+        .y_desc(format!("{}{}", p.y_desc, if ys.log { ", log" } else { "" }))
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(e)?;
-    let series = methods(f);
-    let front = pareto(&f.points);
-    chart
-        .draw_series(LineSeries::new(front.iter().map(|&i| (f.points[i].ratio, f.points[i].flip)), BLACK.stroke_width(1)))
-        .map_err(e)?
-        .label("Pareto front")
-        .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], BLACK));
+    let xy = |q: &Point| (xs.at(q.ratio), ys.at((p.y)(q)));
+    // One Pareto front per subject, in its series' colour when it is one series.
+    let mut subjects: Vec<String> = Vec::new();
+    for q in &p.points {
+        if !subjects.contains(&subject_of(q)) {
+            subjects.push(subject_of(q));
+        }
+    }
+    let mut fronts = Vec::new();
+    for (k, s) in subjects.iter().enumerate() {
+        let pts: Vec<Point> = p.points.iter().filter(|q| subject_of(q) == **s).map(|q| Point { flip: (p.y)(q), ..(*q).clone() }).collect();
+        let front: Vec<&Point> = pareto(&pts).into_iter().map(|i| p.points.iter().filter(|q| subject_of(q) == **s).nth(i).expect("index")).copied().collect();
+        let one_series = pts.iter().all(|q| q.method == pts[0].method);
+        let colour = if one_series { palette(series.iter().position(|m| *m == pts[0].method).unwrap_or(0)) } else { BLACK };
+        let line = chart.draw_series(LineSeries::new(front.iter().map(|q| xy(q)), colour.stroke_width(1))).map_err(e)?;
+        if k == 0 {
+            line.label("Pareto front (one a subject)").legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], BLACK));
+        }
+        fronts.extend(front);
+    }
     for (si, name) in series.iter().enumerate() {
         let colour = palette(si);
-        let pts: Vec<(f64, f64)> = f.points.iter().filter(|p| p.method == *name).map(|p| (p.ratio, p.flip)).collect();
+        let pts: Vec<&&Point> = p.points.iter().filter(|q| q.method == *name).collect();
+        if pts.is_empty() {
+            continue;
+        }
+        // Whiskers: the time's min to max over the sweeps.
+        for q in &pts {
+            let (lo, hi) = q.spread.ratio_range(q.ratio);
+            let y = xy(q).1;
+            chart.draw_series(std::iter::once(PathElement::new([(xs.at(lo), y), (xs.at(hi), y)], colour.stroke_width(1)))).map_err(e)?;
+        }
         chart
-            .draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 5, colour.filled())))
+            .draw_series(pts.iter().map(|q| Circle::new(xy(q), 5, colour.filled())))
             .map_err(e)?
             .label(*name)
             .legend(move |(x, y)| Circle::new((x + 8, y), 5, colour.filled()));
     }
-    for &i in &front {
-        let p = &f.points[i];
-        chart.draw_series(std::iter::once(Circle::new((p.ratio, p.flip), 8, BLACK.stroke_width(2)))).map_err(e)?;
+    for q in &fronts {
+        chart.draw_series(std::iter::once(Circle::new(xy(q), 8, BLACK.stroke_width(2)))).map_err(e)?;
     }
-    // Labels of points that land on one another are stacked, not overprinted.
-    let (aw, ah) = area.dim_in_pixel();
-    let (w, h) = (aw as f64 - 100.0, ah as f64 - 110.0);
-    let px = |p: &super::Point| (p.ratio / x_max * w, p.flip / y_max * h);
-    let mut placed: Vec<(f64, f64)> = Vec::new();
-    for p in &f.points {
-        let (x, y) = px(p);
-        let k = placed.iter().filter(|(a, b)| (a - x).abs() < 60.0 && (b - y).abs() < 6.0).count() as i32;
-        placed.push((x, y));
-        let style = ("sans-serif", 11).into_font().color(&RGBColor(60, 60, 60));
-        let label = EmptyElement::at((p.ratio, p.flip)) + Text::new(label_of(p), (7, -4 + 11 * k), style);
-        chart.draw_series(std::iter::once(label)).map_err(e)?;
-    }
+    let (xr, yr) = chart.plotting_area().get_pixel_range();
+    let within = Rect { x: xr.start as f64, y: yr.start as f64, w: (xr.end - xr.start) as f64, h: (yr.end - yr.start) as f64 };
+    // The legend's box, estimated as plotters lays it out (a row a series), in the corner
+    // that covers the fewest points.
+    let rows = series.iter().filter(|m| p.points.iter().any(|q| q.method == **m)).count() + 1;
+    let widest = series.iter().map(|m| m.chars().count()).chain(["Pareto front (one a subject)".len()]).max().unwrap_or(0);
+    let (lw, lh) = (widest as f64 * 8.0 + 62.0, rows as f64 * 20.0 + 16.0);
+    let corners = [
+        (SeriesLabelPosition::UpperRight, within.x + within.w - lw, within.y),
+        (SeriesLabelPosition::UpperLeft, within.x, within.y),
+        (SeriesLabelPosition::LowerRight, within.x + within.w - lw, within.y + within.h - lh),
+        (SeriesLabelPosition::LowerLeft, within.x, within.y + within.h - lh),
+    ];
+    let covered = |x: f64, y: f64| {
+        let r = Rect { x, y, w: lw, h: lh };
+        p.points.iter().filter(|q| r.contains(chart.backend_coord(&xy(q)))).count()
+    };
+    let (position, lx, ly) = corners.into_iter().min_by_key(|&(_, x, y)| covered(x, y)).expect("four corners");
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
-        .position(SeriesLabelPosition::UpperRight)
+        .position(position)
         .draw()
         .map_err(e)?;
+    overlay::obstacle(Rect { x: lx, y: ly, w: lw, h: lh });
+    for q in &p.points {
+        overlay::tip(q, chart.backend_coord(&xy(q)), &p.y_desc);
+    }
+    for q in &fronts {
+        overlay::label(&front_label(q), chart.backend_coord(&xy(q)), within);
+    }
     Ok(())
 }
 
@@ -243,28 +382,25 @@ pub fn png(f: &Family) -> Result<Vec<u8>> {
     png_with(f, None)
 }
 
-/// The image size: twice as wide with a second panel.
-fn size_of(second: Option<Second>) -> (u32, u32) {
-    if second.is_some() { (SIZE.0 * 5 / 3, SIZE.1) } else { SIZE }
-}
-
 /// As [`svg`], with a second panel when one is given.
 pub fn svg_with(f: &Family, second: Option<Second>) -> Result<String> {
-    svg_of(f, size_of(second), |root| draw(root, f, second))
+    svg_of(f, size_for(f, second), |root| draw(root, f, second))
 }
 
 /// As [`png`], with a second panel when one is given.
 pub fn png_with(f: &Family, second: Option<Second>) -> Result<Vec<u8>> {
-    png_of(f, size_of(second), |root| draw(root, f, second))
+    png_of(f, size_for(f, second), |root| draw(root, f, second))
 }
 
 /// `f`'s chart as SVG text, `size` pixels, drawn by `draw` (each chart module's own layout).
 pub(crate) fn svg_of(f: &Family, size: (u32, u32), draw: impl FnOnce(DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> std::result::Result<(), String>) -> Result<String> {
     let mut out = String::new();
-    {
+    let (drawn, overlay) = overlay::collect(|| {
         let root = SVGBackend::with_string(&mut out, size).into_drawing_area();
-        draw(root).map_err(|e| Error::Usage(format!("drawing {}.svg: {e}", f.name)))?;
-    }
+        draw(root)
+    });
+    drawn.map_err(|e| Error::Usage(format!("drawing {}.svg: {e}", f.name)))?;
+    overlay.into_svg(&mut out);
     Ok(out)
 }
 
@@ -273,7 +409,9 @@ pub(crate) fn png_of(f: &Family, size: (u32, u32), draw: impl FnOnce(DrawingArea
     let mut rgb = vec![0u8; (size.0 * size.1 * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
-        draw(root).map_err(|e| Error::Usage(format!("drawing {}.png: {e}", f.name)))?;
+        let (drawn, overlay) = overlay::collect(|| draw(root.clone()));
+        let labelled = drawn.and_then(|()| overlay.draw(&root)).and_then(|()| root.present().map_err(|e| e.to_string()));
+        labelled.map_err(|e| Error::Usage(format!("drawing {}.png: {e}", f.name)))?;
     }
     let img = image::RgbImage::from_raw(size.0, size.1, rgb).ok_or_else(|| Error::Usage("chart buffer size".into()))?;
     crate::diff::png_bytes(&img).map_err(|source| Error::Io { path: format!("{}.png", f.name).into(), source })

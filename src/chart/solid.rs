@@ -133,6 +133,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
         quick,
         points,
         measurements: json!({ "max_image_dimension_3d": max, "skipped": skipped }),
+        conclusions: Vec::new(),
     })
 }
 

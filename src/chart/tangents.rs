@@ -235,5 +235,6 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
         quick,
         points,
         measurements: json!({ "references": references, "bake_size": s.bake, "image": s.image }),
+        conclusions: Vec::new(),
     })
 }

@@ -373,6 +373,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
         quick,
         points,
         measurements: json!({ "field": s.field, "image": s.image, "frames": s.frames }),
+        conclusions: Vec::new(),
     })
 }
 
@@ -442,6 +443,7 @@ where
             chart.draw_series(xy.iter().map(|&(x, y)| Circle::new((x, y), 4, c.filled()))).map_err(e)?;
         }
         for (p, &(x, y)) in pts.iter().zip(&xy) {
+            super::overlay::tip(p, chart.backend_coord(&(x, y)), "FLIP mean vs reference");
             let style = ("sans-serif", 10).into_font().color(&RGBColor(70, 70, 70));
             chart.draw_series(std::iter::once(EmptyElement::at((x, y)) + Text::new(label(p), (6, if lod { 4 } else { -12 }), style))).map_err(e)?;
         }

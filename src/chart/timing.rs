@@ -129,10 +129,18 @@ pub fn merge(mut sweeps: Vec<Family>) -> Result<Family> {
     Ok(first)
 }
 
-/// The subject a point belongs to: what its error is measured on (`params.subject`), or the
-/// family's one subject.
-pub fn subject_of(p: &Point) -> &str {
-    p.params.get("subject").and_then(|s| s.as_str()).unwrap_or("")
+/// The subject a point belongs to, what its error is measured on: `params.subject`, else the
+/// parameters that name a scene or reference (`scene`, `shape`, `terrain`, `image` and `size`,
+/// `dims`) joined; empty when the family has one subject.
+pub fn subject_of(p: &Point) -> String {
+    if let Some(s) = p.params.get("subject").and_then(|s| s.as_str()) {
+        return s.to_string();
+    }
+    let named: Vec<String> = ["scene", "shape", "terrain", "image", "size", "dims"]
+        .iter()
+        .filter_map(|k| p.params.get(*k).map(|v| v.to_string().trim_matches('"').to_string()))
+        .collect();
+    named.join(" ")
 }
 
 /// Points of one method and subject whose errors are equal to the last bit are one point: the first's,
@@ -170,7 +178,7 @@ mod tests {
     }
 
     fn family(points: Vec<Point>) -> Family {
-        Family { name: "t".into(), title: String::new(), note: String::new(), reference: String::new(), baseline: String::new(), device: String::new(), quick: true, points, measurements: json!({}) }
+        Family { name: "t".into(), title: String::new(), note: String::new(), reference: String::new(), baseline: String::new(), device: String::new(), quick: true, points, measurements: json!({}), conclusions: Vec::new() }
     }
 
     #[test]
