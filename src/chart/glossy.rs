@@ -250,9 +250,10 @@ pub(super) fn run(ctx: &Context, courtyard: &Environment, quick: bool, progress:
         let (mean, p95, rmse) = relative_error(frames[i].as_deref().unwrap_or_default(), &at, reference);
         let default = GlossyOptions::default();
         let (kind, face, samples) = c.sweep.unwrap_or(("default", default.face(ggx_alpha(c.ns), 256), default.samples));
+        // The series (colour) says the Ns; the tooltip says everything.
         let label = match kind {
-            "default" => format!("Ns {} default", c.ns),
-            _ => format!("Ns {} {face}² {samples}", c.ns),
+            "default" => format!("default {face}² {samples}"),
+            _ => format!("{face}² {samples}"),
         };
         let mut p = point(c, s.name, kind, face, samples, label, &spreads[i], [mean, p95, rmse], *stops, &made[i]);
         p.extra["error_of_the_reference_in_8_bits"] = json!(floor);

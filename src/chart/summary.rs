@@ -35,9 +35,19 @@ pub fn subjects(f: &Family) -> Vec<Subject<'_>> {
         .collect()
 }
 
-/// The error's name in `f`'s points (`params.metric`, else FLIP).
-fn metric(p: &Point) -> &str {
-    p.params.get("metric").and_then(|m| m.as_str()).unwrap_or("FLIP")
+/// The error's name for a point of `f` (`params.metric`; `noise` charts the largest absolute
+/// error; else FLIP).
+fn metric<'a>(f: &Family, p: &'a Point) -> &'a str {
+    match p.params.get("metric").and_then(|m| m.as_str()) {
+        Some(m) => m,
+        None if f.name == "noise" => "max |error|",
+        None => "FLIP",
+    }
+}
+
+/// A figure for a sentence: three significant digits, tiny values in scientific notation.
+fn figure(v: f64) -> String {
+    if v != 0.0 && v.abs() < 1e-3 { format!("{v:.2e}") } else { plot::sig3(v, 6) }
 }
 
 /// The device as the conclusions name it: `lavapipe` for llvmpipe.
@@ -52,7 +62,10 @@ fn name_of(p: &Point) -> String {
         return format!("{} x{a}", p.method);
     }
     if let Some(l) = p.params.get("label").and_then(|l| l.as_str()) {
-        return if l.starts_with(&p.method) { l.to_string() } else { format!("{} {l}", p.method) };
+        // The label's leading words the method already says are said once.
+        let method: Vec<String> = p.method.split([' ', ',']).map(str::to_lowercase).collect();
+        let rest: Vec<&str> = l.split(' ').skip_while(|w| method.contains(&w.trim_matches(',').to_lowercase())).collect();
+        return if rest.is_empty() { p.method.clone() } else { format!("{} {}", p.method, rest.join(" ")) };
     }
     let subject = ["subject", "panel", "scene", "shape", "terrain", "image", "size", "dims", "same_image_as", "metric", "baseline"];
     let rest: Vec<String> = p
@@ -72,8 +85,8 @@ pub fn conclusions(f: &Family) -> Vec<String> {
         .filter_map(|s| {
             let (fast, best) = (*s.front.first()?, *s.front.last()?);
             let about = if s.name.is_empty() { String::new() } else { format!(" for {}", s.name) };
-            let m = metric(fast);
-            let e = |v: f64| plot::sig3(v, 6);
+            let m = metric(f, fast);
+            let e = figure;
             Some(match std::ptr::eq(fast, best) {
                 true => format!("On {dev}{about}, {} is both the fastest and the most accurate: {}x the baseline's time, {m} {}.", name_of(fast), e(fast.ratio), e(fast.flip)),
                 false => format!(

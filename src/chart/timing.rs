@@ -97,7 +97,10 @@ pub(crate) fn interleaved(reps: usize, count: usize, progress: &Progress, family
 pub fn merge(mut sweeps: Vec<Family>) -> Result<Family> {
     let mut first = sweeps.remove(0);
     for p in &mut first.points {
-        p.spread = Spread { ms: vec![p.time_ms], ratio: vec![p.ratio] };
+        // A point that repeated its own timing (interleaved rounds) keeps its samples.
+        if p.spread.ms.is_empty() {
+            p.spread = Spread { ms: vec![p.time_ms], ratio: vec![p.ratio] };
+        }
     }
     for (k, s) in sweeps.iter().enumerate() {
         if s.points.len() != first.points.len() {
@@ -130,13 +133,17 @@ pub fn merge(mut sweeps: Vec<Family>) -> Result<Family> {
 }
 
 /// The subject a point belongs to, what its error is measured on: `params.subject`, else the
-/// parameters that name a scene or reference (`scene`, `shape`, `terrain`, `image` and `size`,
-/// `dims`) joined; empty when the family has one subject.
+/// parameters that name a scene or reference (`scene`, `shape`, `terrain`, `image` and `size`;
+/// `dims` alone as `2D`/`3D`) joined; empty when the family has one subject.
 pub fn subject_of(p: &Point) -> String {
     if let Some(s) = p.params.get("subject").and_then(|s| s.as_str()) {
         return s.to_string();
     }
-    let named: Vec<String> = ["scene", "shape", "terrain", "image", "size", "dims"]
+    // `dims` says the size's shape already (noise: 512² in 2D, 64³ in 3D).
+    if let Some(d) = p.params.get("dims") {
+        return format!("{d}D");
+    }
+    let named: Vec<String> = ["scene", "shape", "terrain", "image", "size"]
         .iter()
         .filter_map(|k| p.params.get(*k).map(|v| v.to_string().trim_matches('"').to_string()))
         .collect();
@@ -191,6 +198,14 @@ mod tests {
         assert_eq!(a.time_ms, 6.5, "the median of 1, 2, 3, 10, 20, 30");
         assert_eq!(a.params["same_image_as"], json!(["A"]));
         assert_eq!((f.points[2].time_ms, f.points[2].spread.ms_range(0.0)), (2.0, (1.0, 3.0)));
+    }
+
+    #[test]
+    fn one_sweep_keeps_the_samples_a_point_took_itself() {
+        let mut p = point("A", 0.1, 2.0);
+        p.spread = Spread { ms: vec![1.0, 2.0, 9.0], ratio: vec![1.0, 1.0, 1.0] };
+        let f = merge(vec![family(vec![p])]).unwrap();
+        assert_eq!(f.points[0].spread.ms, [1.0, 2.0, 9.0]);
     }
 
     #[test]
