@@ -8,6 +8,7 @@
 //! A pixel's reference is the convolution at the reflection, about the analytic sphere's normal,
 //! of the ray through its centre (the render takes one sample a pixel too).
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use glam::{DVec3, Vec3};
@@ -153,6 +154,65 @@ struct Config {
     sweep: Option<(&'static str, u32, u32)>,
 }
 
+/// A (sky, Ns)'s reference at the sphere's pixels (exposure applied), its exposure in stops
+/// and its 8-bit floor.
+type Reference = (Vec<DVec3>, f32, f64);
+
+/// The references of every (sky, Ns), keyed by (sky index, Ns bits), and for each how long it
+/// took and how far its blocked sum is from every texel's at 8 pixels.
+fn references(subjects: &[Subject], ns: &[f32], pixels: &[Pixel], progress: &Progress) -> (BTreeMap<(usize, u32), Reference>, Vec<serde_json::Value>) {
+    let mut refs = BTreeMap::new();
+    let mut checks = Vec::new();
+    for (si, s) in subjects.iter().enumerate() {
+        for &ns in ns {
+            let alpha = ggx_alpha(ns) as f64;
+            let t = std::time::Instant::now();
+            let raw = reference(&s.sky, pixels, alpha);
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            let peak = raw.iter().map(|v| v.max_element()).fold(0.0, f64::max).max(1e-9);
+            let stops = (PEAK / peak).log2() as f32;
+            let scale = stops.exp2() as f64;
+            let worst = (0..8)
+                .map(|k| {
+                    let i = k * pixels.len() / 8;
+                    let (a, b) = (raw[i] * scale, s.sky.convolve_exact(pixels[i].r, alpha) * scale);
+                    ((a - b).abs() / (b + FLOOR)).max_element()
+                })
+                .fold(0.0, f64::max);
+            let scaled: Vec<DVec3> = raw.into_iter().map(|v| v * scale).collect();
+            let floor = quantization_floor(&scaled);
+            checks.push(json!({ "sky": s.name, "ns": ns, "reference_ms": ms, "blocked_vs_every_texel_max": worst, "exposure_stops": stops, "error_of_the_reference_in_8_bits": floor }));
+            refs.insert((si, ns.to_bits()), (scaled, stops, floor));
+            progress.step("cubemaps", &format!("glossy reference {} Ns {ns}", s.name));
+        }
+    }
+    (refs, checks)
+}
+
+/// Every configuration: per (sky, Ns) the defaults, the face sweep and the sample sweep.
+fn configs(subjects: usize, sz: &Sizes) -> Vec<Config> {
+    let default = GlossyOptions::default();
+    let mut out = Vec::new();
+    for subject in 0..subjects {
+        for &ns in sz.ns {
+            out.push(Config { subject, ns, sweep: None });
+            out.extend(sz.faces.iter().map(|&face| Config { subject, ns, sweep: Some(("face", face, default.samples)) }));
+            let face = default.face(ggx_alpha(ns), 256);
+            out.extend(sz.samples.iter().map(|&samples| Config { subject, ns, sweep: Some(("samples", face, samples)) }));
+        }
+    }
+    out
+}
+
+/// The renderer options of a configuration.
+fn options_of(c: &Config) -> RenderOptions {
+    let glossy = match c.sweep {
+        None => GlossyOptions::default(),
+        Some((_, face, samples)) => GlossyOptions { samples, min_face: face, max_face: face, ..GlossyOptions::default() },
+    };
+    RenderOptions { glossy, ..RenderOptions::default() }
+}
+
 /// The series' points and what the references cost and how well they converged.
 pub(super) fn run(ctx: &Context, courtyard: &Environment, quick: bool, progress: &Progress) -> Result<(Vec<Point>, serde_json::Value)> {
     let sz = sizes(quick);
@@ -166,62 +226,12 @@ pub(super) fn run(ctx: &Context, courtyard: &Environment, quick: bool, progress:
         Subject { name: "generated sun", sky: Sky::from_rgba(&sun, 1.0), image: Arc::new(EnvironmentImage::Equirect { image: sun, hdr: true }) },
     ];
     let probe = scene(n, Environment::new(EnvironmentSource::Equirect("sky".into())), 1.0);
-    let rays = Rays::new(&probe.camera_for(1.0), n);
-    let pixels = sphere_pixels(&rays, n as usize);
+    let pixels = sphere_pixels(&Rays::new(&probe.camera_for(1.0), n), n as usize);
     let at: Vec<usize> = pixels.iter().map(|p| p.at).collect();
-
-    // References and exposures per (sky, Ns), and how far the blocked sum is from every texel's.
-    let mut refs = std::collections::BTreeMap::new();
-    let mut checks = Vec::new();
-    for (si, s) in subjects.iter().enumerate() {
-        for &ns in sz.ns {
-            let alpha = ggx_alpha(ns) as f64;
-            let t = std::time::Instant::now();
-            let raw = reference(&s.sky, &pixels, alpha);
-            let ms = t.elapsed().as_secs_f64() * 1e3;
-            let peak = raw.iter().map(|v| v.max_element()).fold(0.0, f64::max).max(1e-9);
-            let stops = (PEAK / peak).log2() as f32;
-            let scale = stops.exp2() as f64;
-            let worst = (0..8)
-                .map(|k| {
-                    let p = &pixels[k * pixels.len() / 8];
-                    let (a, b) = (raw[k * pixels.len() / 8] * scale, s.sky.convolve_exact(p.r, alpha) * scale);
-                    ((a - b).abs() / (b + FLOOR)).max_element()
-                })
-                .fold(0.0, f64::max);
-            let scaled: Vec<DVec3> = raw.into_iter().map(|v| v * scale).collect();
-            let floor = quantization_floor(&scaled);
-            checks.push(json!({ "sky": s.name, "ns": ns, "reference_ms": ms, "blocked_vs_every_texel_max": worst, "exposure_stops": stops, "error_of_the_reference_in_8_bits": floor }));
-            refs.insert((si, ns.to_bits()), (scaled, stops, floor));
-            progress.step("cubemaps", &format!("glossy reference {} Ns {ns}", s.name));
-        }
-    }
-
-    let mut configs = Vec::new();
-    for si in 0..subjects.len() {
-        for &ns in sz.ns {
-            configs.push(Config { subject: si, ns, sweep: None });
-            let default = GlossyOptions::default();
-            for &face in sz.faces {
-                configs.push(Config { subject: si, ns, sweep: Some(("face", face, default.samples)) });
-            }
-            for &samples in sz.samples {
-                let face = default.face(ggx_alpha(ns), 256);
-                configs.push(Config { subject: si, ns, sweep: Some(("samples", face, samples)) });
-            }
-        }
-    }
+    let (refs, checks) = references(&subjects, sz.ns, &pixels, progress);
+    let configs = configs(subjects.len(), &sz);
     let target = Target::new(ctx.device(), n, n, 1)?;
-    let renderers: Vec<Renderer> = configs
-        .iter()
-        .map(|c| {
-            let glossy = match c.sweep {
-                None => GlossyOptions::default(),
-                Some((_, face, samples)) => GlossyOptions { samples, min_face: face, max_face: face, ..GlossyOptions::default() },
-            };
-            Renderer::new(ctx, RenderOptions { glossy, ..RenderOptions::default() })
-        })
-        .collect();
+    let renderers: Vec<Renderer> = configs.iter().map(|c| Renderer::new(ctx, options_of(c))).collect();
     let scenes: Vec<Scene> = configs
         .iter()
         .map(|c| {
@@ -242,23 +252,17 @@ pub(super) fn run(ctx: &Context, courtyard: &Environment, quick: bool, progress:
         }
         Ok((prepared.timings.upload + draw).as_secs_f64() * 1e3)
     })?;
-
-    let mut points = Vec::new();
-    for (i, c) in configs.iter().enumerate() {
-        let s = &subjects[c.subject];
-        let (reference, stops, floor) = &refs[&(c.subject, c.ns.to_bits())];
-        let (mean, p95, rmse) = relative_error(frames[i].as_deref().unwrap_or_default(), &at, reference);
-        let default = GlossyOptions::default();
-        let (kind, face, samples) = c.sweep.unwrap_or(("default", default.face(ggx_alpha(c.ns), 256), default.samples));
-        // The series (colour) says the Ns; the tooltip says everything.
-        let label = match kind {
-            "default" => format!("default {face}² {samples}"),
-            _ => format!("{face}² {samples}"),
-        };
-        let mut p = point(c, s.name, kind, face, samples, label, &spreads[i], [mean, p95, rmse], *stops, &made[i]);
-        p.extra["error_of_the_reference_in_8_bits"] = json!(floor);
-        points.push(p);
-    }
+    let points = configs
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let (reference, stops, floor) = &refs[&(c.subject, c.ns.to_bits())];
+            let errors = relative_error(frames[i].as_deref().unwrap_or_default(), &at, reference);
+            let mut p = point(c, subjects[c.subject].name, &spreads[i], errors, *stops, &made[i]);
+            p.extra["error_of_the_reference_in_8_bits"] = json!(floor);
+            p
+        })
+        .collect();
     let measurements = json!({
         "glossy_error": "mean over the sphere's pixels and channels of |render - reference| / (reference + 0.002), linear light",
         "glossy_references": checks,
@@ -268,8 +272,15 @@ pub(super) fn run(ctx: &Context, courtyard: &Environment, quick: bool, progress:
     Ok((points, measurements))
 }
 
-#[allow(clippy::too_many_arguments)]
-fn point(c: &Config, sky: &str, kind: &str, face: u32, samples: u32, label: String, spread: &Spread, [mean, p95, rmse]: [f64; 3], stops: f32, made: &str) -> Point {
+/// A configuration's point: its sweep, face and samples, times and errors.
+fn point(c: &Config, sky: &str, spread: &Spread, (mean, p95, rmse): (f64, f64, f64), stops: f32, made: &str) -> Point {
+    let default = GlossyOptions::default();
+    let (kind, face, samples) = c.sweep.unwrap_or(("default", default.face(ggx_alpha(c.ns), 256), default.samples));
+    // The series (colour) says the Ns; the tooltip says everything.
+    let label = match kind {
+        "default" => format!("default {face}² {samples}"),
+        _ => format!("{face}² {samples}"),
+    };
     Point {
         method: format!("glossy Ns {}", c.ns),
         params: json!({

@@ -275,24 +275,10 @@ where
     for q in &fronts {
         chart.draw_series(std::iter::once(Circle::new(xy(q), 8, BLACK.stroke_width(2)))).map_err(e)?;
     }
+    let pixels: Vec<(i32, i32)> = p.points.iter().map(|q| chart.backend_coord(&xy(q))).collect();
     let (xr, yr) = chart.plotting_area().get_pixel_range();
     let within = Rect { x: xr.start as f64, y: yr.start as f64, w: (xr.end - xr.start) as f64, h: (yr.end - yr.start) as f64 };
-    // The legend's box, estimated as plotters lays it out (a row a series), in the corner
-    // that covers the fewest points.
-    let rows = series.iter().filter(|m| p.points.iter().any(|q| q.method == **m)).count() + 1;
-    let widest = series.iter().map(|m| m.chars().count()).chain(["Pareto front (one a subject)".len()]).max().unwrap_or(0);
-    let (lw, lh) = (widest as f64 * 8.0 + 62.0, rows as f64 * 20.0 + 16.0);
-    let corners = [
-        (SeriesLabelPosition::UpperRight, within.x + within.w - lw, within.y),
-        (SeriesLabelPosition::UpperLeft, within.x, within.y),
-        (SeriesLabelPosition::LowerRight, within.x + within.w - lw, within.y + within.h - lh),
-        (SeriesLabelPosition::LowerLeft, within.x, within.y + within.h - lh),
-    ];
-    let covered = |x: f64, y: f64| {
-        let r = Rect { x, y, w: lw, h: lh };
-        p.points.iter().filter(|q| r.contains(chart.backend_coord(&xy(q)))).count()
-    };
-    let (position, lx, ly) = corners.into_iter().min_by_key(|&(_, x, y)| covered(x, y)).expect("four corners");
+    let (position, legend) = legend_corner(within, p, series, &pixels);
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
@@ -301,14 +287,30 @@ where
         .position(position)
         .draw()
         .map_err(e)?;
-    overlay::obstacle(Rect { x: lx, y: ly, w: lw, h: lh });
-    for q in &p.points {
-        overlay::tip(q, chart.backend_coord(&xy(q)), &p.y_desc);
+    overlay::obstacle(legend);
+    for (q, &at) in p.points.iter().zip(&pixels) {
+        overlay::tip(q, at, &p.y_desc);
     }
     for q in &fronts {
         overlay::label(&front_label(q), chart.backend_coord(&xy(q)), within);
     }
     Ok(())
+}
+
+/// Where the panel's legend goes: the corner of `within` whose legend box (estimated as
+/// plotters lays it out, a row a series) covers the fewest of the points at `pixels`.
+fn legend_corner(within: Rect, p: &Panel, series: &[&str], pixels: &[(i32, i32)]) -> (SeriesLabelPosition, Rect) {
+    let rows = series.iter().filter(|m| p.points.iter().any(|q| q.method == **m)).count() + 1;
+    let widest = series.iter().map(|m| m.chars().count()).chain(["Pareto front (one a subject)".len()]).max().unwrap_or(0);
+    let (w, h) = (widest as f64 * 8.0 + 62.0, rows as f64 * 20.0 + 16.0);
+    let (right, bottom) = (within.x + within.w - w, within.y + within.h - h);
+    let corners = [
+        (SeriesLabelPosition::UpperRight, Rect { x: right, y: within.y, w, h }),
+        (SeriesLabelPosition::UpperLeft, Rect { x: within.x, y: within.y, w, h }),
+        (SeriesLabelPosition::LowerRight, Rect { x: right, y: bottom, w, h }),
+        (SeriesLabelPosition::LowerLeft, Rect { x: within.x, y: bottom, w, h }),
+    ];
+    corners.into_iter().min_by_key(|(_, r)| pixels.iter().filter(|&&at| r.contains(at)).count()).expect("four corners")
 }
 
 /// A WebGL min-filter name shortened for labels (the legend has the full names).
