@@ -5,7 +5,7 @@ layout(set = 2, binding = 1) uniform sampler env_sampler;
 layout(set = 2, binding = 2) uniform Environment {
     vec4 sh[9];      // irradiance / pi as SH coefficients (sh_irradiance.comp); zero if not made
     mat4 rotation;   // world direction to map direction: the inverse of rotate_y
-    vec4 params;     // x: exposure scale (2^stops), y: glossy lobes made, z: 1 = sh made
+    vec4 params;     // x: exposure scale (2^stops), y: unused, z: 1 = sh made
 } env;
 // The prefiltered glossy lobes, one cube per distinct Ns (render::ibl::GlossyLobes); the
 // environment itself in slots no material reads. Separate bindings, not an array: an index

@@ -168,25 +168,7 @@ fn every_numeric_flag_with_hostile_values() {
 
 /// Runs `render` with the pipeline cache in `cache`, within [`CAP`].
 fn render_with_cache(dir: &Path, cache: &Path, out: &str) -> Result<std::process::Output, String> {
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
-        .args(["render", "s.toml", "-o", out, "--max-memory", "4G"])
-        .current_dir(dir)
-        .env("ASHLAR_CACHE_DIR", cache)
-        .env("LP_NUM_THREADS", "2")
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .map_err(|e| e.to_string())?;
-    let start = Instant::now();
-    while child.try_wait().map_err(|e| e.to_string())?.is_none() {
-        if start.elapsed() > CAP {
-            let _ = child.kill();
-            let _ = child.wait();
-            return Err(format!("render with a corrupt cache still running after {CAP:?}"));
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.wait_with_output().map_err(|e| e.to_string())
+    common::ashlar_within_env(dir, &args(&["render", "s.toml", "-o", out, "--max-memory", "4G"]), CAP, &[("ASHLAR_CACHE_DIR", cache)])
 }
 
 /// The pipeline cache file replaced by what a crash, a full disk or a hostile user leaves:

@@ -168,7 +168,7 @@ pub(super) fn supersample(rays: &Rays, background: [f64; 3], shade: &(dyn Fn(DVe
 }
 
 /// Where a ray from `eye` first meets the unit sphere at the origin.
-fn hit_sphere(eye: DVec3, d: DVec3) -> Option<DVec3> {
+pub(super) fn hit_sphere(eye: DVec3, d: DVec3) -> Option<DVec3> {
     let b = eye.dot(d);
     let disc = b * b - (eye.length_squared() - 1.0);
     (disc >= 0.0 && -b - disc.sqrt() > 0.0).then(|| eye + d * (-b - disc.sqrt()))
@@ -319,9 +319,9 @@ fn bake(renderer: &Renderer, env: &Environment, face: u32, cpu: bool, mipmaps: b
 /// Runs the family: the mirror and inside series in whole sweeps, then the glossy series
 /// (`glossy.rs`), which interleaves its own rounds.
 pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
-    let sweeps = (0..super::timing::sweeps(quick)).map(|_| mirror(ctx, quick, progress)).collect::<Result<Vec<_>>>()?;
-    let mut family = super::timing::merge(sweeps)?;
     let env = courtyard(ctx)?;
+    let sweeps = (0..super::timing::sweeps(quick)).map(|_| mirror(ctx, &env, quick, progress)).collect::<Result<Vec<_>>>()?;
+    let mut family = super::timing::merge(sweeps)?;
     let (glossy, measurements) = super::glossy::run(ctx, &env, quick, progress)?;
     family.points.extend(super::timing::collapse(glossy));
     if let (Some(m), serde_json::Value::Object(g)) = (family.measurements.as_object_mut(), measurements) {
@@ -348,13 +348,12 @@ fn courtyard(ctx: &Context) -> Result<Environment> {
     Ok(env)
 }
 
-/// One sweep of the mirror-sphere and inside-view series.
-fn mirror(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
+/// One sweep of the mirror-sphere and inside-view series in `env` (courtyard.exr, decoded).
+fn mirror(ctx: &Context, env: &Environment, quick: bool, progress: &Progress) -> Result<Family> {
     let started = Instant::now();
     let sz = sizes(quick);
     let n = sz.image;
-    let env = courtyard(ctx)?;
-    let source = Source::new(&env)?;
+    let source = Source::new(env)?;
     let background = BACKGROUND.map(f64::from);
 
     // The mirror sphere's reference and its mask.

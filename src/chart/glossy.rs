@@ -14,7 +14,7 @@ use std::sync::Arc;
 use glam::{DVec3, Vec3};
 use serde_json::json;
 
-use super::cubemaps::Rays;
+use super::cubemaps::{hit_sphere, Rays};
 use super::glossy_reference::{sun_sky, Sky};
 use super::timing::{interleaved, Spread};
 use super::{Point, Progress};
@@ -85,11 +85,8 @@ fn scene(n: u32, env: Environment, ns: f32) -> Scene {
 fn sphere_pixels(rays: &Rays, n: usize) -> Vec<Pixel> {
     let hit = |x: i64, y: i64| {
         let d = rays.at(x as f64 + 0.5, y as f64 + 0.5);
-        let e = rays.eye();
-        let b = e.dot(d);
-        let disc = b * b - (e.length_squared() - 1.0);
-        (disc >= 0.0).then(|| {
-            let p = (e + d * (-b - disc.sqrt())).normalize();
+        hit_sphere(rays.eye(), d).map(|p| {
+            let p = p.normalize();
             d - 2.0 * d.dot(p) * p
         })
     };

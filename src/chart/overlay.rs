@@ -166,7 +166,8 @@ pub fn label(text: &str, at: (i32, i32), within: Rect) {
     });
 }
 
-fn escape(s: &str) -> String {
+/// `s` as HTML/SVG text or attribute value.
+pub(crate) fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 

@@ -5,7 +5,8 @@
 
 use std::path::Path;
 
-use super::timing::subject_of;
+use super::overlay::escape;
+use super::timing::{subject_of, SUBJECT_KEYS};
 use super::{pareto, plot, Family, Point, FAMILIES};
 use crate::Result;
 
@@ -67,11 +68,11 @@ fn name_of(p: &Point) -> String {
         let rest: Vec<&str> = l.split(' ').skip_while(|w| method.contains(&w.trim_matches(',').to_lowercase())).collect();
         return if rest.is_empty() { p.method.clone() } else { format!("{} {}", p.method, rest.join(" ")) };
     }
-    let subject = ["subject", "panel", "scene", "shape", "terrain", "image", "size", "dims", "same_image_as", "metric", "baseline"];
+    let said = ["subject", "panel", "dims", "same_image_as", "metric", "baseline"];
     let rest: Vec<String> = p
         .params
         .as_object()
-        .map(|m| m.iter().filter(|(k, _)| !subject.contains(&k.as_str())).map(|(k, v)| format!("{k}={}", v.to_string().trim_matches('"'))).collect())
+        .map(|m| m.iter().filter(|(k, _)| !said.contains(&k.as_str()) && !SUBJECT_KEYS.contains(&k.as_str())).map(|(k, v)| format!("{k}={}", v.to_string().trim_matches('"'))).collect())
         .unwrap_or_default();
     if rest.is_empty() { p.method.clone() } else { format!("{} {}", p.method, rest.join(" ")) }
 }
@@ -105,9 +106,6 @@ pub fn conclusions(f: &Family) -> Vec<String> {
         .collect()
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
-}
 
 /// The index of every family whose JSON is in `dir` (those just run and those an earlier run
 /// left), in [`FAMILIES`] order.

@@ -132,6 +132,9 @@ pub fn merge(mut sweeps: Vec<Family>) -> Result<Family> {
     Ok(first)
 }
 
+/// The parameters that, joined, name a point's subject when it has no `params.subject`.
+pub const SUBJECT_KEYS: [&str; 5] = ["scene", "shape", "terrain", "image", "size"];
+
 /// The subject a point belongs to, what its error is measured on: `params.subject`, else the
 /// parameters that name a scene or reference (`scene`, `shape`, `terrain`, `image` and `size`;
 /// `dims` alone as `2D`/`3D`) joined; empty when the family has one subject.
@@ -143,7 +146,7 @@ pub fn subject_of(p: &Point) -> String {
     if let Some(d) = p.params.get("dims") {
         return format!("{d}D");
     }
-    let named: Vec<String> = ["scene", "shape", "terrain", "image", "size"]
+    let named: Vec<String> = SUBJECT_KEYS
         .iter()
         .filter_map(|k| p.params.get(*k).map(|v| v.to_string().trim_matches('"').to_string()))
         .collect();

@@ -332,7 +332,7 @@ impl GpuEnvironment {
             sh: [[0.0; 4]; 9],
             // World to map: the inverse (transpose) of the rotation.
             rotation: glam::Mat4::from_mat3(rotation.transpose().as_mat3()).to_cols_array_2d(),
-            params: [exposure_scale, glossy.len() as f32, needs.irradiance as u32 as f32, 0.0],
+            params: [exposure_scale, 0.0, needs.irradiance as u32 as f32, 0.0],
         };
         // The SH pass writes bytes 0..144 later, on the GPU; the host writes the rest now.
         let tail = std::mem::offset_of!(EnvironmentUniforms, rotation);

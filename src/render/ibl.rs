@@ -63,8 +63,9 @@ impl GlossyOptions {
     /// [`GlossyOptions::samples`], or the source texels the lobe covers (about π(2α)² over a
     /// texel's 4π / 6n²) where fewer, and never under 16.
     pub fn samples_for(&self, alpha: f32, source: u32) -> u32 {
-        let covered = std::f64::consts::PI * (2.0 * alpha as f64).powi(2) / (4.0 * std::f64::consts::PI / (6.0 * (source as f64).powi(2)));
-        (covered.ceil().min(u32::MAX as f64) as u32).clamp(16, self.samples.max(16)).min(self.samples.max(1))
+        // π(2α)² / (4π / 6n²) = 6 (α n)².
+        let covered = 6.0 * (alpha as f64 * source as f64).powi(2);
+        (covered.ceil().min(u32::MAX as f64) as u32).max(16).min(self.samples.max(1))
     }
 }
 
@@ -257,3 +258,26 @@ impl Pass for ShPass {
     }
 }
 
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_lobes_are_the_sizes_the_readme_states() {
+        let o = GlossyOptions::default();
+        let lobe = |ns: f32| (o.face(ggx_alpha(ns), 256), o.samples_for(ggx_alpha(ns), 256));
+        assert_eq!([lobe(1.0), lobe(20.0), lobe(100.0), lobe(1000.0), lobe(1e5)], [(16, 1024), (16, 1024), (32, 1024), (64, 785), (256, 16)]);
+    }
+
+    #[test]
+    fn past_eight_distinct_ns_each_material_reads_the_nearest_of_eight_lobes() {
+        let ns: Vec<f32> = (0..20).map(|i| i as f32 * 50.0).collect();
+        let lobes = GlossyLobes::for_shininess(&ns);
+        assert_eq!(lobes.alphas().len(), MAX_GLOSSY_LOBES);
+        assert_eq!(lobes.slot(0.0) as usize, MAX_GLOSSY_LOBES - 1, "the roughest lobe is the last slot");
+        assert_eq!(lobes.slot(950.0), 0);
+        let exact = GlossyLobes::for_shininess(&[20.0, 1.0, 20.0]);
+        assert_eq!((exact.alphas().len(), exact.slot(1.0), exact.slot(20.0)), (2, 1, 0));
+    }
+}

@@ -187,7 +187,7 @@ pub struct EnvironmentUniforms {
     pub sh: [[f32; 4]; 9],
     /// World direction to map direction.
     pub rotation: [[f32; 4]; 4],
-    /// x: exposure scale, y: glossy lobes made, z: 1 when the SH were made.
+    /// x: exposure scale, y: unused, z: 1 when the SH were made.
     pub params: [f32; 4],
 }
 

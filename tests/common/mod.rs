@@ -58,16 +58,18 @@ pub fn ashlar(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
 /// Runs the `ashlar` binary in `dir` as [`ashlar`] does, killing it if it has not finished
 /// within `limit`: `Err` then, so a hang (a FIFO waited on) fails the test instead of stalling it.
 pub fn ashlar_within(dir: &std::path::Path, args: &[String], limit: std::time::Duration) -> Result<std::process::Output, String> {
+    ashlar_within_env(dir, args, limit, &[])
+}
+
+/// As [`ashlar_within`], with `env` set after the defaults (a test's own `ASHLAR_CACHE_DIR`).
+pub fn ashlar_within_env(dir: &std::path::Path, args: &[String], limit: std::time::Duration, env: &[(&str, &std::path::Path)]) -> Result<std::process::Output, String> {
     setup();
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
-        .args(args)
-        .current_dir(dir)
-        .env("LP_NUM_THREADS", "2")
-        .env("ASHLAR_CACHE_DIR", target_dir().join("test-pipeline-cache"))
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("run ashlar");
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"));
+    command.args(args).current_dir(dir).env("LP_NUM_THREADS", "2").env("ASHLAR_CACHE_DIR", target_dir().join("test-pipeline-cache"));
+    for (k, v) in env {
+        command.env(k, v);
+    }
+    let mut child = command.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().expect("run ashlar");
     let start = std::time::Instant::now();
     while child.try_wait().expect("wait for ashlar").is_none() {
         if start.elapsed() > limit {
