@@ -71,7 +71,8 @@ void main() {
     vec3 normal = mapped_normal(v_normal, uv);
 #elif TERRAIN
     // The field's own normal at this (x, z), whatever the patch's triangles are.
-    vec4 field = terrain_field(v_object);
+    TerrainUv terrain = terrain_coords(v_object, v_world, v_normal);
+    vec4 field = terrain_field(terrain);
     vec3 normal = mat3(object.normal_matrix) * terrain_normal(field);
 #else
     vec3 normal = v_normal;
@@ -100,7 +101,7 @@ void main() {
     surface.ka *= solid;
 #endif
 #if TERRAIN
-    vec3 ground = terrain_color(v_object, field);
+    vec3 ground = terrain_color(terrain, field);
     surface.kd *= ground;
     surface.ka *= ground;
 #endif

@@ -233,6 +233,96 @@ fn no_cracks_at_any_pixel_error_and_cracks_without_skirts() {
     common::finish(ctx);
 }
 
+/// Skirts pass for the surface beside them (issue 22 §6), on `examples/terrain.toml` (noise,
+/// ramp and a tiled detail texture) at `pixel_error = 8`. A skirt's pixels are those that
+/// change when skirts are removed; against the full grid and against the LOD surface beside
+/// them:
+/// - each is within what moving the full grid by the pixel error can do: every channel inside
+///   the range the full-grid render takes within that radius (plus 3/255 for rounding);
+/// - each is shaded like the LOD surface within 2 px of it (away from the background): a skirt
+///   that took its own texture derivatives (vertical, or edge-on, so its mip is not the
+///   surface's) showed as a lighter or darker line;
+/// - few hang below the terrain's edge (2 px or more outside the full grid's silhouette).
+///
+/// Measured before the fix (skirts with their own derivatives, each hanging by its side's
+/// worst error): 303 skirt pixels, 5 unlike the full grid, 6 unlike the surface beside them,
+/// 45 below the edge. Now (the surface's derivatives; each vertex hangs by the gap its drawn
+/// neighbour leaves there): 247, 0, 0 and 10 (sides whose neighbour is finer, where the
+/// bound is the patch's own edge error in the segment).
+#[test]
+fn skirts_pass_for_the_surface_beside_them() {
+    let ctx = common::context(None);
+    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let d = dir("skirts");
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    for f in ["terrain-ramp.png", "terrain-detail.png"] {
+        std::fs::copy(examples.join(f), d.join(f)).unwrap();
+    }
+    let view = |extra: &str| -> Frame {
+        let text = format!(
+            "[output]\nsize = [640, 360]\nbackground = [1.0, 0.0, 1.0]\n[camera]\neye = [-30.0, 26.0, 62.0]\ntarget = [4.0, 0.0, 0.0]\nfov_y = 45.0\n\
+             [[light]]\ndirection = [-0.6, -0.55, -0.5]\ncolor = [1.0, 0.96, 0.9]\n[[object]]\n\
+             mesh = {{ terrain = {{ height = {{ noise = {{ dims = 2, size = 512, period = 6, octaves = 7, interp = \"quintic\", seed = 3, gain = 0.55 }} }}, size = [100.0, 100.0], height_scale = 22.0, normals = \"sobel\", {extra} }} }}\n\
+             [object.terrain_texture]\nramp = \"terrain-ramp.png\"\ndetail = {{ source = \"terrain-detail.png\", uv_scale = [48.0, 48.0] }}\n"
+        );
+        std::fs::write(d.join("s.toml"), text).unwrap();
+        renderer.render(&Scene::load(&d.join("s.toml")).unwrap()).unwrap().0
+    };
+    let pixel_error = 8.0f32;
+    let full = view("resolution = 512");
+    let lod = view(&format!("pixel_error = {pixel_error}"));
+    let bare = view(&format!("pixel_error = {pixel_error}, skirts = false"));
+    let (w, h) = (full.width as i64, full.height as i64);
+    let px = |f: &Frame, x: i64, y: i64| -> [i64; 3] { std::array::from_fn(|c| f.rgba[((y * w + x) * 4) as usize + c] as i64) };
+    let background = |f: &Frame, x: i64, y: i64| px(f, x, y) == [255, 0, 255];
+    let square = |x: i64, y: i64, r: i64| {
+        let (x0, x1, y0, y1) = ((x - r).max(0), (x + r).min(w - 1), (y - r).max(0), (y + r).min(h - 1));
+        (y0..=y1).flat_map(move |b| (x0..=x1).map(move |a| (a, b)))
+    };
+    let near = |x: i64, y: i64, r: i64| square(x, y, r).filter(move |&(a, b)| (a - x) * (a - x) + (b - y) * (b - y) <= r * r);
+    // How far `p` is outside the range of the colours at `points`, worst channel.
+    let beyond = |p: [i64; 3], points: &mut dyn Iterator<Item = [i64; 3]>| -> Option<i64> {
+        let (mut lo, mut hi) = ([i64::MAX; 3], [i64::MIN; 3]);
+        for q in points {
+            for c in 0..3 {
+                lo[c] = lo[c].min(q[c]);
+                hi[c] = hi[c].max(q[c]);
+            }
+        }
+        (lo[0] <= hi[0]).then(|| (0..3).map(|c| (lo[c] - p[c]).max(p[c] - hi[c])).max().unwrap())
+    };
+    let r = pixel_error.ceil() as i64;
+    let (mut skirt, mut unlike_full, mut unlike_beside, mut below) = (0, 0, 0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let p = px(&lod, x, y);
+            if p == px(&bare, x, y) {
+                continue;
+            }
+            skirt += 1;
+            if beyond(p, &mut near(x, y, r).map(|(a, b)| px(&full, a, b))).unwrap() > 3 {
+                unlike_full += 1;
+            }
+            if square(x, y, 1).all(|(a, b)| background(&full, a, b)) {
+                below += 1;
+            }
+            if square(x, y, 2).any(|(a, b)| background(&lod, a, b)) {
+                continue;
+            }
+            let mut beside = square(x, y, 2).filter(|&(a, b)| px(&lod, a, b) == px(&bare, a, b)).map(|(a, b)| px(&lod, a, b));
+            if beyond(p, &mut beside).is_some_and(|b| b > 4) {
+                unlike_beside += 1;
+            }
+        }
+    }
+    eprintln!("{skirt} pixels show a skirt: {unlike_full} unlike the full grid within {r} px, {unlike_beside} unlike the surface beside them, {below} below the terrain's edge");
+    assert!(skirt > 100, "the view must show skirts for this test to mean anything: {skirt} pixels");
+    assert_eq!(unlike_full, 0, "skirts unlike the full grid within the pixel error");
+    assert_eq!(unlike_beside, 0, "skirts shaded unlike the surface beside them");
+    assert!(below <= 16, "{below} skirt pixels below the terrain's edge");
+    common::finish(ctx);
+}
+
 /// The layered terrain under the courtyard's irradiance (sand, grass by slope, rock, snow),
 /// against its golden; the noise terrain with a ramp and detail is `examples/terrain.toml`'s.
 #[test]

@@ -50,14 +50,17 @@
 //! finer patch's vertices, which lie on the field; there the gap is |coarser surface − field|
 //! on the edge. And the coarser neighbour at level M has, on that edge, exactly the lattice of
 //! this patch's own ancestor at level M (same-level nodes adjacent across a side share it).
-//! So the gap is at most the *edge* error (the error along that one side) of this patch or of
-//! whichever of its ancestors still has that side on its border. [`LodTree::new`] stores per
-//! node and side the maximum of those edge errors, a bound for any neighbour at any level
-//! that needs no look-up of the neighbour at all. The skirt hangs that far plus a margin of
-//! one pixel at the patch's distance (and a floor of 1e-5 · |height_scale| for rounding), which
-//! covers the raster slivers of T-junctions where the gap is zero. Sides on the field's border
-//! have no neighbour and get no skirt; sides whose same-level neighbour is drawn share its
-//! vertices exactly and get none either (one hash look-up, an optimisation only).
+//! So each skirt vertex hangs by the gap there (`LodTree::skirt_depth`): against the drawn
+//! coarser neighbour, found among the ancestors that still have the side on their border,
+//! exactly |field − its interpolation|; against finer neighbours (which hang their own skirts
+//! where they are the higher), this patch's edge error over the vertex's two segments. Plus a
+//! margin of one pixel at the patch's distance (and a floor of 1e-5 · |height_scale| for
+//! rounding), which covers the raster slivers of T-junctions where the gap is zero, except on
+//! the field's border, where both patches hold the vertex: there a skirt hangs by nothing, so
+//! it does not show below the terrain's edge. Each node also stores per side the largest edge
+//! error of it and its ancestors on that side, a bound for any neighbour (the culling box).
+//! Sides on the field's border have no neighbour and get no skirt; sides whose same-level
+//! neighbour is drawn share its vertices exactly and get none either.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -128,7 +131,7 @@ struct Node {
     lo: f32,
     hi: f32,
     /// Per side (left, right, top, bottom): the largest edge error of this node and of its
-    /// ancestors that still have this side on their border: the skirt depth before margin.
+    /// ancestors that still have this side on their border: a bound on its skirt's depth.
     depth: [f32; 4],
 }
 
@@ -395,11 +398,6 @@ impl LodTree {
         ((-sx / 2.0 + fx * sx) as f32, (-sz / 2.0 + fz * sz) as f32)
     }
 
-    /// The skirt depth of a pick's side, object units.
-    fn skirt_depth(&self, terrain: &Terrain, p: &Pick, side: usize) -> f32 {
-        self.node(p.level, p.ix, p.iz).depth[side] * terrain.height_scale.abs() + p.margin
-    }
-
     /// The patches to draw: refined while over `pixel_error`, culled by the frustum.
     fn choose(&self, terrain: &Terrain, model: Mat4, camera: &LodCamera, pixel_error: f32) -> Selection {
         let mut sel = Selection::default();
@@ -502,11 +500,12 @@ impl LodTree {
                 if border || shared || !terrain.skirts {
                     continue;
                 }
-                let depth = self.skirt_depth(terrain, p, side);
+                let along = if side == LEFT || side == RIGHT { &rows } else { &cols };
+                let coarser = self.coarser_across(&drawn, p, side);
                 let first = positions.len() as u32;
-                for &t in &top {
+                for (&t, &a) in top.iter().zip(along) {
                     let [x, y, z] = positions[t as usize];
-                    positions.push([x, y - depth, z]);
+                    positions.push([x, y - self.skirt_depth(terrain, p, side, a, coarser), z]);
                     normals.push(normals[t as usize]);
                     uvs.push(uvs[t as usize]);
                 }
@@ -543,6 +542,9 @@ fn outside(mvp: &Mat4, corners: &[Vec3; 8]) -> bool {
     let all = |f: &dyn Fn(&Vec4) -> bool| clip.iter().all(f);
     all(&|c| c.x < -c.w) || all(&|c| c.x > c.w) || all(&|c| c.y < -c.w) || all(&|c| c.y > c.w) || all(&|c| c.z < 0.0) || all(&|c| c.z > c.w)
 }
+
+#[path = "terrain_skirts.rs"]
+mod skirts;
 
 #[cfg(test)]
 #[path = "terrain_lod_tests.rs"]

@@ -140,6 +140,17 @@ fn side_height(tree: &LodTree, t: &Terrain, p: &Pick, side: usize, at: u32) -> f
     }
 }
 
+/// A pick's skirt depth at texel `at` along its side: linear between its vertices' depths.
+fn skirt_at(tree: &LodTree, t: &Terrain, p: &Pick, side: usize, at: u32, coarser: Option<usize>) -> f64 {
+    let s = tree.span(p.level, p.ix, p.iz);
+    let (c, r, f) = match side {
+        LEFT | RIGHT => cell(at, s.z0, s.z1, p.level as u32),
+        _ => cell(at, s.x0, s.x1, p.level as u32),
+    };
+    let (dc, dr) = (tree.skirt_depth(t, p, side, c, coarser) as f64, tree.skirt_depth(t, p, side, r, coarser) as f64);
+    dc + f as f64 * (dr - dc)
+}
+
 #[test]
 fn skirts_cover_every_gap_between_levels() {
     let t = bumpy(401, 333);
@@ -148,6 +159,7 @@ fn skirts_cover_every_gap_between_levels() {
     let (mut pairs, mut worst) = (0, 0.0f64);
     for eye in [Vec3::new(0.0, 14.0, 52.0), Vec3::new(-45.0, 11.0, -30.0), Vec3::new(20.0, 40.0, 20.0)] {
         let sel = tree.choose(&t, Mat4::IDENTITY, &view(eye, Vec3::new(0.0, 8.0, 0.0)), 4.0);
+        let drawn: FxHashSet<(usize, u32, u32)> = sel.picks.iter().map(|p| (p.level, p.ix, p.iz)).collect();
         for a in &sel.picks {
             for b in &sel.picks {
                 if a.level == b.level {
@@ -165,11 +177,17 @@ fn skirts_cover_every_gap_between_levels() {
                 };
                 let Some((ea, eb, from, to)) = shared else { continue };
                 pairs += 1;
-                let depth = tree.skirt_depth(&t, a, ea).min(tree.skirt_depth(&t, b, eb)) as f64;
                 for at in from..=to {
-                    let gap = (side_height(&tree, &t, a, ea, at) - side_height(&tree, &t, b, eb, at)).abs() * hs;
+                    let (ha, hb) = (side_height(&tree, &t, a, ea, at), side_height(&tree, &t, b, eb, at));
+                    let gap = (ha - hb).abs() * hs;
                     worst = worst.max(gap);
-                    assert!(gap <= depth, "{a:?} / {b:?} at {at}: gap {gap} over the skirt {depth}");
+                    // The higher edge's skirt covers the gap.
+                    let (p, side) = if ha >= hb { (a, ea) } else { (b, eb) };
+                    // As `select` hangs it (the coarser neighbour known), and the bound it
+                    // falls back on.
+                    let exact = skirt_at(&tree, &t, p, side, at, tree.coarser_across(&drawn, p, side));
+                    let bound = skirt_at(&tree, &t, p, side, at, None);
+                    assert!(gap <= exact + 1e-6 && exact <= bound + 1e-6, "{a:?} / {b:?} at {at}: gap {gap}, {p:?}'s skirt {exact}, bound {bound} (side {side})");
                 }
             }
         }
