@@ -4,13 +4,14 @@
 //! 8-bit sources are written as sRGB-encoded 8-bit PNGs, without tone mapping; HDR sources as
 //! linear EXR. The cube is made exactly as a render makes it (same conversion, same chain).
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::asset::{AssetError, AssetRoot, Outputs};
-use crate::gpu::mips_cpu::linear_to_srgb;
-use crate::model::cubemap::{faces_to_cross, faces_to_cross_as, CubeFaces, Face, FACES};
+use crate::gpu::mips_cpu::{self, linear_to_srgb};
+use crate::model::cubemap::{cross_from, cross_row, FACES};
 use crate::model::{Environment, EnvironmentSource};
-use crate::render::{BakedCube, CubeOptions};
+use crate::render::{BakedCube, BakedLevel, CubeOptions};
 use crate::{Context, ContextOptions, Error, RenderOptions, Renderer, Result};
 
 /// How the cube is written.
@@ -85,10 +86,12 @@ fn dims(input: &Path) -> Result<(u32, u32)> {
     Ok(probe.map_err(|e| AssetError::new(input, None, format!("not a readable image: {e}")))?)
 }
 
-/// Bytes a level-0 cube face texel costs on the way from source to written file, its mip
-/// chain's share included, all at once at the peak: the faces in f32 (16), the GPU image and
-/// its staging (on lavapipe host memory), the readback and its f32 decode (16), and the 8-bit
-/// cross (8). Measured: see the README's Memory section.
+/// Bytes a level-0 cube face texel costs on the way from source to written file at the
+/// worst, all at once at the peak. From an equirect, 16: the GPU cube in half floats and its
+/// readback (on lavapipe both host memory), a third more with `--levels`; the 8-bit cross is
+/// streamed. Faces, crosses and the test pattern are held in f32 (16) while they upload (28
+/// measured); an HDR cross is built in f32 (32) and encoded in memory (48 measured). Measured:
+/// see the README's Memory section.
 const CUBE_BYTES_PER_TEXEL: u64 = 48;
 /// Bytes a source texel costs while it is decoded and widened to f32 (HDR: 12 + 16).
 const SOURCE_BYTES_PER_TEXEL: u64 = 28;
@@ -148,7 +151,8 @@ pub fn run(args: &CubemapArgs) -> Result<()> {
     let options = ContextOptions::from_env()?;
     let ctx = Context::new(&options)?;
     let renderer = Renderer::new(&ctx, RenderOptions::default());
-    let cube_options = CubeOptions { cpu_conversion: args.cpu, ..CubeOptions::default() };
+    // Without --levels only level 0 is written: no chain is made (a third more memory).
+    let cube_options = CubeOptions { cpu_conversion: args.cpu, mipmaps: args.levels, ..CubeOptions::default() };
     let baked = renderer.bake_cube(&env, &cube_options, args.levels)?;
     write(&mut outputs, &baked, args, ext)?;
     outputs.commit()?;
@@ -203,23 +207,23 @@ fn check_outputs(outputs: &Outputs, args: &CubemapArgs) -> Result<()> {
     Ok(())
 }
 
+/// Writes every level read back. Each face is decoded to f32 on its own as it is placed: the
+/// host holds the cube's bytes once (4 or 8 bytes a face texel), the output image and one f32
+/// face, never all six faces in f32 (16 bytes a texel).
 fn write(outputs: &mut Outputs, baked: &BakedCube, args: &CubemapArgs, ext: &str) -> Result<()> {
     for (level, faces) in baked.levels.iter().enumerate() {
         let path = level_path(args, level, ext);
         match args.format {
             CubeLayout::Cross if baked.hdr => {
-                let cross = faces_to_cross(faces);
-                write_image(outputs, &path, cross.width, cross.height, &cross.texels, true)?;
+                let (w, h, texels) = cross_from(faces.size, |l| faces.face(l), |_, v| v);
+                write_image(outputs, &path, w, h, texels, true)?;
             }
-            CubeLayout::Cross => {
-                // 8-bit straight from the faces: no f32 cross (32 bytes a face texel) on the way.
-                let (w, h, px) = faces_to_cross_as(faces, srgb8);
-                write_png8(outputs, &path, w, h, px)?;
-            }
+            CubeLayout::Cross => stream_cross_png8(outputs, &path, faces)?,
             CubeLayout::Faces => {
                 outputs.create_dir(&path)?;
                 for face in FACES {
-                    write_face(outputs, &path, face, faces, baked.hdr, ext)?;
+                    let path = path.join(format!("{}.{ext}", face.stem()));
+                    write_image(outputs, &path, faces.size, faces.size, faces.face(face.layer()), baked.hdr)?;
                 }
             }
         }
@@ -227,9 +231,34 @@ fn write(outputs: &mut Outputs, baked: &BakedCube, args: &CubemapArgs, ext: &str
     Ok(())
 }
 
-fn write_face(outputs: &mut Outputs, dir: &Path, face: Face, faces: &CubeFaces, hdr: bool, ext: &str) -> Result<()> {
-    let path = dir.join(format!("{}.{ext}", face.stem()));
-    write_image(outputs, &path, faces.size, faces.size, &faces.faces[face.layer()], hdr)
+/// Streams the 8-bit sRGB cross of `faces` row by row: no image of the cross is held.
+fn stream_cross_png8(outputs: &mut Outputs, path: &Path, faces: &BakedLevel) -> Result<()> {
+    let n = faces.size;
+    let texel = faces.bytes[0].len() / (n as usize * n as usize).max(1);
+    outputs.stage_with(path, |out| {
+        let mut enc = png::Encoder::new(out, 4 * n, 3 * n);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().map_err(std::io::Error::other)?;
+        let mut stream = writer.stream_writer().map_err(std::io::Error::other)?;
+        let mut row = Vec::with_capacity(16 * n as usize);
+        for y in 0..3 * n {
+            row.clear();
+            for cell in cross_row(n, y) {
+                match cell {
+                    Some((layer, r)) => {
+                        let at = r as usize * n as usize * texel;
+                        let linear = mips_cpu::decode(&faces.bytes[layer][at..at + n as usize * texel], faces.encoding);
+                        row.extend(linear.iter().enumerate().map(|(i, &v)| srgb8(i % 4, v)));
+                    }
+                    None => row.extend(std::iter::repeat_n(0u8, 4 * n as usize)),
+                }
+            }
+            stream.write_all(&row)?;
+        }
+        stream.finish().map_err(std::io::Error::other)
+    })?;
+    Ok(())
 }
 
 /// Linear light to the 8-bit sRGB level written (alpha stays linear).
@@ -249,11 +278,11 @@ fn write_png8(outputs: &mut Outputs, path: &Path, w: u32, h: u32, px: Vec<u8>) -
 }
 
 /// Stages linear RGBA as EXR (HDR) or as sRGB-encoded 8-bit PNG.
-fn write_image(outputs: &mut Outputs, path: &Path, w: u32, h: u32, linear: &[f32], hdr: bool) -> Result<()> {
+fn write_image(outputs: &mut Outputs, path: &Path, w: u32, h: u32, linear: Vec<f32>, hdr: bool) -> Result<()> {
     let io = |e: std::io::Error| Error::Io { path: path.to_path_buf(), source: e };
     let mut bytes = std::io::Cursor::new(Vec::new());
     if hdr {
-        let img = image::Rgba32FImage::from_raw(w, h, linear.to_vec()).ok_or_else(|| Error::Usage("image size mismatch".into()))?;
+        let img = image::Rgba32FImage::from_raw(w, h, linear).ok_or_else(|| Error::Usage("image size mismatch".into()))?;
         img.write_to(&mut bytes, image::ImageFormat::OpenExr).map_err(|e| io(std::io::Error::other(e)))?;
     } else {
         let px: Vec<u8> = linear.iter().enumerate().map(|(i, &v)| srgb8(i % 4, v)).collect();

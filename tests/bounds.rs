@@ -41,7 +41,7 @@ fn sizes_past_the_memory_budget_exit_2_before_allocating() {
         (&["cubemap", "test-pattern:1024", "-o", "x.png", "--max-memory", "64M"], &["test-pattern:1024", "64.0 MiB", "--max-memory"]),
         (&["cubemap", "sky.png", "--size", "8192", "-o", "x.png", "--max-memory", "1G"], &["--size 8192", "1.0 GiB"]),
         (&["terrain", "h.png", "--size", "1,1", "--height-scale", "1", "--resolution", "8193", "-o", "t8.obj", "--max-memory", "1G"], &["--resolution 8193", "vertices"]),
-        (&["bake-normals", "t.obj", "t.obj", "--size", "16384", "-o", "n.png", "--max-memory", "2G"], &["--size 16384", "texels"]),
+        (&["bake-normals", "t.obj", "t.obj", "--size", "16384", "-o", "n.png", "--max-memory", "512M"], &["--size 16384", "texels"]),
         (&["noise", "--dims", "2", "--size", "11585x11585", "--period", "8", "--octaves", "2", "--interp", "linear", "-o", "n.exr", "--max-memory", "1G"], &["--size 11585x11585", "samples"]),
     ];
     for (args, names) in cases {
@@ -238,4 +238,39 @@ fn a_scenes_textures_share_one_budget() {
     let o = ashlar(d.path(), &["render", "one.toml", "-o", "one.png", "--max-memory", "2200K"]);
     assert!(o.status.success(), "{}", stderr(&o));
     refused(&ashlar(d.path(), &["render", "two.toml", "-o", "two.png", "--max-memory", "2200K"]), &["b.png", "left of the budget"]);
+}
+
+/// Peak host memory is about the output's size (issue 22 §2), measured by the kernel for each
+/// child process, above a run of the same command at a tiny size (the process's own ~80 MB
+/// with lavapipe). The output's bytes are its raw image: the cross's 4N × 3N RGBA8 for
+/// `cubemap`, N² RGB8 for `bake-normals`.
+/// - `cubemap`, 64×32 equirect to 2048² faces: on lavapipe the cube (half floats, the same
+///   48 N² bytes as the cross) is host memory, and its readback holds it once more before the
+///   image is freed; the cross is streamed row by row. Measured 1.96× (was 4.6×: every face
+///   decoded to f32, the chain, the readback's copy and the cross).
+/// - `bake-normals` at 4096²: the map is held as the 8-bit texels written, padded in place,
+///   and streamed. Measured 0.97× (was 20×: f64 normals as `Option`s, copied by dilation).
+#[cfg(target_os = "linux")]
+#[test]
+fn peak_memory_stays_near_the_output() {
+    let d = tempfile::tempdir().unwrap();
+    image::RgbImage::from_fn(64, 32, |x, y| image::Rgb([(x * 4) as u8, (y * 8) as u8, 128])).save(d.path().join("eq.png")).unwrap();
+    for f in ["sphere_smooth.obj", "textured_sphere_smooth.obj", "sphere_smooth.mtl", "textured_sphere_smooth.mtl"] {
+        std::fs::copy(common::asset(&format!("meshes/{f}")), d.path().join(f)).unwrap();
+    }
+    let peak = |args: &[&str]| {
+        let (code, err, bytes) = common::ashlar_peak(d.path(), args);
+        assert_eq!(code, Some(0), "{args:?}: {err}");
+        bytes as f64
+    };
+    let cube = |n: u32| peak(&["cubemap", "eq.png", "--size", &n.to_string(), "-o", &format!("c{n}.png")]);
+    let (base, big) = (cube(16), cube(2048));
+    let ratio = (big - base) / (48.0 * 2048.0 * 2048.0);
+    eprintln!("cubemap 2048²: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the cross", big / 1e6, (big - base) / 1e6);
+    assert!(ratio < 2.3, "cubemap peaks at {ratio:.2}× its output");
+    let bake = |n: u32| peak(&["bake-normals", "sphere_smooth.obj", "textured_sphere_smooth.obj", "--allow-overlap", "--size", &n.to_string(), "-o", &format!("n{n}.png")]);
+    let (base, big) = (bake(16), bake(4096));
+    let ratio = (big - base) / (3.0 * 4096.0 * 4096.0);
+    eprintln!("bake-normals 4096²: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the map", big / 1e6, (big - base) / 1e6);
+    assert!(ratio < 1.5, "bake-normals peaks at {ratio:.2}× its output");
 }

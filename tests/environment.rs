@@ -259,7 +259,7 @@ fn gpu_conversion_agrees_with_the_cpu_reference() {
         let gpu = bake(&renderer, &path, 32, false);
         let cpu = bake(&renderer, &path, 32, true);
         assert_eq!((gpu.made, cpu.made), (CubeMade::GpuConverted, CubeMade::CpuConverted));
-        let (a, b) = (&gpu.levels[0], &cpu.levels[0]);
+        let (a, b) = (gpu.levels[0].faces(), cpu.levels[0].faces());
         let (mut sum, mut scale) = (0.0f64, 0.0f64);
         for f in 0..6 {
             for (x, y) in a.faces[f].iter().zip(&b.faces[f]) {
@@ -272,7 +272,7 @@ fn gpu_conversion_agrees_with_the_cpu_reference() {
         assert!(rel < tol, "{}: {rel}", path.display());
     }
     // A smooth field's faces hold their own directions.
-    let cube = &bake(&renderer, &dir.path().join("grad.exr"), 16, false).levels[0];
+    let cube = bake(&renderer, &dir.path().join("grad.exr"), 16, false).levels[0].faces();
     for face in FACES {
         let d = direction(face, 0.5 / 16.0, 0.5 / 16.0).normalize();
         let got = &cube.faces[face.layer()][0..3];
@@ -293,7 +293,7 @@ fn converted_hdris_and_a_gradient_meet_at_their_seams_on_every_level() {
     let renderer = Renderer::new(&ctx, RenderOptions::default());
     for path in [common::asset("hdri/courtyard.exr"), common::asset("hdri/city.exr"), grad] {
         let cube = bake(&renderer, &path, 128, false);
-        let ratios: Vec<f64> = cube.levels.iter().filter(|l| l.size >= 4).map(seam_ratio).collect();
+        let ratios: Vec<f64> = cube.levels.iter().filter(|l| l.size >= 4).map(|l| seam_ratio(&l.faces())).collect();
         eprintln!("{}: seam ratio by level {ratios:.3?}", path.display());
         assert_eq!(ratios.len(), 6, "128 down to 4");
         for (level, r) in ratios.iter().enumerate() {

@@ -89,10 +89,11 @@ pub fn run(args: &BakeNormalsArgs) -> Result<()> {
         return Err(Error::Usage(format!("{}: the normal map is written as PNG; name it .png", args.output.display())));
     }
     super::check_options(&options).map_err(|e| Error::Usage(e.to_string()))?;
-    // 32 bytes a texel for the bake's samples and normals, copied once more by dilation.
+    // The map is held as the 8-bit texels written (3 bytes), padded in place with a bitmask of
+    // the filled ones, and streamed into the PNG: 4 bytes a texel covers it (measured 3).
     let budget = args.memory.budget()?;
     let side = args.size as u64;
-    budget.check(format!("--size {}", args.size), &[(side * side, "texels"), (64, "bytes (32, twice for dilation)")])?;
+    budget.check(format!("--size {}", args.size), &[(side * side, "texels"), (4, "bytes")])?;
     // Outputs (the map and the unwrap OBJ) are refused before any work if they are inputs,
     // and land together only when the bake has succeeded.
     let mut outputs = Outputs::new();
@@ -206,12 +207,20 @@ fn report(b: &Baked, load: f64) {
     println!("no hit: {} texels", b.no_hit);
 }
 
+/// Streams the map into the PNG row by row: no 8-bit copy of it is held.
 fn write_png(outputs: &mut Outputs, path: &Path, b: &Baked) -> Result<()> {
-    let io = |source| Error::Io { path: path.to_path_buf(), source };
-    let mut bytes = Vec::new();
-    let encoder = image::codecs::png::PngEncoder::new(&mut bytes);
-    image::ImageEncoder::write_image(encoder, &b.rgb8(), b.size, b.size, image::ExtendedColorType::Rgb8).map_err(|e| io(std::io::Error::other(e)))?;
-    Ok(outputs.stage(path, &bytes)?)
+    outputs.stage_with(path, |out| {
+        let mut enc = png::Encoder::new(out, b.size, b.size);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().map_err(std::io::Error::other)?;
+        let mut stream = writer.stream_writer().map_err(std::io::Error::other)?;
+        for y in 0..b.size {
+            std::io::Write::write_all(&mut stream, &b.rgb8_row(y))?;
+        }
+        stream.finish().map_err(std::io::Error::other)
+    })?;
+    Ok(())
 }
 
 /// LOW with its new UVs, welded by position (so other tools see one surface), without

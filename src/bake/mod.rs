@@ -11,6 +11,7 @@
 pub mod cli;
 mod dilate;
 pub mod raycast;
+mod texel;
 mod texels;
 pub mod unwrap;
 
@@ -104,8 +105,9 @@ pub struct BakeTimes {
 pub struct Baked {
     /// Side in texels.
     pub size: u32,
-    /// Unit normals, row 0 at the top (v = 1), in the requested space.
-    pub normals: Vec<DVec3>,
+    /// Unit normals, row 0 at the top (v = 1), in the requested space, as the 8-bit map
+    /// stores them (`texel.rs`): 3 bytes a texel, the size written.
+    texels: Vec<[u8; 3]>,
     /// Texels LOW's triangles cover.
     pub covered: usize,
     /// Covered texels none of whose samples hit HIGH (they hold LOW's own normal).
@@ -123,9 +125,31 @@ pub struct Baked {
 }
 
 impl Baked {
-    /// The map as 8-bit RGB, (n + 1) / 2 rounded, rows from the top, as a PNG holds it.
+    /// The normal of texel (x, y), row 0 at the top, as the 8-bit map holds it (renormalised);
+    /// flat (0, 0, 1) where nothing covered it.
+    pub fn normal(&self, x: u32, y: u32) -> DVec3 {
+        let t = self.texels[y as usize * self.size as usize + x as usize];
+        if texel::is_empty(t) {
+            DVec3::Z
+        } else {
+            texel::decode(t).normalize_or(DVec3::Z)
+        }
+    }
+
+    /// Row `y` of the map as 8-bit RGB, (n + 1) / 2 rounded, as a PNG holds it.
+    pub fn rgb8_row(&self, y: u32) -> Vec<u8> {
+        let n = self.size as usize;
+        self.texels[y as usize * n..(y as usize + 1) * n].iter().flat_map(|&t| texel::rgb8(t)).collect()
+    }
+
+    /// The map as 8-bit RGB, rows from the top.
     pub fn rgb8(&self) -> Vec<u8> {
-        self.normals.iter().flat_map(|n| [n.x, n.y, n.z].map(|c| ((c * 0.5 + 0.5).clamp(0.0, 1.0) * 255.0).round() as u8)).collect()
+        (0..self.size).flat_map(|y| self.rgb8_row(y)).collect()
+    }
+
+    /// Frees the map, keeping the counts and times (for callers that measure only those).
+    pub fn drop_map(&mut self) {
+        self.texels = Vec::new();
     }
 }
 
@@ -208,7 +232,7 @@ pub fn bake_onto(caster: &Caster, high: &Mesh, low: &Mesh, o: &BakeOptions, tick
     let n = o.size as usize;
     let (covered, no_hit) = (AtomicUsize::new(0), AtomicUsize::new(0));
     let rays = AtomicUsize::new(0);
-    let mut texels: Vec<Option<DVec3>> = vec![None; n * n];
+    let mut texels: Vec<[u8; 3]> = vec![texel::EMPTY; n * n];
     texels.par_chunks_mut(n).enumerate().for_each(|(y, row)| {
         let (samples, _) = layout.row(y as u32);
         let s = layout.offsets.len();
@@ -245,7 +269,7 @@ pub fn bake_onto(caster: &Caster, high: &Mesh, low: &Mesh, o: &BakeOptions, tick
                     NormalSpace::Tangent => DVec3::Z,
                     NormalSpace::Object => own.normalize_or(DVec3::Z),
                 };
-                *out = Some(sum.try_normalize().unwrap_or(fallback));
+                *out = texel::encode(sum.try_normalize().unwrap_or(fallback));
             }
         }
         covered.fetch_add(c, Ordering::Relaxed);
@@ -256,11 +280,11 @@ pub fn bake_onto(caster: &Caster, high: &Mesh, low: &Mesh, o: &BakeOptions, tick
     times.cast = t.elapsed();
 
     let t = Instant::now();
-    let normals = dilate::dilate(&mut texels, o.size, o.dilate);
+    dilate::dilate(&mut texels, o.size, o.dilate);
     times.dilate = t.elapsed();
     Ok(Baked {
         size: o.size,
-        normals,
+        texels,
         covered: covered.into_inner(),
         no_hit: no_hit.into_inner(),
         rays: rays.into_inner() as u64,

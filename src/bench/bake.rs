@@ -236,7 +236,7 @@ pub fn run(args: &BakeBenchArgs) -> Result<()> {
             let wall = t.elapsed().as_secs_f64();
             busy[k] = (busy[k].0.zip(cpu_time().zip(cpu)).map(|(sum, (after, before))| sum + after - before), busy[k].1 + wall);
             // The map itself is not needed; only its counts and times.
-            b.normals = Vec::new();
+            b.drop_map();
             samples[k].push(b);
         }
     }

@@ -121,7 +121,7 @@ pub fn run(args: &CubemapBenchArgs) -> Result<()> {
     println!("   GPU / CPU: {:.2}x ({:.1}x faster)", ratio(gpu, cpu), ratio(cpu, gpu));
 
     // 2. Chains, on faces sources: the converted cube's own faces (HDR) and the test pattern.
-    let faces = renderer.bake_cube(&env, &level0(false), false)?.levels.remove(0);
+    let faces = renderer.bake_cube(&env, &level0(false), false)?.levels.remove(0).faces();
     // Decoded faces stand in for files; the source only names the cube in labels.
     let mut hdr_faces = Environment::new(EnvironmentSource::TestPattern(n));
     hdr_faces.image = Some(Arc::new(EnvironmentImage::Faces { faces, hdr: true }));

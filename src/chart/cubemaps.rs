@@ -280,7 +280,7 @@ fn atlas_cube(cross: TexelImage) -> Mesh {
 /// The cross of `baked`'s level 0 with the exposure applied (a mesh has none of its own):
 /// RGBA32F where the device filters it linearly, else sRGB-encoded 8-bit.
 fn cross_texels(ctx: &Context, baked: &BakedCube, scale: f32) -> (TexelImage, &'static str) {
-    let RgbaF32 { width, height, texels } = faces_to_cross(&baked.levels[0]);
+    let RgbaF32 { width, height, texels } = faces_to_cross(&baked.levels[0].faces());
     let scaled = texels.chunks_exact(4).flat_map(|t| [t[0] * scale, t[1] * scale, t[2] * scale, t[3]]);
     if format_supports(ctx.device(), vk::Format::R32G32B32A32_SFLOAT, vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR) {
         return (TexelImage { width, height, texels: Texels::Rgba32F(scaled.collect()) }, "R32G32B32A32_SFLOAT");

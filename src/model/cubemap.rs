@@ -255,6 +255,20 @@ fn cross_layout(vertical: bool) -> [(u32, u32, bool); 6] {
     }
 }
 
+/// What row `y` (0..3n) of the horizontal cross of `n`² faces shows in each of its four
+/// cells, left to right: a face's layer and its row, or nothing (black, transparent). A
+/// writer can stream the cross row by row from this rather than build it whole.
+pub fn cross_row(n: u32, y: u32) -> [Option<(usize, u32)>; 4] {
+    let (row, local) = (y / n.max(1), y % n.max(1));
+    let mut cells = [None; 4];
+    for (layer, (c, r, _)) in cross_layout(false).into_iter().enumerate() {
+        if r == row {
+            cells[c as usize] = Some((layer, local));
+        }
+    }
+    cells
+}
+
 /// Splits a horizontal (4:3) or vertical (3:4) cross, told by its aspect, into faces.
 pub fn cross_to_faces(cross: &RgbaF32) -> Result<CubeFaces, String> {
     let (w, h) = (cross.width, cross.height);
@@ -289,10 +303,17 @@ pub fn faces_to_cross(cube: &CubeFaces) -> RgbaF32 {
 /// As [`faces_to_cross`], each value (with its channel, 0..4) converted by `f` as it is
 /// placed, so an 8-bit cross never needs the f32 one: (width, height, RGBA values).
 pub fn faces_to_cross_as<T: Copy + Default>(cube: &CubeFaces, f: impl Fn(usize, f32) -> T) -> (u32, u32, Vec<T>) {
-    let n = cube.size;
+    cross_from(cube.size, |layer| cube.faces[layer].as_slice(), f)
+}
+
+/// As [`faces_to_cross_as`], with face `layer`'s `n`² linear RGBA values asked of `face` one
+/// face at a time, so a caller holding faces in another encoding decodes one at a time.
+pub fn cross_from<T: Copy + Default, F: AsRef<[f32]>>(n: u32, face: impl Fn(usize) -> F, f: impl Fn(usize, f32) -> T) -> (u32, u32, Vec<T>) {
     let (w, h) = (4 * n, 3 * n);
     let mut texels = vec![T::default(); (w as usize) * (h as usize) * 4];
-    for (face, (col, row, _)) in cube.faces.iter().zip(cross_layout(false)) {
+    for (layer, (col, row, _)) in cross_layout(false).into_iter().enumerate() {
+        let face = face(layer);
+        let face = face.as_ref();
         for y in 0..n {
             let src = &face[(y * n * 4) as usize..((y + 1) * n * 4) as usize];
             let at = (((row * n + y) * w + col * n) * 4) as usize;
@@ -403,6 +424,23 @@ mod tests {
         for (u, v) in [(0.1, 0.3), (0.75, 0.5), (0.33, 0.9)] {
             let (uu, vv) = equirect_uv(equirect_direction(u, v));
             assert!((uu - u).abs() < 1e-9 && (vv - v).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn the_cross_row_by_row_is_the_cross() {
+        let n = 3;
+        let cube = CubeFaces { size: n, faces: std::array::from_fn(|l| (0..n * n * 4).map(|i| (l * 100) as f32 + i as f32).collect()) };
+        let whole = faces_to_cross(&cube);
+        for y in 0..3 * n {
+            let mut row = Vec::new();
+            for cell in cross_row(n, y) {
+                match cell {
+                    Some((layer, r)) => row.extend_from_slice(&cube.faces[layer][(r * n * 4) as usize..((r + 1) * n * 4) as usize]),
+                    None => row.extend(std::iter::repeat_n(0.0, (n * 4) as usize)),
+                }
+            }
+            assert_eq!(row, whole.texels[(y * 4 * n * 4) as usize..((y + 1) * 4 * n * 4) as usize], "row {y}");
         }
     }
 

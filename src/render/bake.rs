@@ -11,17 +11,42 @@ use crate::model::cubemap::CubeFaces;
 use crate::model::Environment;
 use crate::Result;
 
-/// A cube read back: linear RGBA faces per level.
+/// A cube read back: its faces per level, as the GPU held them.
 #[derive(Clone, Debug)]
 pub struct BakedCube {
-    /// Level 0 first; each level's faces in layer order, top row first, linear light.
-    pub levels: Vec<CubeFaces>,
+    /// Level 0 first.
+    pub levels: Vec<BakedLevel>,
     /// Whether the source was HDR (write EXR) or 8-bit (write sRGB PNG).
     pub hdr: bool,
     /// How level 0 was made.
     pub made: CubeMade,
     /// From staging to the end of the submit: conversion (GPU or CPU) and the chain.
     pub time: Duration,
+}
+
+/// One level of a baked cube: each face's texel bytes as read back (8-bit sRGB or half
+/// floats: a quarter or half of linear f32's), decoded on demand, so a writer can hold one
+/// face in f32 at a time rather than all six.
+#[derive(Clone, Debug)]
+pub struct BakedLevel {
+    /// Texels per side.
+    pub size: u32,
+    /// How the bytes encode colour.
+    pub encoding: Encoding,
+    /// `size`² RGBA texels per face, in layer order, top row first.
+    pub bytes: [Vec<u8>; 6],
+}
+
+impl BakedLevel {
+    /// Face `layer` in linear RGBA f32.
+    pub fn face(&self, layer: usize) -> Vec<f32> {
+        mips_cpu::decode(&self.bytes[layer], self.encoding)
+    }
+
+    /// Every face in linear RGBA f32.
+    pub fn faces(&self) -> CubeFaces {
+        CubeFaces { size: self.size, faces: std::array::from_fn(|l| self.face(l)) }
+    }
 }
 
 impl Renderer<'_> {
@@ -55,15 +80,22 @@ impl Renderer<'_> {
             }
             Ok(())
         })?;
+        let (size0, hdr, made) = (cube.size(), cube.hdr, cube.made);
+        // The image goes before the bytes are copied out (on lavapipe it is host memory).
+        drop(cube);
+        // Each readback is freed as soon as its bytes are copied out: the host holds the
+        // cube's bytes about once, not twice (on lavapipe the readbacks are host memory too).
         let mut levels = Vec::new();
-        for (level, faces) in reads.chunks(6).enumerate() {
-            let size = (cube.size() >> level).max(1);
-            let mut out: [Vec<f32>; 6] = Default::default();
-            for (face, r) in out.iter_mut().zip(faces) {
-                *face = mips_cpu::decode(&r.bytes()?, enc);
+        let mut reads = reads.into_iter();
+        for level in 0..count {
+            let size = (size0 >> level).max(1);
+            let mut bytes: [Vec<u8>; 6] = Default::default();
+            for face in bytes.iter_mut() {
+                let r = reads.next().expect("six readbacks a level");
+                *face = r.bytes()?;
             }
-            levels.push(CubeFaces { size, faces: out });
+            levels.push(BakedLevel { size, encoding: enc, bytes });
         }
-        Ok(BakedCube { levels, hdr: cube.hdr, made: cube.made, time })
+        Ok(BakedCube { levels, hdr, made, time })
     }
 }

@@ -23,7 +23,7 @@ mod textures;
 mod uniforms;
 mod upload;
 
-pub use bake::BakedCube;
+pub use bake::{BakedCube, BakedLevel};
 pub use conv::TARGET_FORMATS;
 pub use environment::{Cube, CubeMade, CubeOptions, HDR_FORMAT, LDR_FORMAT};
 pub use ibl::{ggx_alpha, GlossyLobes, GlossyOptions, MAX_GLOSSY_LOBES};

@@ -82,6 +82,33 @@ pub fn ashlar_within_env(dir: &std::path::Path, args: &[String], limit: std::tim
     Ok(child.wait_with_output().expect("ashlar's output"))
 }
 
+/// Runs the binary in `dir` to its end and returns its exit code, stderr and peak resident
+/// memory in bytes: the kernel's `ru_maxrss` of that one child (`wait4`), not of the test.
+#[cfg(target_os = "linux")]
+pub fn ashlar_peak(dir: &std::path::Path, args: &[&str]) -> (Option<i32>, String, u64) {
+    setup();
+    let err = tempfile::NamedTempFile::new().unwrap();
+    // Reaped by wait4 below, which std's wait cannot do (it discards the child's rusage).
+    #[allow(clippy::zombie_processes)]
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+        .args(args)
+        .current_dir(dir)
+        .env("LP_NUM_THREADS", "2")
+        .env("ASHLAR_CACHE_DIR", target_dir().join("test-pipeline-cache"))
+        .stdout(std::process::Stdio::null())
+        .stderr(err.reopen().unwrap())
+        .spawn()
+        .expect("run ashlar");
+    let (mut status, mut usage) = (0i32, std::mem::MaybeUninit::<libc::rusage>::zeroed());
+    // SAFETY: the pid is this process's unwaited child; status and usage are valid for writes.
+    let pid = unsafe { libc::wait4(child.id() as libc::pid_t, &mut status, 0, usage.as_mut_ptr()) };
+    assert_eq!(pid, child.id() as libc::pid_t, "wait4");
+    // SAFETY: wait4 succeeded, so it filled `usage`.
+    let usage = unsafe { usage.assume_init() };
+    let code = libc::WIFEXITED(status).then(|| libc::WEXITSTATUS(status));
+    (code, std::fs::read_to_string(err.path()).unwrap_or_default(), usage.ru_maxrss as u64 * 1024)
+}
+
 /// The options every test context uses: validation (required where the test script says
 /// so), the shared pipeline cache, and `compiler` (None: glslang).
 pub fn options(compiler: Option<ShaderCompiler>) -> ContextOptions {
