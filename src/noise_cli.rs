@@ -8,6 +8,7 @@
 //! Every parameter is checked here first, naming its flag, and the output is written
 //! atomically, so bad input leaves no file.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -106,20 +107,31 @@ struct Plan {
 /// Runs `ashlar noise`.
 pub fn run(args: &NoiseArgs) -> Result<()> {
     let plan = plan(args)?;
-    // The f32 samples, the format's pixels and its encoded bytes (EXR: grey as RGB f32, the
-    // image crate's only EXR layout; measured 27 bytes a sample).
-    let per_sample = match plan.format {
-        NoiseFormat::F32 => 8,
-        NoiseFormat::Png => 6,
-        NoiseFormat::Png16 => 8,
-        NoiseFormat::Exr => 28,
+    let plot = plan.noise.dims == 1 && plan.format == NoiseFormat::Png;
+    let streamed = !args.gpu && !plot && plan.format != NoiseFormat::Exr;
+    // Streamed on the CPU: bands of rows go straight into the file, a fixed few MB at a time.
+    // Else the f32 samples, the format's pixels and its encoded bytes (EXR: grey as RGB f32,
+    // the image crate's only EXR layout; measured 27 bytes a sample).
+    let per_sample = match (streamed, plan.format) {
+        (true, _) => 0,
+        (_, NoiseFormat::F32) => 8,
+        (_, NoiseFormat::Png) => 6,
+        (_, NoiseFormat::Png16) => 8,
+        (_, NoiseFormat::Exr) => 28,
     };
     let samples: u64 = plan.size.iter().map(|&n| n as u64).product();
     args.memory.budget()?.check(format!("--size {}", args.size), &[(samples, "samples"), (per_sample, "bytes")])?;
     let start = Instant::now();
     let [w, h, d] = plan.size;
     let on = if args.gpu { "the GPU" } else { "the CPU" };
-    let (bytes, what) = if plan.noise.dims == 1 && plan.format == NoiseFormat::Png {
+    if streamed {
+        let mut outputs = crate::asset::Outputs::new();
+        stream(&plan, &mut outputs, &args.output)?;
+        outputs.commit()?;
+        eprintln!("wrote {} ({w}x{h}x{d} {:?}, {:.1} ms on {on}, streamed)", args.output.display(), plan.format, start.elapsed().as_secs_f64() * 1e3);
+        return Ok(());
+    }
+    let (bytes, what) = if plot {
         (plot_png(&plan)?, format!("1D plot of {w} samples, {} octave(s)", plan.noise.octaves))
     } else {
         let values = if args.gpu {
@@ -261,6 +273,69 @@ fn base_of(noise: &Noise, origin: [f64; 3]) -> [f64; 3] {
     } else {
         origin
     }
+}
+
+/// Samples a band of rows holds while streaming: 16 MB of f32.
+const BAND_SAMPLES: u64 = 1 << 22;
+
+/// Computes the grid on the CPU a band of rows at a time and writes each band as it is made
+/// (PNG through a row stream, f32 raw), so memory stays a band whatever the size. A value that
+/// is not finite stops the write, and nothing is left.
+fn stream(plan: &Plan, outputs: &mut crate::asset::Outputs, out: &Path) -> Result<()> {
+    let [w, h, d] = plan.size;
+    let rows = h as u64 * d as u64;
+    let mut failed: Option<Error> = None;
+    let staged = outputs.stage_with(out, |file| {
+        let each = |values: &[f32]| -> Vec<u8> {
+            match plan.format {
+                NoiseFormat::Png => values.iter().map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8).collect(),
+                NoiseFormat::Png16 => values.iter().flat_map(|&v| (((v.clamp(0.0, 1.0) * 65535.0).round()) as u16).to_be_bytes()).collect(),
+                _ => values.iter().flat_map(|v| v.to_le_bytes()).collect(),
+            }
+        };
+        if plan.format == NoiseFormat::F32 {
+            return bands(plan, &mut failed, |values| file.write_all(&each(values)));
+        }
+        let mut enc = png::Encoder::new(file, w, rows as u32);
+        enc.set_color(png::ColorType::Grayscale);
+        enc.set_depth(if plan.format == NoiseFormat::Png16 { png::BitDepth::Sixteen } else { png::BitDepth::Eight });
+        let mut writer = enc.write_header().map_err(std::io::Error::other)?;
+        let mut stream = writer.stream_writer().map_err(std::io::Error::other)?;
+        bands(plan, &mut failed, |values| stream.write_all(&each(values)))?;
+        stream.finish().map_err(std::io::Error::other)
+    });
+    match (failed, staged) {
+        (Some(e), _) => Err(e),
+        (None, r) => Ok(r?),
+    }
+}
+
+/// Hands `write` the grid a band of rows at a time, in order. A value that is not finite (or
+/// a refused grid) is left in `failed` and stops the write.
+fn bands(plan: &Plan, failed: &mut Option<Error>, mut write: impl FnMut(&[f32]) -> std::io::Result<()>) -> std::io::Result<()> {
+    let w = plan.size[0] as u64;
+    let rows = plan.size[1] as u64 * plan.size[2] as u64;
+    let band = (BAND_SAMPLES / w).clamp(1, rows);
+    let progress = crate::terminal_progress();
+    let done = |r: u64| progress.report("noise rows", r, rows);
+    let mut values = vec![0f32; (band * w) as usize];
+    let mut first = 0u64;
+    while first < rows {
+        let n = band.min(rows - first);
+        let values = &mut values[..(n * w) as usize];
+        if let Err(e) = crate::render::noise_rows_on_cpu(&plan.noise, plan.size, plan.origin, plan.scale, first, values, &done) {
+            *failed = Some(e);
+            return Err(std::io::Error::other("stopped"));
+        }
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            let at = first * w + i as u64;
+            *failed = Some(Error::Usage(format!("sample {at} is {}: these parameters leave f32's range; use a smaller --lacunarity, --scale or --origin", values[i])));
+            return Err(std::io::Error::other("stopped"));
+        }
+        write(values)?;
+        first += n;
+    }
+    Ok(())
 }
 
 /// The samples as `format`'s bytes. Images are W×(H·D): slice k's row j is image row k·H + j,

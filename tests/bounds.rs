@@ -250,6 +250,8 @@ fn a_scenes_textures_share_one_budget() {
 ///   decoded to f32, the chain, the readback's copy and the cross).
 /// - `bake-normals` at 4096²: the map is held as the 8-bit texels written, padded in place,
 ///   and streamed. Measured 0.97× (was 20×: f64 normals as `Option`s, copied by dilation).
+/// - `noise` at 4096² to an 8-bit PNG: computed and written a 16 MB band of rows at a time.
+///   Measured 1.3× (was 5.5×: the f32 grid, its pixels and the encoded file, all whole).
 #[cfg(target_os = "linux")]
 #[test]
 fn peak_memory_stays_near_the_output() {
@@ -273,4 +275,9 @@ fn peak_memory_stays_near_the_output() {
     let ratio = (big - base) / (3.0 * 4096.0 * 4096.0);
     eprintln!("bake-normals 4096²: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the map", big / 1e6, (big - base) / 1e6);
     assert!(ratio < 1.5, "bake-normals peaks at {ratio:.2}× its output");
+    let noise = |n: u32| peak(&["noise", "--dims", "2", "--size", &format!("{n}x{n}"), "--period", "16", "--octaves", "2", "--interp", "quintic", "-o", &format!("g{n}.png")]);
+    let (base, big) = (noise(16), noise(4096));
+    let ratio = (big - base) / (4096.0 * 4096.0);
+    eprintln!("noise 4096² PNG: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the image", big / 1e6, (big - base) / 1e6);
+    assert!(ratio < 2.0, "noise peaks at {ratio:.2}× its output");
 }

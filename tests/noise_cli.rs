@@ -280,3 +280,26 @@ fn bad_input_exits_2_naming_the_parameter_and_leaves_no_file() {
     let left: Vec<_> = std::fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert!(left.is_empty(), "left {left:?}");
 }
+
+/// A grid of more samples than one streamed band (4M) is written band by band (issue 22 §2:
+/// memory stays a band whatever the size) with exactly the values the library computes whole,
+/// band seams included; the 8-bit PNG agrees sample for sample.
+#[test]
+fn a_grid_larger_than_a_band_streams_the_same_values() {
+    let d = tempfile::tempdir().unwrap();
+    let (w, h) = (2053u32, 2111u32);
+    let size = format!("{w}x{h}");
+    let args = ["--dims", "2", "--size", &size, "--period", "16", "--octaves", "2", "--interp", "quintic", "--scale", "0.01"];
+    noise(d.path(), &[&args[..], &["-o", "n.f32"]].concat());
+    noise(d.path(), &[&args[..], &["-o", "n.png"]].concat());
+    let want = ashlar::render::noise_on_cpu(&Noise { octaves: 2, ..Noise::new(2, 16, Interp::Quintic) }, [w, h, 1], [0.0; 3], 0.01).unwrap();
+    let got = read_f32(&d.path().join("n.f32"));
+    assert_eq!(got.len(), want.len());
+    assert!(got.len() > 1 << 22, "more than one band");
+    if let Some(i) = got.iter().zip(&want).position(|(a, b)| a.to_bits() != b.to_bits()) {
+        panic!("sample {i} (row {}): streamed {} vs {}", i / w as usize, got[i], want[i]);
+    }
+    let png = image::open(d.path().join("n.png")).unwrap().into_luma8();
+    assert_eq!(png.dimensions(), (w, h));
+    assert!(png.pixels().zip(&want).all(|(p, v)| p.0[0] == (v.clamp(0.0, 1.0) * 255.0).round() as u8));
+}

@@ -70,33 +70,55 @@ pub fn noise_on_cpu_with(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale:
     out.try_reserve_exact(total as usize)
         .map_err(|_| Error::Usage(format!("`size` {}: {} bytes cannot be allocated", show(size), total * 4)))?;
     out.resize(total as usize, 0.0);
+    let rows = total / size[0] as u64;
+    fill_rows(noise, size, origin, scale, 0, &mut out, &|d| progress.report("noise rows", d, rows));
+    Ok(out)
+}
+
+/// Rows `first_row..` of [`noise_on_cpu`]'s grid (a row is W samples; row r is y = r mod H,
+/// z = r div H) into `out`, whose length is a whole number of rows: the same values, so a
+/// caller can stream a grid too large to hold. `done` gets the rows finished so far, counted
+/// from `first_row`'s start of the grid.
+pub fn noise_rows_on_cpu(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, first_row: u64, out: &mut [f32], done: &(dyn Fn(u64) + Sync)) -> Result<()> {
+    let total = check_grid(noise, size, origin, scale)?;
+    let w = size[0] as u64;
+    if out.len() as u64 % w != 0 || first_row * w + out.len() as u64 > total {
+        return Err(Error::Usage(format!("noise rows {first_row}.. of {} samples: out of the {} grid", out.len(), show(size))));
+    }
+    fill_rows(noise, size, origin, scale, first_row, out, &|d| done(first_row + d));
+    Ok(())
+}
+
+/// Fills whole rows from `first_row`, split between the CPU's threads (each sample is
+/// independent, so the split changes no value).
+fn fill_rows(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, first_row: u64, out: &mut [f32], done: &(dyn Fn(u64) + Sync)) {
     let n = noise.period as f64;
     let base = if noise.lacunarity.fract() == 0.0 { origin.map(|o| o.rem_euclid(n)) } else { origin };
     let w = size[0] as usize;
     let rows = out.len() / w;
+    if rows == 0 {
+        return;
+    }
     let threads = std::thread::available_parallelism().map_or(1, |t| t.get()).min(rows).max(1);
     let per = rows.div_ceil(threads);
-    // Each sample is independent, so splitting the rows between threads changes no value.
-    let done = std::sync::atomic::AtomicU64::new(0);
-    let done = &done;
+    let finished = std::sync::atomic::AtomicU64::new(0);
+    let finished = &finished;
     std::thread::scope(|s| {
         for (c, chunk) in out.chunks_mut(per * w).enumerate() {
             s.spawn(move || {
                 for (r, row) in chunk.chunks_mut(w).enumerate() {
-                    let row_index = (c * per + r) as u64;
+                    let row_index = first_row + (c * per + r) as u64;
                     let j = (row_index % size[1] as u64) as f64;
                     let k = (row_index / size[1] as u64) as f64;
                     for (i, v) in row.iter_mut().enumerate() {
                         let p = [base[0] + i as f64 * scale, base[1] + j * scale, base[2] + k * scale];
                         *v = noise.fractal(p) as f32;
                     }
-                    let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                    progress.report("noise rows", d, rows as u64);
+                    done(finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
                 }
             });
         }
     });
-    Ok(out)
 }
 
 /// The same grid as [`noise_on_cpu`] (same arguments, same layout), computed on `ctx`'s device
