@@ -82,7 +82,7 @@ pub fn noise_on_cpu_with(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale:
 pub fn noise_rows_on_cpu(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, first_row: u64, out: &mut [f32], done: &(dyn Fn(u64) + Sync)) -> Result<()> {
     let total = check_grid(noise, size, origin, scale)?;
     let w = size[0] as u64;
-    if out.len() as u64 % w != 0 || first_row * w + out.len() as u64 > total {
+    if !(out.len() as u64).is_multiple_of(w) || first_row * w + out.len() as u64 > total {
         return Err(Error::Usage(format!("noise rows {first_row}.. of {} samples: out of the {} grid", out.len(), show(size))));
     }
     fill_rows(noise, size, origin, scale, first_row, out, &|d| done(first_row + d));
