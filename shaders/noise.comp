@@ -4,7 +4,9 @@
 //
 // One invocation per sample over a linear index: a 1D grid may have far more samples than one
 // dispatch dimension allows (maxComputeWorkGroupCount), so the host spreads the groups over
-// x and y and passes the row length in grid.w.
+// x and y and passes the row length in grid.w. A dispatch computes a band of the grid's rows
+// (a row is W samples): rows lac.z .. lac.z + lac.w, into the buffer from index 0, so a grid
+// can stream through a band-sized buffer with the same bits as in one dispatch.
 layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
 
 layout(set = 0, binding = 0, std430) buffer Values {
@@ -17,9 +19,10 @@ void main() {
     uint id = gl_GlobalInvocationID.y * pc.grid.w + gl_GlobalInvocationID.x;
     uint w = pc.grid.x;
     uint h = pc.grid.y;
-    // W * H * D is below 2^32: the host limits the buffer to maxStorageBufferRange bytes.
-    if (id >= w * h * pc.grid.z) {
+    // W * band rows is below 2^32: the host limits the buffer to maxStorageBufferRange bytes.
+    if (id >= w * pc.lac.w) {
         return;
     }
-    result.values[id] = noise_sample(uvec3(id % w, (id / w) % h, id / (w * h)));
+    uint row = pc.lac.z + id / w;
+    result.values[id] = noise_sample(uvec3(id % w, row % h, row / h));
 }

@@ -11,7 +11,7 @@ layout(push_constant) uniform Push {
     uvec4 origin_i;  // xyz: the origin's lattice cell, reduced mod n in f64 on the host; w: floor(scale) mod n
     uvec4 origin_hi; // xyz: bits 2^-1 .. 2^-32 of the origin's fraction; w: the same of the scale's
     uvec4 origin_lo; // xyz: bits 2^-33 .. 2^-64 of the origin's fraction; w: the same of the scale's
-    uvec4 lac;       // x: L, y: L mod n (exact mode)
+    uvec4 lac;       // x: L, y: L mod n (exact mode); z, w: the band noise.comp and noise_image2d.comp fill (first row, rows)
     vec4 plain;      // xyz: the origin in f32, w: the scale in f32 (the non-exact fallback)
     vec4 plain2;     // x: gain, y: L in f32 (the fallback)
 } pc;

@@ -7,9 +7,9 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::asset::{AssetError, AssetRoot, Outputs};
+use crate::asset::{stage_exr, AssetError, AssetRoot, ExrChannels, Outputs};
 use crate::gpu::mips_cpu::{self, linear_to_srgb};
-use crate::model::cubemap::{cross_from, cross_row, FACES};
+use crate::model::cubemap::{cross_row, FACES};
 use crate::model::{Environment, EnvironmentSource};
 use crate::render::{BakedCube, BakedLevel, CubeOptions};
 use crate::{Context, ContextOptions, Error, RenderOptions, Renderer, Result};
@@ -87,12 +87,12 @@ fn dims(input: &Path) -> Result<(u32, u32)> {
 }
 
 /// Bytes a level-0 cube face texel costs on the way from source to written file at the
-/// worst, all at once at the peak. From an equirect, 16: the GPU cube in half floats and its
-/// readback (on lavapipe both host memory), a third more with `--levels`; the 8-bit cross is
-/// streamed. Faces, crosses and the test pattern are held in f32 (16) while they upload (28
-/// measured); an HDR cross is built in f32 (32) and encoded in memory (48 measured). Measured:
-/// see the README's Memory section.
-const CUBE_BYTES_PER_TEXEL: u64 = 48;
+/// worst, all at once at the peak: 32 for HDR faces, a cross or an equirect (the faces held
+/// as half floats, their staging, the GPU cube and its readback: on lavapipe all host
+/// memory), half that for 8-bit faces; a third more with `--levels`. Every output streams from
+/// the bytes read back (8-bit crosses row by row, EXR as its encoder asks). Measured: see the
+/// README's Memory section.
+const CUBE_BYTES_PER_TEXEL: u64 = 44;
 /// Bytes a source texel costs while it is decoded and widened to f32 (HDR: 12 + 16).
 const SOURCE_BYTES_PER_TEXEL: u64 = 28;
 
@@ -207,23 +207,32 @@ fn check_outputs(outputs: &Outputs, args: &CubemapArgs) -> Result<()> {
     Ok(())
 }
 
-/// Writes every level read back. Each face is decoded to f32 on its own as it is placed: the
-/// host holds the cube's bytes once (4 or 8 bytes a face texel), the output image and one f32
-/// face, never all six faces in f32 (16 bytes a texel).
+/// Writes every level read back, straight from the bytes read back (4 or 8 a face texel): an
+/// 8-bit cross streams row by row, EXR asks each texel as it writes, and an 8-bit face is
+/// encoded on its own.
 fn write(outputs: &mut Outputs, baked: &BakedCube, args: &CubemapArgs, ext: &str) -> Result<()> {
     for (level, faces) in baked.levels.iter().enumerate() {
         let path = level_path(args, level, ext);
         match args.format {
             CubeLayout::Cross if baked.hdr => {
-                let (w, h, texels) = cross_from(faces.size, |l| faces.face(l), |_, v| v);
-                write_image(outputs, &path, w, h, texels, true)?;
+                let n = faces.size;
+                let pixel = |x: usize, y: usize| match cross_row(n, y as u32)[x / n as usize] {
+                    Some((layer, r)) => half_texel(faces, layer, x % n as usize, r as usize),
+                    None => [0.0; 4],
+                };
+                stage_exr(outputs, &path, (4 * n, 3 * n), ExrChannels::Rgba, pixel)?;
             }
             CubeLayout::Cross => stream_cross_png8(outputs, &path, faces)?,
             CubeLayout::Faces => {
                 outputs.create_dir(&path)?;
                 for face in FACES {
                     let path = path.join(format!("{}.{ext}", face.stem()));
-                    write_image(outputs, &path, faces.size, faces.size, faces.face(face.layer()), baked.hdr)?;
+                    if baked.hdr {
+                        let pixel = |x: usize, y: usize| half_texel(faces, face.layer(), x, y);
+                        stage_exr(outputs, &path, (faces.size, faces.size), ExrChannels::Rgba, pixel)?;
+                    } else {
+                        write_png8(outputs, &path, faces.size, faces.size, faces.face(face.layer()))?;
+                    }
                 }
             }
         }
@@ -271,22 +280,18 @@ fn srgb8(channel: usize, v: f32) -> u8 {
     }
 }
 
-fn write_png8(outputs: &mut Outputs, path: &Path, w: u32, h: u32, px: Vec<u8>) -> Result<()> {
+/// Texel (x, y) of face `layer` of an HDR level, linear RGBA.
+fn half_texel(level: &BakedLevel, layer: usize, x: usize, y: usize) -> [f32; 4] {
+    let at = (y * level.size as usize + x) * 8;
+    let b = &level.bytes[layer][at..at + 8];
+    std::array::from_fn(|c| half::f16::from_le_bytes([b[2 * c], b[2 * c + 1]]).to_f32())
+}
+
+/// Stages linear RGBA as sRGB-encoded 8-bit PNG.
+fn write_png8(outputs: &mut Outputs, path: &Path, w: u32, h: u32, linear: Vec<f32>) -> Result<()> {
+    let px: Vec<u8> = linear.iter().enumerate().map(|(i, &v)| srgb8(i % 4, v)).collect();
+    drop(linear);
     let img = image::RgbaImage::from_raw(w, h, px).ok_or_else(|| Error::Usage("image size mismatch".into()))?;
     outputs.stage_with(path, |out| img.write_with_encoder(image::codecs::png::PngEncoder::new(out)).map_err(std::io::Error::other))?;
     Ok(())
-}
-
-/// Stages linear RGBA as EXR (HDR) or as sRGB-encoded 8-bit PNG.
-fn write_image(outputs: &mut Outputs, path: &Path, w: u32, h: u32, linear: Vec<f32>, hdr: bool) -> Result<()> {
-    let io = |e: std::io::Error| Error::Io { path: path.to_path_buf(), source: e };
-    let mut bytes = std::io::Cursor::new(Vec::new());
-    if hdr {
-        let img = image::Rgba32FImage::from_raw(w, h, linear).ok_or_else(|| Error::Usage("image size mismatch".into()))?;
-        img.write_to(&mut bytes, image::ImageFormat::OpenExr).map_err(|e| io(std::io::Error::other(e)))?;
-    } else {
-        let px: Vec<u8> = linear.iter().enumerate().map(|(i, &v)| srgb8(i % 4, v)).collect();
-        return write_png8(outputs, path, w, h, px);
-    }
-    Ok(outputs.stage(path, bytes.get_ref())?)
 }

@@ -315,7 +315,8 @@ fn render(args: RenderArgs) -> Result<i32> {
     }
     let ctx = Context::new(&options)?;
     let context_time = t.elapsed();
-    let renderer = Renderer::new(&ctx, RenderOptions::default());
+    let mut renderer = Renderer::new(&ctx, RenderOptions::default());
+    renderer.set_progress(ashlar::terminal_progress());
     for (job, scene) in jobs.iter().zip(&scenes) {
         let Some(scene) = scene else { continue };
         let result = renderer.render_reported(scene).and_then(|(frame, timings, made)| {

@@ -2,9 +2,10 @@
 //! and written as an image or raw f32, so a person can look at it and a test can measure it;
 //! with `--dims 1 --format png`, the seed's 1D plot of each octave and their sum.
 //!
-//! The grid comes from [`crate::render::noise_on_cpu`] (f64 throughout: every value is
+//! The grid comes from [`crate::render::noise_rows_on_cpu`] (f64 throughout: every value is
 //! [`Noise::fractal`] at the stated position, rounded to f32 once at the end) or, with `--gpu`,
-//! [`crate::render::noise_on_gpu`], which takes the same arguments and gives the same layout.
+//! [`crate::render::GpuNoiseRows`], which take the same arguments and give the same layout,
+//! a band of rows at a time, so any grid streams into its file.
 //! Every parameter is checked here first, naming its flag, and the output is written
 //! atomically, so bad input leaves no file.
 
@@ -15,8 +16,8 @@ use std::time::Instant;
 use crate::model::noise::{Interp, Noise};
 use crate::{Error, Result};
 
-/// The most samples one run makes: 512³ = 2²⁷, 512 MiB as f32. The EXR's RGB copy is three
-/// times that, so a maximal run stays within a couple of GiB.
+/// The most samples one run makes: 512³ = 2²⁷, 512 MiB of raw f32 output. Grids stream a band
+/// at a time, so this bounds a run's time and output, not its memory.
 pub const MAX_SAMPLES: u64 = 1 << 27;
 
 /// The bound on any request. It is above [`MAX_SAMPLES`], so it only decides which
@@ -107,53 +108,34 @@ struct Plan {
 /// Runs `ashlar noise`.
 pub fn run(args: &NoiseArgs) -> Result<()> {
     let plan = plan(args)?;
-    let plot = plan.noise.dims == 1 && plan.format == NoiseFormat::Png;
-    let streamed = !args.gpu && !plot && plan.format != NoiseFormat::Exr;
-    // Streamed on the CPU: bands of rows go straight into the file, a fixed few MB at a time.
-    // Else the f32 samples, the format's pixels and its encoded bytes (EXR: grey as RGB f32,
-    // the image crate's only EXR layout; measured 27 bytes a sample).
-    let per_sample = match (streamed, plan.format) {
-        (true, _) => 0,
-        (_, NoiseFormat::F32) => 8,
-        (_, NoiseFormat::Png) => 6,
-        (_, NoiseFormat::Png16) => 8,
-        (_, NoiseFormat::Exr) => 28,
-    };
-    let samples: u64 = plan.size.iter().map(|&n| n as u64).product();
-    args.memory.budget()?.check(format!("--size {}", args.size), &[(samples, "samples"), (per_sample, "bytes")])?;
     let start = Instant::now();
     let [w, h, d] = plan.size;
-    let on = if args.gpu { "the GPU" } else { "the CPU" };
-    if streamed {
-        let mut outputs = crate::asset::Outputs::new();
-        stream(&plan, &mut outputs, &args.output)?;
+    let mut outputs = crate::asset::Outputs::new();
+    if plan.noise.dims == 1 && plan.format == NoiseFormat::Png {
+        outputs.stage(&args.output, &plot_png(&plan)?)?;
         outputs.commit()?;
-        eprintln!("wrote {} ({w}x{h}x{d} {:?}, {:.1} ms on {on}, streamed)", args.output.display(), plan.format, start.elapsed().as_secs_f64() * 1e3);
+        eprintln!("wrote {} (1D plot of {w} samples, {} octave(s), {:.1} ms)", args.output.display(), plan.noise.octaves, start.elapsed().as_secs_f64() * 1e3);
         return Ok(());
     }
-    let (bytes, what) = if plot {
-        (plot_png(&plan)?, format!("1D plot of {w} samples, {} octave(s)", plan.noise.octaves))
-    } else {
-        let values = if args.gpu {
+    // Every grid streams: a band of rows at a time from the CPU or the GPU goes straight into
+    // the file. The host holds one band (and on the GPU its mapped buffer, on lavapipe host
+    // memory too), whatever the size.
+    let samples: u64 = plan.size.iter().map(|&n| n as u64).product();
+    let band = samples.min(BAND_SAMPLES.max(w as u64));
+    args.memory.budget()?.check(format!("--size {}", args.size), &[(band, "samples a band"), (8, "bytes (f32, and the GPU's buffer)")])?;
+    let ctx = match args.gpu {
+        true => {
             if !crate::render::noise_gpu_exact(&plan.noise) {
                 eprintln!("warning: --lacunarity {} is not an integer: the GPU evaluates in plain f32, accurate near the origin only", plan.noise.lacunarity);
             }
-            let ctx = crate::Context::new(&crate::ContextOptions::from_env()?)?;
-            crate::render::noise_on_gpu(&ctx, &plan.noise, plan.size, plan.origin, plan.scale)?
-        } else {
-            crate::render::noise_on_cpu_with(&plan.noise, plan.size, plan.origin, plan.scale, &crate::terminal_progress())?
-        };
-        // The checks above keep every octave finite; this is the last word, so no NaN is
-        // ever written as if it were noise.
-        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-            return Err(Error::Usage(format!("sample {i} is {}: these parameters leave f32's range; use a smaller --lacunarity, --scale or --origin", values[i])));
+            Some(crate::Context::new(&crate::ContextOptions::from_env()?)?)
         }
-        (encode(&values, plan.size, plan.format, &args.output)?, format!("{w}x{h}x{d} {:?}", plan.format))
+        false => None,
     };
-    let mut outputs = crate::asset::Outputs::new();
-    outputs.stage(&args.output, &bytes)?;
+    stream(&plan, ctx.as_ref(), &mut outputs, &args.output)?;
     outputs.commit()?;
-    eprintln!("wrote {} ({what}, {:.1} ms on {on})", args.output.display(), start.elapsed().as_secs_f64() * 1e3);
+    let on = if args.gpu { "the GPU" } else { "the CPU" };
+    eprintln!("wrote {} ({w}x{h}x{d} {:?}, {:.1} ms on {on})", args.output.display(), plan.format, start.elapsed().as_secs_f64() * 1e3);
     Ok(())
 }
 
@@ -278,93 +260,137 @@ fn base_of(noise: &Noise, origin: [f64; 3]) -> [f64; 3] {
 /// Samples a band of rows holds while streaming: 16 MB of f32.
 const BAND_SAMPLES: u64 = 1 << 22;
 
-/// Computes the grid on the CPU a band of rows at a time and writes each band as it is made
-/// (PNG through a row stream, f32 raw), so memory stays a band whatever the size. A value that
-/// is not finite stops the write, and nothing is left.
-fn stream(plan: &Plan, outputs: &mut crate::asset::Outputs, out: &Path) -> Result<()> {
+/// Writes the grid a band of rows at a time (PNG through a row stream, raw f32, EXR as its
+/// encoder asks for pixels), so memory stays a band whatever the size. Images are W×(H·D):
+/// slice k's row j is image row k·H + j, the grid's own row order. A value that is not finite
+/// stops the write, and nothing is left.
+fn stream(plan: &Plan, ctx: Option<&crate::Context>, outputs: &mut crate::asset::Outputs, out: &Path) -> Result<()> {
     let [w, h, d] = plan.size;
     let rows = h as u64 * d as u64;
-    let mut failed: Option<Error> = None;
-    let staged = outputs.stage_with(out, |file| {
-        let each = |values: &[f32]| -> Vec<u8> {
-            match plan.format {
-                NoiseFormat::Png => values.iter().map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8).collect(),
-                NoiseFormat::Png16 => values.iter().flat_map(|&v| (((v.clamp(0.0, 1.0) * 65535.0).round()) as u16).to_be_bytes()).collect(),
-                _ => values.iter().flat_map(|v| v.to_le_bytes()).collect(),
-            }
-        };
-        if plan.format == NoiseFormat::F32 {
-            return bands(plan, &mut failed, |values| file.write_all(&each(values)));
+    let mut bands = Bands::new(plan, ctx)?;
+    let staged = match plan.format {
+        NoiseFormat::Exr => {
+            // The encoder asks pixel by pixel, rows in order: one band is computed at a time.
+            let bands = std::sync::Mutex::new(&mut bands);
+            let pixel = |x: usize, y: usize| {
+                let mut b = bands.lock().unwrap_or_else(|e| e.into_inner());
+                let v = b.value(x as u64, y as u64);
+                [v, v, v, 1.0]
+            };
+            crate::asset::stage_exr(outputs, out, (w, rows as u32), crate::asset::ExrChannels::Rgb, pixel)
         }
-        let mut enc = png::Encoder::new(file, w, rows as u32);
-        enc.set_color(png::ColorType::Grayscale);
-        enc.set_depth(if plan.format == NoiseFormat::Png16 { png::BitDepth::Sixteen } else { png::BitDepth::Eight });
-        let mut writer = enc.write_header().map_err(std::io::Error::other)?;
-        let mut stream = writer.stream_writer().map_err(std::io::Error::other)?;
-        bands(plan, &mut failed, |values| stream.write_all(&each(values)))?;
-        stream.finish().map_err(std::io::Error::other)
-    });
-    match (failed, staged) {
+        format => outputs.stage_with(out, |file| {
+            let each = |values: &[f32]| -> Vec<u8> {
+                match format {
+                    NoiseFormat::Png => values.iter().map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8).collect(),
+                    NoiseFormat::Png16 => values.iter().flat_map(|&v| (((v.clamp(0.0, 1.0) * 65535.0).round()) as u16).to_be_bytes()).collect(),
+                    _ => values.iter().flat_map(|v| v.to_le_bytes()).collect(),
+                }
+            };
+            if format == NoiseFormat::F32 {
+                return bands.each(|values| file.write_all(&each(values)));
+            }
+            let mut enc = png::Encoder::new(file, w, rows as u32);
+            enc.set_color(png::ColorType::Grayscale);
+            enc.set_depth(if format == NoiseFormat::Png16 { png::BitDepth::Sixteen } else { png::BitDepth::Eight });
+            let mut writer = enc.write_header().map_err(std::io::Error::other)?;
+            let mut stream = writer.stream_writer().map_err(std::io::Error::other)?;
+            bands.each(|values| stream.write_all(&each(values)))?;
+            stream.finish().map_err(std::io::Error::other)
+        }),
+    };
+    match (bands.failed.take(), staged) {
         (Some(e), _) => Err(e),
         (None, r) => Ok(r?),
     }
 }
 
-/// Hands `write` the grid a band of rows at a time, in order. A value that is not finite (or
-/// a refused grid) is left in `failed` and stops the write.
-fn bands(plan: &Plan, failed: &mut Option<Error>, mut write: impl FnMut(&[f32]) -> std::io::Result<()>) -> std::io::Result<()> {
-    let w = plan.size[0] as u64;
-    let rows = plan.size[1] as u64 * plan.size[2] as u64;
-    let band = (BAND_SAMPLES / w).clamp(1, rows);
-    let progress = crate::terminal_progress();
-    let done = |r: u64| progress.report("noise rows", r, rows);
-    let mut values = vec![0f32; (band * w) as usize];
-    let mut first = 0u64;
-    while first < rows {
-        let n = band.min(rows - first);
-        let values = &mut values[..(n * w) as usize];
-        if let Err(e) = crate::render::noise_rows_on_cpu(&plan.noise, plan.size, plan.origin, plan.scale, first, values, &done) {
-            *failed = Some(e);
-            return Err(std::io::Error::other("stopped"));
+/// The grid's rows a band at a time, from the CPU ([`crate::render::noise_rows_on_cpu`]) or
+/// the GPU ([`crate::render::GpuNoiseRows`]): the same values as the whole grid at once.
+struct Bands<'p, 'c> {
+    plan: &'p Plan,
+    gpu: Option<crate::render::GpuNoiseRows<'c>>,
+    /// Rows a band holds.
+    band: u64,
+    /// The band held: its first row, its rows and its values.
+    first: u64,
+    held: u64,
+    cpu: Vec<f32>,
+    /// What stopped the stream: a refused grid or a value that is not finite.
+    failed: Option<Error>,
+    progress: crate::asset::Progress,
+}
+
+impl<'p, 'c> Bands<'p, 'c> {
+    fn new(plan: &'p Plan, ctx: Option<&'c crate::Context>) -> Result<Self> {
+        let w = plan.size[0] as u64;
+        let rows = plan.size[1] as u64 * plan.size[2] as u64;
+        let band = (BAND_SAMPLES / w).clamp(1, rows);
+        let gpu = ctx.map(|c| crate::render::GpuNoiseRows::new(c, &plan.noise, plan.size, plan.origin, plan.scale, band)).transpose()?;
+        Ok(Self { plan, gpu, band, first: 0, held: 0, cpu: vec![0f32; (band * w) as usize], failed: None, progress: crate::terminal_progress() })
+    }
+
+    /// Computes the band that starts at `first` and checks it.
+    fn fetch(&mut self, first: u64) -> std::result::Result<(), Error> {
+        let w = self.plan.size[0] as u64;
+        let rows = self.plan.size[1] as u64 * self.plan.size[2] as u64;
+        let n = self.band.min(rows - first);
+        let p = self.plan;
+        let values = &mut self.cpu[..(n * w) as usize];
+        match &mut self.gpu {
+            // Copied out of the mapped buffer (a band, small beside the compute), so both
+            // paths hand out the same slice.
+            Some(gpu) => {
+                values.copy_from_slice(gpu.rows(first, n)?);
+                self.progress.report("noise rows", first + n, rows);
+            }
+            None => {
+                let progress = &self.progress;
+                crate::render::noise_rows_on_cpu(&p.noise, p.size, p.origin, p.scale, first, values, &|r| progress.report("noise rows", r, rows))?;
+            }
         }
         if let Some(i) = values.iter().position(|v| !v.is_finite()) {
             let at = first * w + i as u64;
-            *failed = Some(Error::Usage(format!("sample {at} is {}: these parameters leave f32's range; use a smaller --lacunarity, --scale or --origin", values[i])));
-            return Err(std::io::Error::other("stopped"));
+            return Err(Error::Usage(format!("sample {at} is {}: these parameters leave f32's range; use a smaller --lacunarity, --scale or --origin", values[i])));
         }
-        write(values)?;
-        first += n;
+        (self.first, self.held) = (first, n);
+        Ok(())
     }
-    Ok(())
-}
 
-/// The samples as `format`'s bytes. Images are W×(H·D): slice k's row j is image row k·H + j,
-/// which is the f32 order, so the buffer needs no reordering.
-fn encode(values: &[f32], size: [u32; 3], format: NoiseFormat, out: &Path) -> Result<Vec<u8>> {
-    let (w, h) = (size[0], size[1] * size[2]);
-    let io = |e: image::ImageError| Error::Io { path: out.to_path_buf(), source: std::io::Error::other(e) };
-    let mismatch = || Error::Usage("internal: noise buffer does not match its size".into());
-    let mut bytes = std::io::Cursor::new(Vec::new());
-    match format {
-        NoiseFormat::F32 => return Ok(values.iter().flat_map(|v| v.to_le_bytes()).collect()),
-        NoiseFormat::Png => {
-            let px = values.iter().map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8).collect();
-            let img = image::GrayImage::from_raw(w, h, px).ok_or_else(mismatch)?;
-            img.write_to(&mut bytes, image::ImageFormat::Png).map_err(io)?;
-        }
-        NoiseFormat::Png16 => {
-            let px = values.iter().map(|&v| (v.clamp(0.0, 1.0) * 65535.0).round() as u16).collect();
-            let img = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_raw(w, h, px).ok_or_else(mismatch)?;
-            img.write_to(&mut bytes, image::ImageFormat::Png).map_err(io)?;
-        }
-        NoiseFormat::Exr => {
-            // The image crate writes EXR as RGB or RGBA only, so grey goes in all three.
-            let px = values.iter().flat_map(|&v| [v; 3]).collect();
-            let img = image::Rgb32FImage::from_raw(w, h, px).ok_or_else(mismatch)?;
-            img.write_to(&mut bytes, image::ImageFormat::OpenExr).map_err(io)?;
-        }
+    /// The values of the band held.
+    fn values(&self) -> &[f32] {
+        &self.cpu[..(self.held * self.plan.size[0] as u64) as usize]
     }
-    Ok(bytes.into_inner())
+
+    /// Hands `write` every band in order; a failure is left in `failed` and stops the write.
+    fn each(&mut self, mut write: impl FnMut(&[f32]) -> std::io::Result<()>) -> std::io::Result<()> {
+        let rows = self.plan.size[1] as u64 * self.plan.size[2] as u64;
+        let mut first = 0;
+        while first < rows {
+            if let Err(e) = self.fetch(first) {
+                self.failed = Some(e);
+                return Err(std::io::Error::other("stopped"));
+            }
+            write(self.values())?;
+            first += self.held;
+        }
+        Ok(())
+    }
+
+    /// Sample (x, row): from the band held, else its band is computed. After a failure, 0
+    /// (the write is refused at the end).
+    fn value(&mut self, x: u64, row: u64) -> f32 {
+        if self.failed.is_some() {
+            return 0.0;
+        }
+        if !(self.first..self.first + self.held).contains(&row) {
+            if let Err(e) = self.fetch(row - row % self.band) {
+                self.failed = Some(e);
+                return 0.0;
+            }
+        }
+        self.values()[((row - self.first) * self.plan.size[0] as u64 + x) as usize]
+    }
 }
 
 /// The seed's 1D figure: each octave's term gainᵏ · g(λᵏ t + offₖ), unnormalised, and their

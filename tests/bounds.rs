@@ -42,7 +42,8 @@ fn sizes_past_the_memory_budget_exit_2_before_allocating() {
         (&["cubemap", "sky.png", "--size", "8192", "-o", "x.png", "--max-memory", "1G"], &["--size 8192", "1.0 GiB"]),
         (&["terrain", "h.png", "--size", "1,1", "--height-scale", "1", "--resolution", "8193", "-o", "t8.obj", "--max-memory", "1G"], &["--resolution 8193", "vertices"]),
         (&["bake-normals", "t.obj", "t.obj", "--size", "16384", "-o", "n.png", "--max-memory", "512M"], &["--size 16384", "texels"]),
-        (&["noise", "--dims", "2", "--size", "11585x11585", "--period", "8", "--octaves", "2", "--interp", "linear", "-o", "n.exr", "--max-memory", "1G"], &["--size 11585x11585", "samples"]),
+        // Noise streams a band of rows at a time: only a budget below one band refuses it.
+        (&["noise", "--dims", "2", "--size", "11585x11585", "--period", "8", "--octaves", "2", "--interp", "linear", "-o", "n.exr", "--max-memory", "16M"], &["--size 11585x11585", "samples a band"]),
     ];
     for (args, names) in cases {
         let (o, t) = timed(d.path(), args);
@@ -238,6 +239,16 @@ fn a_scenes_textures_share_one_budget() {
     let o = ashlar(d.path(), &["render", "one.toml", "-o", "one.png", "--max-memory", "2200K"]);
     assert!(o.status.success(), "{}", stderr(&o));
     refused(&ashlar(d.path(), &["render", "two.toml", "-o", "two.png", "--max-memory", "2200K"]), &["b.png", "left of the budget"]);
+    // Procedural sources and environments are made at upload: the scene's sum of what it will
+    // hold is checked before any upload. 1024² checkerboards cost 4 × 10/3 bytes a texel.
+    let board = |n: u32| format!("[[object]]\nmesh = \"quad\"\n[[object.texture]]\nsource = {{ checkerboard = {{ size = {n}, rows = 4, cols = 4 }} }}\n");
+    std::fs::write(d.path().join("boards.toml"), format!("[output]\nsize = [8, 8]\n{}{}", board(1024), board(1023))).unwrap();
+    let o = ashlar(d.path(), &["render", "boards.toml", "-o", "b.png", "--max-memory", "32M"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = ashlar(d.path(), &["render", "boards.toml", "-o", "b.png", "--max-memory", "20M"]);
+    refused(&o, &["boards.toml", "once uploaded", "checkerboard 1024²", "checkerboard 1023²", "20.0 MiB"]);
+    std::fs::write(d.path().join("sky.toml"), format!("[output]\nsize = [8, 8]\n[environment]\nsource = {{ test_pattern = 512 }}\n{}", board(1024))).unwrap();
+    refused(&ashlar(d.path(), &["render", "sky.toml", "-o", "s.png", "--max-memory", "20M"]), &["sky.toml", "the environment", "checkerboard 1024²"]);
 }
 
 /// Peak host memory is about the output's size (issue 22 §2), measured by the kernel for each
@@ -275,9 +286,37 @@ fn peak_memory_stays_near_the_output() {
     let ratio = (big - base) / (3.0 * 4096.0 * 4096.0);
     eprintln!("bake-normals 4096²: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the map", big / 1e6, (big - base) / 1e6);
     assert!(ratio < 1.5, "bake-normals peaks at {ratio:.2}× its output");
-    let noise = |n: u32| peak(&["noise", "--dims", "2", "--size", &format!("{n}x{n}"), "--period", "16", "--octaves", "2", "--interp", "quintic", "-o", &format!("g{n}.png")]);
-    let (base, big) = (noise(16), noise(4096));
+    let noise = |n: u32, out: &str, gpu: bool| {
+        let size = format!("{n}x{n}");
+        let mut args = vec!["noise", "--dims", "2", "--size", &size, "--period", "16", "--octaves", "2", "--interp", "quintic", "-o", out];
+        args.extend(gpu.then_some("--gpu"));
+        peak(&args)
+    };
+    let (base, big) = (noise(16, "g16.png", false), noise(4096, "g.png", false));
     let ratio = (big - base) / (4096.0 * 4096.0);
     eprintln!("noise 4096² PNG: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the image", big / 1e6, (big - base) / 1e6);
     assert!(ratio < 2.0, "noise peaks at {ratio:.2}× its output");
+    // EXR (grey in RGB f32, 12 bytes a sample) is written as its encoder asks: one band held.
+    let (base, big) = (noise(16, "g16.exr", false), noise(4096, "g.exr", false));
+    let ratio = (big - base) / (12.0 * 4096.0 * 4096.0);
+    eprintln!("noise 4096² EXR: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the image", big / 1e6, (big - base) / 1e6);
+    assert!(ratio < 0.5, "noise EXR peaks at {ratio:.2}× its output");
+    // --gpu streams bands through one band-sized buffer.
+    let (base, big) = (noise(16, "g16.f32", true), noise(4096, "g.f32", true));
+    let ratio = (big - base) / (4.0 * 4096.0 * 4096.0);
+    eprintln!("noise --gpu 4096² f32: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the output", big / 1e6, (big - base) / 1e6);
+    assert!(ratio < 1.0, "noise --gpu peaks at {ratio:.2}× its output");
+    // A cube from faces (here the test pattern) is held as its upload bytes, not in f32.
+    let (base, big) = (peak(&["cubemap", "test-pattern:16", "-o", "t16.png"]), peak(&["cubemap", "test-pattern:2048", "-o", "t.png"]));
+    let ratio = (big - base) / (48.0 * 2048.0 * 2048.0);
+    eprintln!("cubemap test-pattern:2048: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the cross", big / 1e6, (big - base) / 1e6);
+    assert!(ratio < 2.0, "cubemap from faces peaks at {ratio:.2}× its output");
+    // An HDR cross (RGBA f32, 12 cells × 16 bytes a face texel) is written from the half floats read back.
+    let o = common::ashlar(d.path(), &["noise", "--dims", "2", "--size", "64x32", "--period", "4", "--octaves", "2", "--interp", "quintic", "-o", "hdr.exr"]);
+    assert!(o.status.success());
+    let hdr = |n: u32| peak(&["cubemap", "hdr.exr", "--size", &n.to_string(), "-o", &format!("h{n}.exr")]);
+    let (base, big) = (hdr(16), hdr(2048));
+    let ratio = (big - base) / (192.0 * 2048.0 * 2048.0);
+    eprintln!("cubemap 2048² HDR cross: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the cross", big / 1e6, (big - base) / 1e6);
+    assert!(ratio < 1.0, "the HDR cross peaks at {ratio:.2}× its output");
 }

@@ -240,6 +240,22 @@ fn noise_rendered_into_an_r32_image_matches_the_cpu_and_the_buffer() {
     common::finish(ctx);
 }
 
+/// A 2D image larger than one fill band (4M texels) is filled band by band, as noise
+/// textures are: the same bits as the buffer's whole grid, band seams included.
+#[test]
+fn an_image_filled_in_bands_holds_the_bits_of_one_fill() {
+    let ctx = common::context(None);
+    let noise = Noise { octaves: 2, ..Noise::new(2, 8, Interp::Quintic) };
+    let size = [1500, 2900, 1];
+    let image = noise_image_on_gpu(&ctx, &noise, size, [3.5, -2.25, 0.0], 0.011).unwrap();
+    let buffer = noise_on_gpu(&ctx, &noise, size, [3.5, -2.25, 0.0], 0.011).unwrap();
+    assert!(image.len() > 1 << 22, "more than one band");
+    if let Some(i) = image.iter().zip(&buffer).position(|(a, b)| a.to_bits() != b.to_bits()) {
+        panic!("texel {i} (row {}): image {} vs buffer {}", i / 1500, image[i], buffer[i]);
+    }
+    common::finish(ctx);
+}
+
 #[test]
 fn naga_compiled_image_noise_matches_too() {
     let ctx = common::context(Some(ShaderCompiler::Naga));

@@ -302,4 +302,29 @@ fn a_grid_larger_than_a_band_streams_the_same_values() {
     let png = image::open(d.path().join("n.png")).unwrap().into_luma8();
     assert_eq!(png.dimensions(), (w, h));
     assert!(png.pixels().zip(&want).all(|(p, v)| p.0[0] == (v.clamp(0.0, 1.0) * 255.0).round() as u8));
+    // EXR is written as its encoder asks for pixels, a band computed at a time.
+    noise(d.path(), &[&args[..], &["-o", "n.exr"]].concat());
+    let exr = image::open(d.path().join("n.exr")).unwrap().into_rgb32f();
+    assert_eq!(exr.dimensions(), (w, h));
+    assert!(exr.pixels().zip(&want).all(|(p, v)| p.0.iter().all(|c| c.to_bits() == v.to_bits())), "EXR holds the f32 values in R, G and B");
+}
+
+/// `--gpu` streams too: bands of rows through one band-sized buffer, with exactly the bits of
+/// the whole grid in one dispatch, band seams included.
+#[test]
+fn the_gpu_streams_a_grid_larger_than_a_band_with_the_same_bits() {
+    let d = tempfile::tempdir().unwrap();
+    let (w, h) = (1031u32, 4099u32);
+    let size = format!("{w}x{h}");
+    let args = ["--dims", "2", "--size", &size, "--period", "16", "--octaves", "3", "--interp", "smoothstep", "--scale", "0.013", "--origin", "1e9,-7.25", "--gpu"];
+    noise(d.path(), &[&args[..], &["-o", "g.f32"]].concat());
+    let ctx = common::context(None);
+    let noise = Noise { octaves: 3, ..Noise::new(2, 16, Interp::Smoothstep) };
+    let want = ashlar::render::noise_on_gpu(&ctx, &noise, [w, h, 1], [1e9, -7.25, 0.0], 0.013).unwrap();
+    let got = read_f32(&d.path().join("g.f32"));
+    assert_eq!(got.len(), want.len());
+    assert!(got.len() > 1 << 22, "more than one band");
+    if let Some(i) = got.iter().zip(&want).position(|(a, b)| a.to_bits() != b.to_bits()) {
+        panic!("sample {i} (row {}): streamed {} vs whole {}", i / w as usize, got[i], want[i]);
+    }
 }

@@ -70,6 +70,29 @@ fn the_gpu_noise_texture_renders_as_its_cpu_twin_and_tiles() {
     common::finish(ctx);
 }
 
+/// A noise texture larger than one fill band is made band by band, and a renderer with a
+/// progress callback reports each band's pass as it completes; the render is the same.
+#[test]
+fn a_large_noise_texture_reports_its_bands_and_renders_the_same() {
+    let ctx = common::context(None);
+    let table = "{ noise = { dims = 2, size = 2900, period = 8, octaves = 2, interp = \"smoothstep\", seed = 2 } }";
+    let s = scene("bands", table, "min_filter = \"NEAREST\"\nmag_filter = \"NEAREST\"").unwrap();
+    let plain = Renderer::new(&ctx, RenderOptions::default()).render(&s).unwrap().0;
+    let seen = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let log = seen.clone();
+    let mut reporting = Renderer::new(&ctx, RenderOptions::default());
+    reporting.set_progress(ashlar::asset::Progress::new(move |what, done, total| log.lock().unwrap().push((what.to_string(), done, total))));
+    let (frame, _) = reporting.render(&s).unwrap();
+    assert_eq!(frame.rgba, plain.rgba, "one submit or one per pass, the same image");
+    let seen = seen.lock().unwrap();
+    // 2900² texels in bands of 4M: 3 fill passes, then the conversion.
+    let total = seen.last().map(|r| r.2).unwrap_or(0);
+    assert!(total >= 4, "{seen:?}");
+    assert_eq!(seen.iter().map(|r| r.1).collect::<Vec<_>>(), (1..=total).collect::<Vec<_>>(), "each pass reported once, in order");
+    assert!(seen.iter().all(|r| r.0 == "upload passes"));
+    common::finish(ctx);
+}
+
 fn img_value(noise: &ashlar::model::noise::Noise, size: u32, i: usize, j: usize) -> f64 {
     let step = noise.period as f64 / size as f64;
     noise.fractal([i as f64 * step, j as f64 * step, 0.0])

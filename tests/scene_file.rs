@@ -113,7 +113,7 @@ fn environment_keys_parse_and_sources_decode() {
     let env = s.environment.as_ref().unwrap();
     assert_eq!(env.source, EnvironmentSource::TestPattern(16));
     assert_eq!((env.skybox, env.exposure, env.rotate_y, env.face_size()), (false, -1.5, 90.0, Some(16)));
-    assert!(matches!(env.image.as_deref(), Some(EnvironmentImage::Faces { hdr: false, .. })), "decoded at load");
+    assert!(matches!(env.image.as_deref(), Some(EnvironmentImage::Faces(ashlar::model::FaceBytes { hdr: false, .. }))), "decoded at load");
     assert_eq!(s.objects[0].environment, Some(ObjectEnvironment { mode: EnvMode::Fresnel, ior: 1.33, mix: 0.25, glossy: true, irradiance: false }));
     assert_eq!(s.objects[1].environment, None);
 

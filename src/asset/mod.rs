@@ -4,6 +4,7 @@
 mod atomic;
 pub mod budget;
 mod error;
+mod exr_out;
 pub mod heightmap;
 pub mod image;
 pub mod mtl;
@@ -15,6 +16,7 @@ mod progress;
 pub use atomic::write_atomic;
 pub use budget::{BudgetError, MemoryBudget};
 pub use error::{quote, AssetError};
+pub use exr_out::{stage_exr, ExrChannels};
 pub use outputs::{same_file, OutputError, Outputs};
 pub use paths::ReadLog;
 pub use progress::Progress;

@@ -132,9 +132,9 @@ impl Outputs {
         self.stage_with(dest, |w| w.write_all(bytes))
     }
 
-    /// As [`Outputs::stage`], streaming: `write` fills the temporary file through a buffer,
-    /// so an output never has to be whole in memory.
-    pub fn stage_with(&mut self, dest: &Path, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<(), OutputError> {
+    /// As [`Outputs::stage`], streaming: `write` fills the temporary file through a buffer
+    /// (seekable, as EXR's offset table needs), so an output never has to be whole in memory.
+    pub fn stage_with(&mut self, dest: &Path, write: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>) -> Result<(), OutputError> {
         self.check(dest)?;
         if self.staged.iter().any(|s| s.dest == dest) {
             return Err(OutputError::Io { path: dest.to_path_buf(), source: io::Error::other("written twice by one command") });

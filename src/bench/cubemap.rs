@@ -124,7 +124,7 @@ pub fn run(args: &CubemapBenchArgs) -> Result<()> {
     let faces = renderer.bake_cube(&env, &level0(false), false)?.levels.remove(0).faces();
     // Decoded faces stand in for files; the source only names the cube in labels.
     let mut hdr_faces = Environment::new(EnvironmentSource::TestPattern(n));
-    hdr_faces.image = Some(Arc::new(EnvironmentImage::Faces { faces, hdr: true }));
+    hdr_faces.image = Some(Arc::new(EnvironmentImage::Faces(crate::model::FaceBytes::from_f32(&faces, true))));
     let mut pattern = Environment::new(EnvironmentSource::TestPattern(n));
     pattern.decode(device.limits().max_image_dimension_cube, crate::model::MAX_SIZE)?;
     println!("\n2. cube mip chain, all six layers per level (upload included)");

@@ -79,6 +79,14 @@ impl Staging {
     }
 
     fn record(&self, cmd: vk::CommandBuffer) {
+        self.record_copies(cmd);
+        for pass in &self.passes {
+            pass.record(&self.device, cmd);
+        }
+    }
+
+    /// The copies and the barrier that makes them visible to later work.
+    fn record_copies(&self, cmd: vk::CommandBuffer) {
         let d = &self.device;
         for &(ref src, dst, size) in &self.buffers {
             // SAFETY: `cmd` is recording; both buffers are at least `size` bytes.
@@ -101,9 +109,6 @@ impl Staging {
             .dst_access_mask(vk::AccessFlags2::VERTEX_ATTRIBUTE_READ | vk::AccessFlags2::INDEX_READ | vk::AccessFlags2::UNIFORM_READ)];
         // SAFETY: `cmd` is recording.
         unsafe { d.raw.cmd_pipeline_barrier2(cmd, &vk::DependencyInfo::default().memory_barriers(&barrier)) };
-        for pass in &self.passes {
-            pass.record(d, cmd);
-        }
     }
 
     /// Records every copy, submits once on ashlar's queue and waits; the staging memory is
@@ -116,6 +121,30 @@ impl Staging {
             self.record(cmd);
             Ok(())
         })
+    }
+
+    /// As [`Staging::finish`], but the copies and then each pass go in their own submit, each
+    /// waited for, and `report(done, total)` is called after each pass: long GPU work (a large
+    /// noise texture made band by band) shows progress. The same commands in the same order:
+    /// a barrier orders everything submitted after it on the queue, so splitting changes
+    /// nothing but the waits.
+    pub fn finish_reporting(self, report: &dyn Fn(u64, u64)) -> Result<(), GpuError> {
+        if self.passes.len() < 2 {
+            return self.finish();
+        }
+        self.device.one_shot(|cmd| {
+            self.record_copies(cmd);
+            Ok(())
+        })?;
+        let total = self.passes.len() as u64;
+        for (i, pass) in self.passes.iter().enumerate() {
+            self.device.one_shot(|cmd| {
+                pass.record(&self.device, cmd);
+                Ok(())
+            })?;
+            report(i as u64 + 1, total);
+        }
+        Ok(())
     }
 
     /// Records the batch into the host's `cmd` and submits nothing.

@@ -11,11 +11,11 @@ use std::sync::Arc;
 
 use glam::DMat3;
 
-use super::cubemap::{cross_to_faces, CubeFaces, RgbaF32};
+use super::cubemap::{cross_texels, RgbaF32};
+use super::face_bytes::{push_encoded, FaceBytes};
+use super::test_pattern::test_pattern;
 use crate::asset::image::{self, TexelImage, Texels};
 use crate::asset::{AssetError, AssetRoot};
-
-pub use super::cubemap::test_pattern;
 
 /// The largest finite f16. HDR texels are clamped to it because they upload as
 /// `R16G16B16A16_SFLOAT`, where anything larger would become infinity.
@@ -56,20 +56,24 @@ pub enum EnvironmentImage {
         /// Whether it came from an HDR or EXR file.
         hdr: bool,
     },
-    /// Six square faces, top row first, same value convention as above.
-    Faces {
-        /// The faces, in layer order.
-        faces: CubeFaces,
-        /// Whether they came from HDR or EXR files.
-        hdr: bool,
-    },
+    /// Six square faces as they upload: 8-bit levels, or HDR half floats.
+    Faces(FaceBytes),
 }
 
 impl EnvironmentImage {
     /// Whether the values are linear HDR (else 8-bit levels / 255).
     pub fn hdr(&self) -> bool {
         match self {
-            Self::Equirect { hdr, .. } | Self::Faces { hdr, .. } => *hdr,
+            Self::Equirect { hdr, .. } => *hdr,
+            Self::Faces(f) => f.hdr,
+        }
+    }
+
+    /// Bytes its texels hold in memory.
+    pub fn held_bytes(&self) -> u64 {
+        match self {
+            Self::Faces(f) => f.bytes.len() as u64,
+            Self::Equirect { image, .. } => image.texels.len() as u64 * 4,
         }
     }
 
@@ -77,7 +81,7 @@ impl EnvironmentImage {
     /// else half its height (at least 1), which keeps about its resolution at the equator.
     pub fn face_size(&self, size: Option<u32>) -> u32 {
         match self {
-            Self::Faces { faces, .. } => faces.size,
+            Self::Faces(faces) => faces.size,
             Self::Equirect { image, .. } => size.unwrap_or((image.height / 2).max(1)),
         }
     }
@@ -304,15 +308,48 @@ fn to_f32(path: &Path, img: TexelImage) -> (RgbaF32, bool) {
     let (width, height) = (img.width, img.height);
     let (texels, hdr) = match img.texels {
         Texels::Rgba8(b) => (b.into_iter().map(|v| v as f32 / 255.0).collect(), false),
-        Texels::Rgba32F(mut f) => {
-            let n = sanitize_hdr(&mut f);
-            if n > 0 {
-                log::warn!("{}: {n} HDR values were NaN, negative, infinite or above {HDR_MAX}; clamped to 0..={HDR_MAX}", path.display());
-            }
-            (f, true)
-        }
+        Texels::Rgba32F(f) => (sanitized(path, f), true),
     };
     (RgbaF32 { width, height, texels }, hdr)
+}
+
+/// HDR values with what an f16 cannot hold clamped, and one warning if any were.
+fn sanitized(path: &Path, mut f: Vec<f32>) -> Vec<f32> {
+    let n = sanitize_hdr(&mut f);
+    if n > 0 {
+        log::warn!("{}: {n} HDR values were NaN, negative, infinite or above {HDR_MAX}; clamped to 0..={HDR_MAX}", path.display());
+    }
+    f
+}
+
+/// A decoded cross split into faces as they upload, one copy of each texel: 8-bit levels are
+/// moved as bytes, never widened to f32.
+fn cross_faces(path: &Path, img: TexelImage) -> Result<FaceBytes, String> {
+    let (size, at) = cross_texels(img.width, img.height)?;
+    let hdr = matches!(img.texels, Texels::Rgba32F(_));
+    let mut bytes = Vec::with_capacity(6 * size as usize * size as usize * FaceBytes::texel_bytes(hdr));
+    match img.texels {
+        Texels::Rgba8(b) => at.for_each(|i| bytes.extend_from_slice(&b[4 * i..4 * i + 4])),
+        Texels::Rgba32F(f) => {
+            let f = sanitized(path, f);
+            at.for_each(|i| push_encoded(&mut bytes, &f[4 * i..4 * i + 4], true));
+        }
+    }
+    Ok(FaceBytes { size, hdr, bytes })
+}
+
+/// Appends one decoded face file as it uploads; returns whether it is HDR.
+fn push_face(path: &Path, img: TexelImage, bytes: &mut Vec<u8>) -> bool {
+    match img.texels {
+        Texels::Rgba8(b) => {
+            bytes.extend_from_slice(&b);
+            false
+        }
+        Texels::Rgba32F(f) => {
+            push_encoded(bytes, &sanitized(path, f), true);
+            true
+        }
+    }
 }
 
 fn decode_source(source: &EnvironmentSource, max_cube: u32, max_2d: u32, root: &AssetRoot) -> Result<EnvironmentImage, AssetError> {
@@ -324,8 +361,8 @@ fn decode_source(source: &EnvironmentSource, max_cube: u32, max_2d: u32, root: &
                 return Err(err(source.path(), format!("`test_pattern` needs a face size in 1..={max_cube}, got {n}")));
             }
             let what = format!("`test_pattern` {n}");
-            root.budget.check(what, &[(6, "faces"), (*n as u64 * *n as u64, "texels"), (16, "bytes (f32 RGBA)")]).map_err(|e| err(source.path(), e.to_string()))?;
-            Ok(EnvironmentImage::Faces { faces: test_pattern(*n), hdr: false })
+            root.budget.check(what, &[(6, "faces"), (*n as u64 * *n as u64, "texels"), (4, "bytes (RGBA8)")]).map_err(|e| err(source.path(), e.to_string()))?;
+            Ok(EnvironmentImage::Faces(test_pattern(*n)))
         }
         EnvironmentSource::Equirect(p) => {
             let (image, hdr) = to_f32(p, image::load_in(p, max_2d, root)?);
@@ -340,19 +377,18 @@ fn decode_source(source: &EnvironmentSource, max_cube: u32, max_2d: u32, root: &
             Ok(EnvironmentImage::Equirect { image, hdr })
         }
         EnvironmentSource::Cross(p) => {
-            let (image, hdr) = to_f32(p, image::load_in(p, max_2d, root)?);
-            let faces = cross_to_faces(&image).map_err(|m| err(p, m))?;
+            let faces = cross_faces(p, image::load_in(p, max_2d, root)?).map_err(|m| err(p, m))?;
             if faces.size > max_cube {
                 return Err(over(p, faces.size));
             }
-            Ok(EnvironmentImage::Faces { faces, hdr })
+            Ok(EnvironmentImage::Faces(faces))
         }
         EnvironmentSource::Faces(paths) => {
             let mut first: Option<(&Path, u32, bool)> = None;
-            let mut texels: Vec<Vec<f32>> = Vec::with_capacity(6);
+            let mut bytes = Vec::new();
             for p in paths {
-                let (image, hdr) = to_f32(p, image::load_in(p, max_2d.max(max_cube), root)?);
-                let (w, h) = (image.width, image.height);
+                let image = image::load_in(p, max_2d.max(max_cube), root)?;
+                let (w, h, hdr) = (image.width, image.height, matches!(image.texels, Texels::Rgba32F(_)));
                 if w != h {
                     return Err(err(p, format!("a cube face must be square; this one is {w}x{h}")));
                 }
@@ -362,6 +398,7 @@ fn decode_source(source: &EnvironmentSource, max_cube: u32, max_2d: u32, root: &
                             return Err(over(p, w));
                         }
                         first = Some((p, w, hdr));
+                        bytes.reserve_exact(6 * w as usize * w as usize * FaceBytes::texel_bytes(hdr));
                     }
                     Some((f, n, _)) if n != w => {
                         return Err(err(p, format!("all faces must be the same size: this one is {w}x{w}, {} is {n}x{n}", f.display())));
@@ -372,11 +409,10 @@ fn decode_source(source: &EnvironmentSource, max_cube: u32, max_2d: u32, root: &
                     }
                     Some(_) => {}
                 }
-                texels.push(image.texels);
+                push_face(p, image, &mut bytes);
             }
             let (_, size, hdr) = first.expect("six faces");
-            let faces: [Vec<f32>; 6] = texels.try_into().expect("six faces");
-            Ok(EnvironmentImage::Faces { faces: CubeFaces { size, faces }, hdr })
+            Ok(EnvironmentImage::Faces(FaceBytes { size, hdr, bytes }))
         }
     }
 }
@@ -420,9 +456,10 @@ mod tests {
         assert_eq!(e.face_size(), None);
         e.decode(64, 256).unwrap();
         assert_eq!(e.face_size(), Some(4));
-        let Some(EnvironmentImage::Faces { faces, hdr: false }) = e.image.as_deref() else { panic!("{:?}", e.image) };
-        for (i, f) in faces.faces.iter().enumerate() {
-            assert_eq!(f[..4], [i as f32 * 40.0 / 255.0, 0.0, 0.0, 1.0]);
+        let Some(EnvironmentImage::Faces(faces)) = e.image.as_deref() else { panic!("{:?}", e.image) };
+        assert!(!faces.hdr);
+        for i in 0..6 {
+            assert_eq!(faces.face(i)[..4], [i as u8 * 40, 0, 0, 255]);
         }
     }
 
@@ -447,16 +484,16 @@ mod tests {
     #[test]
     fn crosses_split_by_aspect_and_others_are_refused() {
         let d = dir("cross");
-        let cube = test_pattern(8);
+        let cube = test_pattern(8).to_f32();
         let cross = faces_to_cross(&cube);
         let level = |v: f32| (v * 255.0).round() as u8;
         let at = |x: u32, y: u32| std::array::from_fn(|c| level(cross.texels[((y * cross.width + x) * 4) as usize + c]));
         let p = png(&d.join("cross.png"), cross.width, cross.height, at);
         let mut e = Environment::new(EnvironmentSource::Cross(p));
         e.decode(64, 256).unwrap();
-        let Some(EnvironmentImage::Faces { faces, hdr: false }) = e.image.as_deref() else { panic!() };
+        let Some(EnvironmentImage::Faces(faces)) = e.image.as_deref() else { panic!() };
         // The unused cells of a cross are transparent; every face cell came back whole.
-        assert_eq!(faces, &cube);
+        assert_eq!(faces, &test_pattern(8));
         let e = err_of(EnvironmentSource::Cross(png(&d.join("square.png"), 12, 12, |_, _| [0; 4])));
         assert!(e.contains("square.png") && e.contains("12x12") && e.contains("4:3"), "{e}");
         let e = err_of(EnvironmentSource::Cross(png(&d.join("big.png"), 260, 195, |_, _| [0; 4])));
@@ -504,7 +541,7 @@ mod tests {
         let mut e = Environment::new(EnvironmentSource::TestPattern(16));
         assert_eq!(e.face_size(), Some(16));
         e.decode(64, 256).unwrap();
-        assert!(matches!(e.image.as_deref(), Some(EnvironmentImage::Faces { hdr: false, .. })));
+        assert!(matches!(e.image.as_deref(), Some(EnvironmentImage::Faces(FaceBytes { hdr: false, .. }))));
         for n in [0, 65] {
             let m = err_of(EnvironmentSource::TestPattern(n));
             assert!(m.contains("test_pattern") && m.contains("1..=64"), "{m}");

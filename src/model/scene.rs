@@ -182,6 +182,7 @@ impl Scene {
             _ => return Err(AssetError::new(path, None, "expected a scene file (.toml) or a Wavefront OBJ (.obj)")),
         };
         scene.decode_in(&crate::asset::AssetRoot::of_file(path, options))?;
+        super::scene_memory::check(&scene, path, &options.budget)?;
         Ok(scene)
     }
 
@@ -208,8 +209,13 @@ impl Scene {
         let mut cache = std::collections::HashMap::new();
         let mut envs = environment::Cache::new();
         let root = &mut scene_root.clone();
+        // What the scene's environment holds is not left for its textures.
+        let mut env_bytes = 0;
         if let Some(e) = &mut self.environment {
             e.decode_with(max, max, &mut envs, root)?;
+            env_bytes = e.image.as_deref().map_or(0, |i| i.held_bytes());
+            root.budget.bytes = scene_root.budget.bytes.saturating_sub(env_bytes);
+            root.budget.origin = "what the scene's environment left of the budget";
         }
         let mut failed = std::collections::HashSet::new();
         for o in &mut self.objects {
@@ -219,7 +225,7 @@ impl Scene {
                     for l in &mut u.texture.levels {
                         l.decode(max, &mut cache, root)?;
                     }
-                    root.budget.bytes = scene_root.budget.bytes.saturating_sub(decoded_bytes(&cache));
+                    root.budget.bytes = scene_root.budget.bytes.saturating_sub(decoded_bytes(&cache) + env_bytes);
                     root.budget.origin = "what the scene's earlier textures left of the budget";
                 }
                 resolve_alpha(m);

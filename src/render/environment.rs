@@ -23,8 +23,8 @@ use crate::gpu::mips_cpu::{self, Encoding};
 use crate::gpu::{can_blit, format_supports, full_mip_count, image_barrier as transition, record_chain_after};
 use crate::gpu::{Access, Buffer, Context, Device, GpuError, Image, ImageDesc, ImageKind, MipPath, Pass};
 use crate::gpu::{SamplerCache, SamplerInfo, Staging, Texture, TextureDesc, View};
-use crate::model::cubemap::{equirect_to_cube, CubeFaces, RgbaF32};
-use crate::model::{Environment, EnvironmentImage, EnvironmentSource};
+use crate::model::cubemap::{equirect_to_cube, RgbaF32};
+use crate::model::{Environment, EnvironmentImage, EnvironmentSource, FaceBytes};
 use crate::{Error, Result};
 
 /// The descriptor set of the environment (see `shaders/environment.glsl`).
@@ -144,9 +144,9 @@ pub fn stage_cube(
     }
     let name = format!("ashlar environment {what}");
     match &**image {
-        EnvironmentImage::Faces { faces, hdr } => {
-            let texture = upload_faces(device, staging, &name, faces, *hdr, options)?;
-            Ok(Cube { texture, made: CubeMade::Uploaded, hdr: *hdr })
+        EnvironmentImage::Faces(faces) => {
+            let texture = upload_faces(device, staging, &name, faces, options)?;
+            Ok(Cube { texture, made: CubeMade::Uploaded, hdr: faces.hdr })
         }
         EnvironmentImage::Equirect { image, hdr } => {
             let mips = options.mipmaps && size > 1;
@@ -155,8 +155,8 @@ pub fn stage_cube(
                 && (!mips || (can_blit(device, HDR_FORMAT) && !options.cpu_mips));
             if !gpu {
                 let linear = if *hdr { image.clone() } else { linearize(image) };
-                let faces = equirect_to_cube(&linear, size);
-                let texture = upload_faces(device, staging, &name, &faces, true, options)?;
+                let faces = FaceBytes::from_f32(&equirect_to_cube(&linear, size), true);
+                let texture = upload_faces(device, staging, &name, &faces, options)?;
                 return Ok(Cube { texture, made: CubeMade::CpuConverted, hdr: *hdr });
             }
             let texture = stage_conversion(device, converter()?, samplers, staging, &name, image, *hdr, size, mips)?;
@@ -180,16 +180,16 @@ fn texel_bytes(texels: &[f32], hdr: bool) -> Vec<u8> {
     }
 }
 
-fn upload_faces(device: &Device, staging: &mut Staging, name: &str, faces: &CubeFaces, hdr: bool, options: &CubeOptions) -> Result<Arc<Texture>> {
-    let format = if hdr { HDR_FORMAT } else { LDR_FORMAT };
-    let bytes: Vec<u8> = faces.faces.iter().flat_map(|f| texel_bytes(f, hdr)).collect();
-    let levels = [bytes];
+/// Uploads the faces from the bytes they are held in: no copy but the staging buffer's.
+fn upload_faces(device: &Device, staging: &mut Staging, name: &str, faces: &FaceBytes, options: &CubeOptions) -> Result<Arc<Texture>> {
+    let format = if faces.hdr { HDR_FORMAT } else { LDR_FORMAT };
+    let levels = std::slice::from_ref(&faces.bytes);
     let desc = TextureDesc {
         kind: ImageKind::Cube,
         depth_or_layers: 6,
         mipmaps: options.mipmaps && faces.size > 1,
         force_cpu_mips: options.cpu_mips,
-        ..TextureDesc::d2(faces.size, faces.size, format, &levels)
+        ..TextureDesc::d2(faces.size, faces.size, format, levels)
     };
     Ok(Texture::create(device, staging, name, &desc)?)
 }

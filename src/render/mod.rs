@@ -7,6 +7,7 @@ mod environment;
 mod height_normal;
 mod ibl;
 mod noise;
+mod noise_rows;
 mod noise_texture;
 mod pipelines;
 mod png;
@@ -28,6 +29,7 @@ pub use conv::TARGET_FORMATS;
 pub use environment::{Cube, CubeMade, CubeOptions, HDR_FORMAT, LDR_FORMAT};
 pub use ibl::{ggx_alpha, GlossyLobes, GlossyOptions, MAX_GLOSSY_LOBES};
 pub use noise::{noise_gpu_exact, noise_image_on_gpu, noise_on_cpu, noise_on_cpu_with, noise_on_gpu, noise_rows_on_cpu, NOISE_MAX_VOXELS};
+pub use noise_rows::GpuNoiseRows;
 // For `ashlar bench noise`'s GPU baseline.
 pub(crate) use noise::fill_on_gpu;
 pub use png::{encode as encode_png, write_png};

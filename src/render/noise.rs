@@ -21,15 +21,15 @@
 
 use ash::vk;
 use bytemuck::{Pod, Zeroable};
-use gpu_allocator::MemoryLocation;
 
 use std::sync::Arc;
 
+use super::noise_rows::GpuNoiseRows;
 use super::shaders;
 use crate::gpu::compute::ComputePipeline;
-use crate::gpu::descriptors::{write_buffer, write_image, DescriptorPool};
-use crate::gpu::{format_supports, record_buffer_barrier, BufferAccess};
-use crate::gpu::{Access, Buffer, Context, Device, GpuError, Image, ImageDesc, ImageKind, Pass, Readback};
+use crate::gpu::descriptors::{write_image, DescriptorPool};
+use crate::gpu::format_supports;
+use crate::gpu::{Access, Context, Device, GpuError, Image, ImageDesc, ImageKind, Pass, Readback};
 use crate::model::noise::{Interp, Noise};
 use crate::{Error, Result};
 
@@ -37,7 +37,7 @@ use crate::{Error, Result};
 pub const NOISE_MAX_VOXELS: u64 = 4096 * 4096 * 4096;
 
 /// Invocations per workgroup (the shader's `local_size_x`).
-const LOCAL: u32 = 64;
+pub(super) const LOCAL: u32 = 64;
 
 /// Whether [`noise_on_gpu`] computes `noise` exactly as the CPU does, to f32 rounding at any
 /// coordinate: true for an integer lacunarity from 1 to 2³² − 1 (the shader multiplies the
@@ -128,57 +128,9 @@ fn fill_rows(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, first_
 /// Errors name the parameter, as [`noise_on_cpu`]'s, and also a `size` whose buffer exceeds the
 /// device's `maxStorageBufferRange` ([`GpuError::Unsupported`], exit 2 in the CLI).
 pub fn noise_on_gpu(ctx: &Context, noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64) -> Result<Vec<f32>> {
-    let total = check_grid(noise, size, origin, scale)?;
-    buffer_grid(ctx, "noise.comp", "ashlar noise", size, total, |row| bytemuck::bytes_of(&push(noise, size, origin, scale, row)).to_vec())
-}
-
-/// Runs `file` (a compute shader with `noise.comp`'s set 0 and dispatch shape) over a `size`
-/// grid of `total` samples into a host-visible f32 buffer, in one submit, and reads it back.
-/// `push` gets the invocations per dispatch row and gives the push constants.
-fn buffer_grid(ctx: &Context, file: &str, name: &str, size: [u32; 3], total: u64, push: impl Fn(u32) -> Vec<u8>) -> Result<Vec<f32>> {
-    let device = ctx.device();
-    let limits = device.limits();
-    let bytes = total * 4;
-    if bytes > limits.max_storage_buffer_range as u64 {
-        return Err(GpuError::Unsupported(format!(
-            "`size` {}: {bytes} bytes of f32 exceed this device's maxStorageBufferRange of {} bytes",
-            show(size),
-            limits.max_storage_buffer_range
-        ))
-        .into());
-    }
-    // Spread the workgroups over x and y: a long 1D grid needs more than the 65,535 groups one
-    // dimension is guaranteed.
-    let groups = total.div_ceil(LOCAL as u64);
-    let max = limits.max_compute_work_group_count;
-    let gx = groups.min(max[0] as u64);
-    let gy = groups.div_ceil(gx);
-    if gy > max[1] as u64 {
-        return Err(GpuError::Unsupported(format!("`size` {}: needs {gx}x{gy} workgroups, above this device's maxComputeWorkGroupCount", show(size))).into());
-    }
-    let gx = gx as u32;
-    let push = push(gx * LOCAL);
-    let pipeline = shaders::compute(ctx, file, name)?;
-    pipeline.layout.expect_push_constant(push.len())?;
-    let buffer = Buffer::new(device, &format!("{name} values"), bytes, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuToCpu)?;
-    let pool = DescriptorPool::new(device, &pipeline.layout, &[(0, 1)])?;
-    let set = pool.allocate(&pipeline.layout, 0)?;
-    write_buffer(device, set, 0, vk::DescriptorType::STORAGE_BUFFER, buffer.raw(), 0, bytes);
-    device.one_shot(|cmd| {
-        // SAFETY: `one_shot` hands a recording command buffer outside a render pass and waits for
-        // it before returning; the set, its buffer and the pipeline live past that.
-        unsafe { pipeline.dispatch(cmd, &[set], &push, [gx * LOCAL, gy as u32, 1], [LOCAL, 1, 1]) };
-        // SAFETY: `cmd` is recording outside a render pass; the buffer outlives the wait.
-        unsafe { record_buffer_barrier(device, cmd, buffer.raw(), vk::WHOLE_SIZE, BufferAccess::COMPUTE_WRITE, BufferAccess::HOST_READ) };
-        Ok(())
-    })?;
-    let mapped = buffer.mapped().ok_or_else(|| GpuError::Config(format!("the {name} buffer is not host-visible")))?;
-    let values = mapped[..bytes as usize].chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
-    // Drop order: the set's pool, then the buffer it points at, then the pipeline.
-    drop(pool);
-    drop(buffer);
-    drop(pipeline);
-    Ok(values)
+    let mut grid = GpuNoiseRows::new(ctx, noise, size, origin, scale, u64::MAX)?;
+    let rows = grid.band_rows();
+    Ok(grid.rows(0, rows)?.to_vec())
 }
 
 /// The image [`noise_image_on_gpu`] writes a `size` grid of `dims`-dimensional noise into: 2D
@@ -241,10 +193,12 @@ pub(crate) struct NoiseImagePass {
 }
 
 impl NoiseImagePass {
-    /// The fill of `image` (see the type's requirements) with `noise` from `origin` at
-    /// spacing `scale`: the grid is the image's extent. Errors name the parameter, as
-    /// [`noise_on_cpu`]'s, and an image of the wrong shape, format or usage.
-    pub(crate) fn new(device: &Device, pipeline: Arc<NoiseImagePipeline>, image: Arc<Image>, noise: &Noise, origin: [f64; 3], scale: f64) -> Result<Self> {
+    /// The fill of `rows` of `image` (see the type's requirements; all of a 3D image) with
+    /// `noise` from `origin` at spacing `scale`: the grid is the image's extent, so a large
+    /// texture made band by band holds the same bits as one made whole. Errors name the
+    /// parameter, as [`noise_on_cpu`]'s, and an image of the wrong shape, format or usage.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn band(device: &Device, pipeline: Arc<NoiseImagePipeline>, image: Arc<Image>, noise: &Noise, origin: [f64; 3], scale: f64, rows: std::ops::Range<u32>) -> Result<Self> {
         let desc = *image.desc();
         let e = desc.extent;
         let size = [e.width, e.height, e.depth];
@@ -262,8 +216,13 @@ impl NoiseImagePass {
             return wrong(format!("{} levels and {} layers; a storage view has one of each", desc.mip_levels, desc.layers));
         }
         check_grid(noise, size, origin, scale)?;
-        let local = if desc.kind == ImageKind::D2 { [8, 8, 1] } else { [4, 4, 4] };
-        let groups = [0, 1, 2].map(|a| size[a].div_ceil(local[a]));
+        let d2 = desc.kind == ImageKind::D2;
+        if d2 && (rows.start >= rows.end || rows.end > size[1]) {
+            return wrong(format!("rows {rows:?} are not a band of its {}", size[1]));
+        }
+        let local = if d2 { [8, 8, 1] } else { [4, 4, 4] };
+        let extent = if d2 { [size[0], rows.len() as u32, 1] } else { size };
+        let groups = [0, 1, 2].map(|a| extent[a].div_ceil(local[a]));
         let max = device.limits().max_compute_work_group_count;
         if (0..3).any(|a| groups[a] > max[a]) {
             return Err(GpuError::Unsupported(format!(
@@ -281,7 +240,9 @@ impl NoiseImagePass {
         write_image(device, set, 0, vk::DescriptorType::STORAGE_IMAGE, image.view(), vk::ImageLayout::GENERAL);
         // The image variants read their grid from the push constants like noise.comp and
         // ignore the row length (grid.w).
-        let push = push(noise, size, origin, scale, size[0]);
+        let mut push = push(noise, size, origin, scale, size[0]);
+        push.lac[2] = rows.start;
+        push.lac[3] = rows.len() as u32;
         Ok(Self { push, set, groups, local, _pool: pool, image, pipeline })
     }
 }
@@ -331,26 +292,43 @@ pub fn noise_image_on_gpu(ctx: &Context, noise: &Noise, size: [u32; 3], origin: 
     };
     let image = Arc::new(Image::new(device, "ashlar noise image", desc)?);
     let pipeline = Arc::new(NoiseImagePipeline::new(ctx, kind)?);
-    let pass = NoiseImagePass::new(ctx.device(), pipeline, image.clone(), noise, origin, scale)?;
+    // A 2D image is filled band by band, as noise textures are; a 3D one in one pass.
+    let bands: Vec<std::ops::Range<u32>> = match kind {
+        ImageKind::D2 => row_bands(size[0], size[1]).collect(),
+        _ => vec![0..size[1]],
+    };
+    let passes = bands.into_iter().map(|rows| NoiseImagePass::band(device, pipeline.clone(), image.clone(), noise, origin, scale, rows)).collect::<Result<Vec<_>>>()?;
     let readback = Readback::layer(device, &image, 0, 0, 4)?;
     device.one_shot(|cmd| {
-        pass.record(device, cmd);
+        for pass in &passes {
+            pass.record(device, cmd);
+        }
         // SAFETY: `one_shot` hands a recording command buffer of this device outside a render
         // pass and waits for it; the readback was made for `image`, and both outlive the wait.
         unsafe { readback.record(device, cmd, &image) };
         Ok(())
     })?;
     let values = readback.bytes()?.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
-    // Drop order: the pass (its pool, then its share of the image, then the pipeline), the
-    // readback's buffer, then the image.
-    drop(pass);
+    // Drop order: the passes (each its pool, then its share of the image and the pipeline),
+    // the readback's buffer, then the image.
+    drop(passes);
     drop(readback);
     drop(image);
     Ok(values)
 }
 
+/// Texels one 2D image fill pass makes at most: a large noise texture is made in bands of
+/// rows, so an upload can report progress between them (the bits are those of one fill).
+const BAND_TEXELS: u64 = 1 << 22;
+
+/// The bands of rows a `w`×`h` 2D image is filled in, top to bottom.
+pub(crate) fn row_bands(w: u32, h: u32) -> impl Iterator<Item = std::ops::Range<u32>> {
+    let band = (BAND_TEXELS / w.max(1) as u64).clamp(1, h.max(1) as u64) as u32;
+    (0..h).step_by(band as usize).map(move |first| first..(first + band).min(h))
+}
+
 /// Checks what both paths need, naming the parameter; returns the sample count.
-fn check_grid(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64) -> Result<u64> {
+pub(super) fn check_grid(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64) -> Result<u64> {
     noise.check().map_err(Error::Usage)?;
     if size.contains(&0) {
         return Err(Error::Usage(format!("`size` must be at least 1 in every axis, got {}", show(size))));
@@ -368,20 +346,20 @@ fn check_grid(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64) -> Re
     Ok(total)
 }
 
-fn show(size: [u32; 3]) -> String {
+pub(super) fn show(size: [u32; 3]) -> String {
     format!("{}x{}x{}", size[0], size[1], size[2])
 }
 
 /// `noise.comp`'s push-constant block, field for field (each a 16-byte vector).
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
-struct Push {
-    grid: [u32; 4],
+pub(super) struct Push {
+    pub(super) grid: [u32; 4],
     params: [u32; 4],
     origin_i: [u32; 4],
     origin_hi: [u32; 4],
     origin_lo: [u32; 4],
-    lac: [u32; 4],
+    pub(super) lac: [u32; 4],
     plain: [f32; 4],
     plain2: [f32; 4],
 }
@@ -398,7 +376,7 @@ fn split(x: f64, n: u32) -> (u32, u64) {
     (cell, (f * 18_446_744_073_709_551_616.0) as u64)
 }
 
-fn push(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, row: u32) -> Push {
+pub(super) fn push(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, row: u32) -> Push {
     let n = noise.period;
     let interp = match noise.interp {
         Interp::Linear => 0,
@@ -439,8 +417,9 @@ fn push(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, row: u32) -
 /// `shaders/noise_fill.comp`, which writes a trivial value per sample (its index's low byte
 /// / 255) instead of noise. Errors as [`noise_on_gpu`]'s for `size`.
 pub(crate) fn fill_on_gpu(ctx: &Context, size: [u32; 3]) -> Result<Vec<f32>> {
-    let total = check_grid(&Noise::new(1, 1, Interp::Linear), size, [0.0; 3], 1.0)?;
-    buffer_grid(ctx, "noise_fill.comp", "ashlar noise fill", size, total, |row| bytemuck::bytes_of(&[size[0], size[1], size[2], row]).to_vec())
+    let mut grid = GpuNoiseRows::fill(ctx, size)?;
+    let rows = grid.band_rows();
+    Ok(grid.rows(0, rows)?.to_vec())
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::noise::{NoiseImagePass, NoiseImagePipeline};
+use super::noise::{row_bands, NoiseImagePass, NoiseImagePipeline};
 use crate::gpu::{can_blit, full_mip_count, image_barrier as transition, record_blit_chain, Access, Device, GpuError, Image, ImageDesc};
 use crate::gpu::{MipPath, Pass, Staging, Texture, View};
 use crate::model::noise::Noise;
@@ -34,7 +34,12 @@ pub fn stage(device: &Device, pipeline: Arc<NoiseImagePipeline>, staging: &mut S
         &format!("{name} values"),
         ImageDesc::d2(vk::Format::R32_SFLOAT, w, h, vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC),
     )?);
-    let fill = NoiseImagePass::new(device, pipeline, values.clone(), noise, [0.0; 3], noise.period as f64 / size as f64)?;
+    // Band by band, so a large texture's upload can report progress between bands.
+    let scale = noise.period as f64 / size as f64;
+    let mut fills = Vec::new();
+    for rows in row_bands(w, h) {
+        fills.push(NoiseImagePass::band(device, pipeline.clone(), values.clone(), noise, [0.0; 3], scale, rows)?);
+    }
     let levels = if mipmaps && can_blit(device, FORMAT) { full_mip_count(w, h, 1) } else { 1 };
     let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::TRANSFER_SRC;
     let image = Image::new(device, name, ImageDesc::d2(FORMAT, w, h, usage).with_mips(levels))?;
@@ -43,7 +48,9 @@ pub fn stage(device: &Device, pipeline: Arc<NoiseImagePipeline>, staging: &mut S
     let view = View::swizzled(device, &image, grey, &format!("{name} grey view"))?;
     let path = if levels > 1 { MipPath::Blit } else { MipPath::None };
     let texture = Arc::new(Texture { image, path, sampled: Some(view) });
-    staging.push_pass(Box::new(fill));
+    for fill in fills {
+        staging.push_pass(Box::new(fill));
+    }
     staging.push_pass(Box::new(Convert { values, out: texture.clone() }));
     Ok(texture)
 }

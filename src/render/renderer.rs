@@ -76,6 +76,7 @@ pub struct Renderer<'c> {
     lod_trees: super::terrain::LodTrees,
     samplers: Arc<SamplerCache>,
     options: RenderOptions,
+    progress: crate::asset::Progress,
 }
 
 /// A scene uploaded and ready to record for targets of one format and sample count.
@@ -143,7 +144,15 @@ impl<'c> Renderer<'c> {
             lod_trees: Default::default(),
             samplers: Arc::new(SamplerCache::new(ctx.device())),
             options,
+            progress: crate::asset::Progress::none(),
         }
+    }
+
+    /// Reports [`Renderer::prepare`]'s GPU passes (noise textures band by band, cube
+    /// conversions, bakes) to `progress` as "upload passes", each pass then its own submit.
+    /// Without it (the default) an upload is one submit.
+    pub fn set_progress(&mut self, progress: crate::asset::Progress) {
+        self.progress = progress;
     }
 
     /// How many pipelines all scenes so far needed (mesh permutations and skyboxes).
@@ -372,7 +381,10 @@ impl<'c> Renderer<'c> {
         let mut staging = Staging::new(self.ctx.device());
         let mut prepared = self.stage(scene, target, &mut staging)?;
         let t = Instant::now();
-        staging.finish()?;
+        match self.progress.is_some() {
+            true => staging.finish_reporting(&|done, total| self.progress.report("upload passes", done, total))?,
+            false => staging.finish()?,
+        }
         prepared.timings.upload += t.elapsed();
         Ok(prepared)
     }

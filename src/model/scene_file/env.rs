@@ -77,7 +77,7 @@ impl Ctx<'_> {
                     return self.err(span, format!("`test_pattern` is a face size in 1..={MAX_SIZE}, got {n}"));
                 }
                 let faces = 6 * *n as u64 * *n as u64;
-                if let Err(e) = root.budget.check(format!("`test_pattern` {n}"), &[(faces, "face texels"), (16, "bytes (f32 RGBA)")]) {
+                if let Err(e) = root.budget.check(format!("`test_pattern` {n}"), &[(faces, "face texels"), (4, "bytes (RGBA8)")]) {
                     return self.err(span, e.to_string());
                 }
                 EnvironmentSource::TestPattern(*n)
