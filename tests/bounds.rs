@@ -319,4 +319,9 @@ fn peak_memory_stays_near_the_output() {
     let ratio = (big - base) / (192.0 * 2048.0 * 2048.0);
     eprintln!("cubemap 2048² HDR cross: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the cross", big / 1e6, (big - base) / 1e6);
     assert!(ratio < 1.0, "the HDR cross peaks at {ratio:.2}× its output");
+    // That cross read back in: an EXR is decoded straight into the f32 texels kept.
+    let (base, big) = (peak(&["cubemap", "h16.exr", "-o", "x16.exr"]), peak(&["cubemap", "h2048.exr", "-o", "x2048.exr"]));
+    let ratio = (big - base) / (192.0 * 2048.0 * 2048.0);
+    eprintln!("cubemap from a 2048² HDR cross: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the cross", big / 1e6, (big - base) / 1e6);
+    assert!(ratio < 1.5, "an HDR cross in peaks at {ratio:.2}× its output");
 }

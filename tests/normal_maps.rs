@@ -123,3 +123,40 @@ fn one_materials_normal_map_convention_can_be_set_apart() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.code() == Some(2) && err.contains("bad.toml:11") && err.contains("stone") && err.contains("a, b"), "{err}");
 }
+
+/// A normal map beside a height map (MTL `norm` and `bump`) whose green runs against the
+/// heights' slope gets a warning that names the map and the convention it looks like; the
+/// same map read with that convention, and a map that agrees, get none.
+#[test]
+fn a_normal_map_against_its_height_map_is_named_as_the_other_convention() {
+    let d = tempfile::tempdir().unwrap();
+    let save = |img: ashlar::asset::image::TexelImage, name: &str, flip_green: bool| {
+        let ashlar::asset::image::Texels::Rgba8(mut t) = img.texels else { panic!() };
+        if flip_green {
+            t.chunks_exact_mut(4).for_each(|p| p[1] = 255 - p[1]);
+        }
+        image::RgbaImage::from_raw(img.width, img.height, t).unwrap().save(d.path().join(name)).unwrap();
+    };
+    save(ashlar::model::normal_map::bump_map(64, 4), "gl.png", false);
+    save(ashlar::model::normal_map::bump_map(64, 4), "dx.png", true);
+    save(ashlar::model::bump_map::height_bumps(64, 4), "h.png", false);
+    let obj = |mtl: &str| format!("mtllib {mtl}\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\nusemtl a\nf 1/1/1 2/2/1 3/3/1 4/4/1\n");
+    for (name, map) in [("gl", "gl.png"), ("dx", "dx.png")] {
+        std::fs::write(d.path().join(format!("{name}.mtl")), format!("newmtl a\nKd 0.8 0.8 0.8\nnorm {map}\nbump h.png\n")).unwrap();
+        std::fs::write(d.path().join(format!("{name}.obj")), obj(&format!("{name}.mtl"))).unwrap();
+    }
+    let scene = |mesh: &str, extra: &str| format!("[output]\nsize = [16, 16]\n[[object]]\nmesh = \"{mesh}\"\n{extra}");
+    std::fs::write(d.path().join("gl.toml"), scene("gl.obj", "")).unwrap();
+    std::fs::write(d.path().join("dx.toml"), scene("dx.obj", "")).unwrap();
+    std::fs::write(d.path().join("dx-set.toml"), scene("dx.obj", "[object.materials.\"a\"]\nnormal_map = { y = \"-y\" }\n")).unwrap();
+    let warned = |s: &str| {
+        let o = common::ashlar(d.path(), &["render", &format!("{s}.toml"), "-o", &format!("{s}-render.png")]);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(o.status.success(), "{s}: {err}");
+        err.lines().find(|l| l.contains("looks")).map(str::to_owned)
+    };
+    let dx = warned("dx").expect("a DirectX-style map read +y is named");
+    assert!(dx.starts_with("warning: ") && dx.contains("dx.png") && dx.contains("`a`") && dx.contains("DirectX-style") && dx.contains("y = \"-y\""), "{dx}");
+    assert_eq!(warned("gl"), None, "an OpenGL-style map read +y agrees");
+    assert_eq!(warned("dx-set"), None, "the DirectX-style map read -y agrees");
+}

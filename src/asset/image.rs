@@ -66,8 +66,54 @@ pub(crate) fn load_in(path: &Path, max_dim: u32, root: &AssetRoot) -> Result<Tex
             .map(|_| ())
             .map_err(|e| e.to_string()),
     };
-    let img = decode(path, root, "texture", "", size_ok, max_dim, MAX_ALLOC)?;
+    let err = |m: String| AssetError::new(path, None, m);
+    let mut file = std::io::BufReader::new(root.open(path).map_err(|e| err(format!("cannot read texture: {e}")))?);
+    if is_exr(&mut file).map_err(|e| err(format!("cannot read texture: {e}")))? {
+        return load_exr(path, file, size_ok);
+    }
+    let img = decode_opened(path, file, "texture", "", size_ok, max_dim, MAX_ALLOC)?;
     Ok(from_dynamic(img))
+}
+
+/// Whether the file starts with OpenEXR's magic number (the position is kept).
+fn is_exr(file: &mut std::io::BufReader<std::fs::File>) -> std::io::Result<bool> {
+    use std::io::BufRead;
+    Ok(file.fill_buf()?.starts_with(&[0x76, 0x2f, 0x31, 0x01]))
+}
+
+/// An EXR's first RGBA layer (alpha 1 where it has none) read straight into the f32 RGBA
+/// texels kept: the image crate's decoder would hold its own copy (RGB, then widened), about
+/// twice the image at the peak. The header's size is checked by `size_ok` first.
+fn load_exr(path: &Path, mut file: std::io::BufReader<std::fs::File>, size_ok: impl FnOnce(u32, u32) -> Result<(), String>) -> Result<TexelImage, AssetError> {
+    use exr::prelude::{read, ReadChannels, ReadLayers};
+    use std::io::Seek;
+    let err = |m: String| AssetError::new(path, None, m);
+    let meta = exr::meta::MetaData::read_from_buffered(&mut file, false).map_err(|e| err(format!("not a readable image: {e}")))?;
+    let size = meta.headers.first().map(|h| h.layer_size).ok_or_else(|| err("not a readable image: an EXR with no layer".into()))?;
+    let (w, h) = (u32::try_from(size.0).unwrap_or(u32::MAX), u32::try_from(size.1).unwrap_or(u32::MAX));
+    size_ok(w, h).map_err(err)?;
+    file.rewind().map_err(|e| err(format!("cannot read texture: {e}")))?;
+    let width = w as usize;
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .rgba_channels(
+            |size, _| vec![0f32; size.0 * size.1 * 4],
+            move |texels: &mut Vec<f32>, at: exr::prelude::Vec2<usize>, (r, g, b, a): (f32, f32, f32, f32)| {
+                let i = (at.1 * width + at.0) * 4;
+                texels[i..i + 4].copy_from_slice(&[r, g, b, a]);
+            },
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .non_parallel()
+        .from_buffered(file)
+        .map_err(|e| err(format!("cannot decode texture: {e}")))?;
+    let layer = image.layer_data;
+    if layer.size != size {
+        return Err(err(format!("cannot decode texture: its first RGBA layer is {}x{}, not the header's {w}x{h}", layer.size.0, layer.size.1)));
+    }
+    Ok(TexelImage { width: w, height: h, texels: Texels::Rgba32F(layer.channel_data.pixels) })
 }
 
 /// Decodes `path` (a `what`), with its header's size checked by `size_ok` before anything is
@@ -83,9 +129,22 @@ pub(crate) fn decode(
     max_side: u32,
     max_alloc: u64,
 ) -> Result<DynamicImage, AssetError> {
+    let file = root.open(path).map_err(|e| AssetError::new(path, None, format!("cannot read {what}: {e}")))?;
+    decode_opened(path, std::io::BufReader::new(file), what, hint, size_ok, max_side, max_alloc)
+}
+
+/// As [`decode`], from a file already opened through the policy.
+fn decode_opened(
+    path: &Path,
+    file: std::io::BufReader<std::fs::File>,
+    what: &str,
+    hint: &str,
+    size_ok: impl FnOnce(u32, u32) -> Result<(), String>,
+    max_side: u32,
+    max_alloc: u64,
+) -> Result<DynamicImage, AssetError> {
     let err = |m: String| AssetError::new(path, None, m);
-    let file = root.open(path).map_err(|e| err(format!("cannot read {what}: {e}")))?;
-    let mut reader = ImageReader::new(std::io::BufReader::new(file));
+    let mut reader = ImageReader::new(file);
     // The format is told by the content, as a renamed file deserves; the name is the fallback.
     if let Ok(f) = image::ImageFormat::from_path(path) {
         reader.set_format(f);

@@ -8,6 +8,7 @@ pub mod cubemap;
 pub mod dense_torus;
 pub mod environment;
 mod face_bytes;
+mod map_convention;
 mod material;
 pub mod material_maps;
 mod mesh;

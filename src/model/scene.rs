@@ -240,6 +240,7 @@ impl Scene {
                 if let Some(b) = m.bump_map.take() {
                     promote_bump(m, b, max, &mut cache, root);
                 }
+                super::map_convention::warn_if_green_disagrees(m);
                 if let Some(d) = &mut m.displacement {
                     if let Err(e) = d.texture.source.decode(max, &mut cache, root) {
                         log::warn!("{e}; the displacement map of material `{}` is ignored", m.name);
