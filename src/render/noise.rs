@@ -295,7 +295,8 @@ pub fn noise_image_on_gpu(ctx: &Context, noise: &Noise, size: [u32; 3], origin: 
     // A 2D image is filled band by band, as noise textures are; a 3D one in one pass.
     let bands: Vec<std::ops::Range<u32>> = match kind {
         ImageKind::D2 => row_bands(size[0], size[1]).collect(),
-        _ => vec![0..size[1]],
+        // One band, the whole image (a 3D pass ignores its rows).
+        _ => std::iter::once(0..size[1]).collect(),
     };
     let passes = bands.into_iter().map(|rows| NoiseImagePass::band(device, pipeline.clone(), image.clone(), noise, origin, scale, rows)).collect::<Result<Vec<_>>>()?;
     let readback = Readback::layer(device, &image, 0, 0, 4)?;
