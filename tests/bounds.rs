@@ -276,52 +276,36 @@ fn peak_memory_stays_near_the_output() {
         assert_eq!(code, Some(0), "{args:?}: {err}");
         bytes as f64
     };
+    // The big run's peak above the tiny run's, over the output's bytes, at most `limit`.
+    let within = |what: &str, (base, big): (f64, f64), output: f64, limit: f64| {
+        let ratio = (big - base) / output;
+        eprintln!("{what}: peak {:.0} MB, {:.0} MB above the tiny run: {ratio:.2}× the output", big / 1e6, (big - base) / 1e6);
+        assert!(ratio < limit, "{what} peaks at {ratio:.2}× its output");
+    };
     let cube = |n: u32| peak(&["cubemap", "eq.png", "--size", &n.to_string(), "-o", &format!("c{n}.png")]);
-    let (base, big) = (cube(16), cube(2048));
-    let ratio = (big - base) / (48.0 * 2048.0 * 2048.0);
-    eprintln!("cubemap 2048²: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the cross", big / 1e6, (big - base) / 1e6);
-    assert!(ratio < 2.3, "cubemap peaks at {ratio:.2}× its output");
+    within("cubemap 2048² from an equirect", (cube(16), cube(2048)), 48.0 * 2048.0 * 2048.0, 2.3);
     let bake = |n: u32| peak(&["bake-normals", "sphere_smooth.obj", "textured_sphere_smooth.obj", "--allow-overlap", "--size", &n.to_string(), "-o", &format!("n{n}.png")]);
-    let (base, big) = (bake(16), bake(4096));
-    let ratio = (big - base) / (3.0 * 4096.0 * 4096.0);
-    eprintln!("bake-normals 4096²: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the map", big / 1e6, (big - base) / 1e6);
-    assert!(ratio < 1.5, "bake-normals peaks at {ratio:.2}× its output");
+    within("bake-normals 4096²", (bake(16), bake(4096)), 3.0 * 4096.0 * 4096.0, 1.5);
     let noise = |n: u32, out: &str, gpu: bool| {
         let size = format!("{n}x{n}");
         let mut args = vec!["noise", "--dims", "2", "--size", &size, "--period", "16", "--octaves", "2", "--interp", "quintic", "-o", out];
         args.extend(gpu.then_some("--gpu"));
         peak(&args)
     };
-    let (base, big) = (noise(16, "g16.png", false), noise(4096, "g.png", false));
-    let ratio = (big - base) / (4096.0 * 4096.0);
-    eprintln!("noise 4096² PNG: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the image", big / 1e6, (big - base) / 1e6);
-    assert!(ratio < 2.0, "noise peaks at {ratio:.2}× its output");
+    within("noise 4096² PNG", (noise(16, "g16.png", false), noise(4096, "g.png", false)), 4096.0 * 4096.0, 2.0);
     // EXR (grey in RGB f32, 12 bytes a sample) is written as its encoder asks: one band held.
-    let (base, big) = (noise(16, "g16.exr", false), noise(4096, "g.exr", false));
-    let ratio = (big - base) / (12.0 * 4096.0 * 4096.0);
-    eprintln!("noise 4096² EXR: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the image", big / 1e6, (big - base) / 1e6);
-    assert!(ratio < 0.5, "noise EXR peaks at {ratio:.2}× its output");
+    within("noise 4096² EXR", (noise(16, "g16.exr", false), noise(4096, "g.exr", false)), 12.0 * 4096.0 * 4096.0, 0.5);
     // --gpu streams bands through one band-sized buffer.
-    let (base, big) = (noise(16, "g16.f32", true), noise(4096, "g.f32", true));
-    let ratio = (big - base) / (4.0 * 4096.0 * 4096.0);
-    eprintln!("noise --gpu 4096² f32: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the output", big / 1e6, (big - base) / 1e6);
-    assert!(ratio < 1.0, "noise --gpu peaks at {ratio:.2}× its output");
+    within("noise --gpu 4096² f32", (noise(16, "g16.f32", true), noise(4096, "g.f32", true)), 4.0 * 4096.0 * 4096.0, 1.0);
     // A cube from faces (here the test pattern) is held as its upload bytes, not in f32.
-    let (base, big) = (peak(&["cubemap", "test-pattern:16", "-o", "t16.png"]), peak(&["cubemap", "test-pattern:2048", "-o", "t.png"]));
-    let ratio = (big - base) / (48.0 * 2048.0 * 2048.0);
-    eprintln!("cubemap test-pattern:2048: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the cross", big / 1e6, (big - base) / 1e6);
-    assert!(ratio < 2.0, "cubemap from faces peaks at {ratio:.2}× its output");
+    let pattern = (peak(&["cubemap", "test-pattern:16", "-o", "t16.png"]), peak(&["cubemap", "test-pattern:2048", "-o", "t.png"]));
+    within("cubemap test-pattern:2048", pattern, 48.0 * 2048.0 * 2048.0, 2.0);
     // An HDR cross (RGBA f32, 12 cells × 16 bytes a face texel) is written from the half floats read back.
     let o = common::ashlar(d.path(), &["noise", "--dims", "2", "--size", "64x32", "--period", "4", "--octaves", "2", "--interp", "quintic", "-o", "hdr.exr"]);
     assert!(o.status.success());
     let hdr = |n: u32| peak(&["cubemap", "hdr.exr", "--size", &n.to_string(), "-o", &format!("h{n}.exr")]);
-    let (base, big) = (hdr(16), hdr(2048));
-    let ratio = (big - base) / (192.0 * 2048.0 * 2048.0);
-    eprintln!("cubemap 2048² HDR cross: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the cross", big / 1e6, (big - base) / 1e6);
-    assert!(ratio < 1.0, "the HDR cross peaks at {ratio:.2}× its output");
+    within("cubemap 2048² HDR cross out", (hdr(16), hdr(2048)), 192.0 * 2048.0 * 2048.0, 1.0);
     // That cross read back in: an EXR is decoded straight into the f32 texels kept.
-    let (base, big) = (peak(&["cubemap", "h16.exr", "-o", "x16.exr"]), peak(&["cubemap", "h2048.exr", "-o", "x2048.exr"]));
-    let ratio = (big - base) / (192.0 * 2048.0 * 2048.0);
-    eprintln!("cubemap from a 2048² HDR cross: peak {:.0} MB, {:.0} MB above the 16² run: {ratio:.2}× the cross", big / 1e6, (big - base) / 1e6);
-    assert!(ratio < 1.5, "an HDR cross in peaks at {ratio:.2}× its output");
+    let cross_in = (peak(&["cubemap", "h16.exr", "-o", "x16.exr"]), peak(&["cubemap", "h2048.exr", "-o", "x2048.exr"]));
+    within("cubemap from a 2048² HDR cross", cross_in, 192.0 * 2048.0 * 2048.0, 1.5);
 }
