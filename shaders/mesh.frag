@@ -13,14 +13,15 @@
 #include "material.glsl"
 #include "blinn_phong.glsl"
 #include "units.glsl"
+// Defaults first: every `#if` below may read them.
 #ifndef SOLID
 #define SOLID 0
 #endif
-#if SOLID || TERRAIN
-layout(location = 6) in vec3 v_object;
-#endif
 #ifndef TERRAIN
 #define TERRAIN 0
+#endif
+#if SOLID || TERRAIN
+layout(location = 6) in vec3 v_object;
 #endif
 #if TERRAIN
 #include "terrain.glsl"
