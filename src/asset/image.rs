@@ -92,6 +92,11 @@ fn load_exr(path: &Path, mut file: std::io::BufReader<std::fs::File>, size_ok: i
     let size = meta.headers.first().map(|h| h.layer_size).ok_or_else(|| err("not a readable image: an EXR with no layer".into()))?;
     let (w, h) = (u32::try_from(size.0).unwrap_or(u32::MAX), u32::try_from(size.1).unwrap_or(u32::MAX));
     size_ok(w, h).map_err(err)?;
+    // The reader allocates for the first layer with RGBA channels, which need not be the first
+    // layer: a file whose other layers differ in size is refused before anything is allocated.
+    if let Some(other) = meta.headers.iter().find(|l| l.layer_size != size) {
+        return Err(err(format!("not a readable image: its layers differ in size ({}x{} and {}x{}); one size for all is read", size.0, size.1, other.layer_size.0, other.layer_size.1)));
+    }
     file.rewind().map_err(|e| err(format!("cannot read texture: {e}")))?;
     let width = w as usize;
     let image = read()
