@@ -1,117 +1,28 @@
 //! Shader build step.
 //!
 //! Every shader in `shaders/` is compiled to SPIR-V twice, by naga (GLSL front end, SPIR-V back
-//! end) and by glslang (built from source by the `glslang` crate), and both sets are embedded in
-//! the library. Naga's reflection of each module (descriptor bindings, push-constant block, vertex
+//! end) and by glslang (built from source by the `glslang` crate), and both sets are written to
+//! `OUT_DIR/spirv/` and embedded in the library with `include_bytes!`. Naga's reflection of each module (descriptor bindings, push-constant block, vertex
 //! inputs) is embedded next to the words; the runtime builds its descriptor-set and pipeline
 //! layouts from it, so the two sides cannot disagree.
 //!
 //! Naga's GLSL front end has no `#include`, no combined samplers, no specialization constants and
 //! no tessellation or geometry stages. Hence:
 //! - `#include "x.glsl"` is expanded here, with a line map so that errors name the right file;
-//! - permutations are `#define` sets (see [`variants`]);
+//! - permutations are `#define` sets, from the one table in `shaders/permutations.rs` that the
+//!   library reads too; the descriptor bindings reach GLSL as `#define`s from the same file;
 //! - stages naga cannot read are listed in [`GLSLANG_ONLY`] with the reason. Their reflection is
 //!   read from glslang's SPIR-V instead (`shaders/reflect_spirv.rs`, with `rspirv`), in the same
 //!   form; that reader is also run on every other shader and checked against naga's.
 
 #[path = "shaders/reflect_spirv.rs"]
 mod reflect_spirv;
+#[path = "shaders/permutations.rs"]
+mod permutations;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-
-/// Shader permutations: (file, variant name, defines). A file not listed here gets one variant,
-/// `default`, with no defines.
-type Variant = (&'static str, String, Vec<(&'static str, String)>);
-
-/// The vertex shader's streams: `plain` positions and normals; `uv` adds texture coordinates;
-/// `uv_seed` / `uv_mikk` the tangent frames; `uv_base` passes the undisplaced position on for
-/// derivative bumps; `uv_disp` displaces along a welded direction by a height texture.
-const MESH_VERT: &[(&str, &str, &str, &str)] = &[
-    ("plain", "0", "0", "0"),
-    ("uv", "1", "0", "0"),
-    ("uv_seed", "1", "1", "0"),
-    ("uv_mikk", "1", "2", "0"),
-    ("uv_base", "1", "0", "1"),
-    ("uv_disp", "1", "0", "2"),
-];
-
-/// Solid-texture permutations of mesh.frag (with `units0`, no normal perturbation, opaque):
-/// procedural, and stored in a 3D image; mesh.vert's `solid` variant feeds both.
-const MESH_FRAG_SOLID: &[(&str, &str)] = &[("_solid", "1"), ("_solid3d", "2")];
-
-/// The fragment shader's normal perturbations: (suffix, NORMAL_MAP): none, the seed's frame,
-/// MikkTSpace's, derivative bumps, parallax occlusion, and the height field's normal over a
-/// displaced surface.
-const MESH_FRAG_NORMALS: &[(&str, &str)] = &[("", "0"), ("_nseed", "1"), ("_nmikk", "2"), ("_bump", "3"), ("_pom", "4"), ("_disp", "5")];
-
-/// Every permutation: mesh.frag is the product of unit count (0..=8), environment lookup,
-/// normal perturbation and alpha test, named `units{N}[_env][_nseed|_nmikk|_bump|_pom|_disp][_cutout]`,
-/// plus the solid-texture variants `units0[_env]_solid[3d]`.
-fn variants() -> Vec<Variant> {
-    let mut v: Vec<Variant> = MESH_VERT
-        .iter()
-        .map(|&(name, uv, tangents, displace)| {
-            ("mesh.vert", name.to_string(), vec![("HAS_UV", uv.to_string()), ("TANGENTS", tangents.to_string()), ("DISPLACE", displace.to_string())])
-        })
-        .collect();
-    v.push(("mesh.vert", "solid".into(), vec![("HAS_UV", "0".into()), ("TANGENTS", "0".into()), ("DISPLACE", "0".into()), ("SOLID", "1".into())]));
-    for (suffix, solid) in MESH_FRAG_SOLID {
-        for env in [false, true] {
-            let name = format!("units0{}{suffix}", if env { "_env" } else { "" });
-            let defines = vec![("UNITS", "0".into()), ("ENV", (env as u32).to_string()), ("NORMAL_MAP", "0".into()), ("ALPHA_TEST", "0".into()), ("SOLID", solid.to_string())];
-            v.push(("mesh.frag", name, defines));
-        }
-    }
-    // Terrains: field normals only, a ramp, or layers; with or without a detail texture; with
-    // or without the environment. Named `units0[_env]_terrain_{plain,ramp,layers}[_detail]`.
-    for (kind, terrain) in [("plain", "1"), ("ramp", "2"), ("layers", "3")] {
-        for env in [false, true] {
-            for detail in [false, true] {
-                let name = format!("units0{}_terrain_{kind}{}", if env { "_env" } else { "" }, if detail { "_detail" } else { "" });
-                let defines = vec![
-                    ("UNITS", "0".into()),
-                    ("ENV", (env as u32).to_string()),
-                    ("NORMAL_MAP", "0".into()),
-                    ("ALPHA_TEST", "0".into()),
-                    ("TERRAIN", terrain.into()),
-                    ("DETAIL", (detail as u32).to_string()),
-                ];
-                v.push(("mesh.frag", name, defines));
-            }
-        }
-    }
-    // Adaptive tessellation's last stage: displacement maps, and terrains (which also pass the
-    // object-space position on to mesh.frag's terrain variants).
-    for (name, terrain) in [("default", "0"), ("terrain", "1")] {
-        v.push(("tessellate.tese", name.into(), vec![("TERRAIN", terrain.into())]));
-    }
-    for (name, rgba8) in [("r8", "0"), ("rgba8", "1")] {
-        v.push(("solid_bake.comp", name.into(), vec![("FORMAT_RGBA8", rgba8.into())]));
-    }
-    for (normal_suffix, normal) in MESH_FRAG_NORMALS {
-        for env in [false, true] {
-            for cutout in [false, true] {
-                for units in 0..=8 {
-                    let name = format!(
-                        "units{units}{}{normal_suffix}{}",
-                        if env { "_env" } else { "" },
-                        if cutout { "_cutout" } else { "" }
-                    );
-                    let defines = vec![
-                        ("UNITS", units.to_string()),
-                        ("ENV", (env as u32).to_string()),
-                        ("NORMAL_MAP", normal.to_string()),
-                        ("ALPHA_TEST", (cutout as u32).to_string()),
-                    ];
-                    v.push(("mesh.frag", name, defines));
-                }
-            }
-        }
-    }
-    v
-}
 
 /// Files compiled by glslang alone, with the reason. Naga's GLSL front end reads vertex, fragment
 /// and compute shaders only; a tessellation or geometry shader missing from this list fails the
@@ -124,28 +35,30 @@ const GLSLANG_ONLY: &[(&str, &str)] = &[
 fn main() {
     let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
     let shader_dir = root.join("shaders");
+    let out = PathBuf::from(std::env::var("OUT_DIR").unwrap());
+    let spirv_dir = out.join("spirv");
+    std::fs::create_dir_all(&spirv_dir).expect("create OUT_DIR/spirv");
     println!("cargo:rerun-if-changed=shaders");
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-changed=shaders/reflect_spirv.rs");
+    println!("cargo:rerun-if-changed=shaders/permutations.rs");
 
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&shader_dir)
-        .expect("read shaders/")
-        .map(|e| e.expect("read shaders/ entry").path())
-        .filter(|p| stage_of(p).is_some())
-        .collect();
-    files.sort();
-
-    let mut generated = String::from("// Generated by build.rs from shaders/. Do not edit.\n");
-    generated.push_str("pub static SHADERS: &[EmbeddedShader] = &[\n");
+    let table = permutations::Shader::all();
     let mut failures = Vec::new();
-    for path in &files {
-        let file = path.file_name().unwrap().to_string_lossy().into_owned();
-        println!("cargo:rerun-if-changed={}", path.display());
-        for (variant, defines) in variants_of(&file) {
-            match compile(&root, path, &file, &variant, &defines) {
-                Ok(entry) => generated.push_str(&entry),
-                Err(e) => failures.push(e),
-            }
+    check_files(&shader_dir, &table, &mut failures);
+    let bindings = permutations::binding::defines();
+    let mut generated = String::from("// Generated by build.rs from shaders/ and shaders/permutations.rs. Do not edit.\n");
+    writeln!(generated, "pub static SHADERS: [EmbeddedShader; Shader::COUNT] = [").unwrap();
+    for (i, key) in table.iter().enumerate() {
+        assert_eq!(key.index(), i, "permutations.rs: {key:?} is at {i} in all() but index() says {}", key.index());
+        let file = key.file();
+        let path = shader_dir.join(file);
+        let variant = key.variant();
+        let mut defines: Vec<(String, String)> = bindings.clone();
+        defines.extend(key.defines().into_iter().map(|(k, v)| (k.to_string(), v)));
+        match compile(&root, &path, file, &variant, &defines) {
+            Ok(c) => generated.push_str(&c.entry(&spirv_dir, file, &variant)),
+            Err(e) => failures.push(e),
         }
     }
     generated.push_str("];\n");
@@ -159,8 +72,24 @@ fn main() {
         eprintln!("{}", failures.join("\n"));
         panic!("{} shader(s) failed to compile; see the messages above", failures.len());
     }
-    let out = PathBuf::from(std::env::var("OUT_DIR").unwrap()).join("shaders.rs");
-    std::fs::write(out, generated).expect("write shaders.rs");
+    std::fs::write(out.join("shaders.rs"), generated).expect("write shaders.rs");
+}
+
+/// Every stage file in `shaders/` is in the table, and every file the table names exists.
+fn check_files(shader_dir: &Path, table: &[permutations::Shader], failures: &mut Vec<String>) {
+    let on_disk: std::collections::BTreeSet<String> = std::fs::read_dir(shader_dir)
+        .expect("read shaders/")
+        .map(|e| e.expect("read shaders/ entry").path())
+        .filter(|p| stage_of(p).is_some())
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    let listed: std::collections::BTreeSet<String> = table.iter().map(|k| k.file().to_string()).collect();
+    for f in on_disk.difference(&listed) {
+        failures.push(format!("shaders/{f}: not in shaders/permutations.rs; add it to the Shader table"));
+    }
+    for f in listed.difference(&on_disk) {
+        failures.push(format!("shaders/permutations.rs names shaders/{f}, which does not exist"));
+    }
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -183,19 +112,6 @@ fn stage_of(path: &Path) -> Option<Stage> {
         "geom" => Stage::Geometry,
         _ => return None,
     })
-}
-
-fn variants_of(file: &str) -> Vec<(String, Vec<(String, String)>)> {
-    let listed: Vec<_> = variants()
-        .into_iter()
-        .filter(|(f, _, _)| *f == file)
-        .map(|(_, name, defs)| (name, defs.into_iter().map(|(k, v)| (k.to_string(), v)).collect()))
-        .collect();
-    if listed.is_empty() {
-        vec![("default".to_string(), Vec::new())]
-    } else {
-        listed
-    }
 }
 
 /// Source with `#include`s expanded; `lines[i]` is the (file, 1-based line) of output line i+1.
@@ -247,8 +163,8 @@ fn compile(
     file: &str,
     variant: &str,
     defines: &[(String, String)],
-) -> Result<String, String> {
-    let stage = stage_of(path).unwrap();
+) -> Result<Compiled, String> {
+    let stage = stage_of(path).ok_or_else(|| format!("shaders/{file}: not a shader stage's extension"))?;
     let mut src = Expanded { text: String::new(), lines: Vec::new() };
     expand(path, &mut src, 0)?;
 
@@ -274,7 +190,7 @@ fn compile(
         .map_err(|e| format!("{}: reflecting glslang's SPIR-V: {e}", src.locate(root, 1)))?;
     let Some((naga_words, reflection)) = naga else {
         let reason = glslang_only.map(|(_, why)| *why);
-        return Ok(entry(file, variant, stage, &glslang_words, None, reason, from_spirv.literal()));
+        return Ok(Compiled { stage, glslang: glslang_words, naga: None, glslang_only: reason, reflection: from_spirv.literal() });
     };
     let disagree = from_spirv.disagreements(&reflection);
     if !disagree.is_empty() {
@@ -283,43 +199,53 @@ fn compile(
             disagree.join("\n  ")
         ));
     }
-    Ok(entry(file, variant, stage, &glslang_words, Some(&naga_words), None, reflection.literal()))
+    Ok(Compiled { stage, glslang: glslang_words, naga: Some(naga_words), glslang_only: None, reflection: reflection.literal() })
 }
 
-fn entry(
-    file: &str,
-    variant: &str,
+/// One variant's two builds and its reflection.
+struct Compiled {
     stage: Stage,
-    glslang: &[u32],
-    naga: Option<&[u32]>,
-    glslang_only: Option<&str>,
+    glslang: Vec<u32>,
+    naga: Option<Vec<u32>>,
+    glslang_only: Option<&'static str>,
+    /// A Rust literal of the reflection.
     reflection: String,
-) -> String {
-    let stage = match stage {
-        Stage::Vertex => "Vertex",
-        Stage::Fragment => "Fragment",
-        Stage::Compute => "Compute",
-        Stage::TessControl => "TessControl",
-        Stage::TessEval => "TessEval",
-        Stage::Geometry => "Geometry",
-    };
-    let words = |w: &[u32]| {
-        let mut s = String::from("&[");
-        for (i, x) in w.iter().enumerate() {
-            if i % 8 == 0 {
-                s.push_str("\n        ");
-            }
-            write!(s, "{x:#010x}, ").unwrap();
-        }
-        s.push_str("\n    ]");
-        s
-    };
-    format!(
-        "EmbeddedShader {{\n    file: {file:?},\n    variant: {variant:?},\n    stage: ShaderStage::{stage},\n    \
-         glslang: {},\n    naga: {},\n    glslang_only: {glslang_only:?},\n    reflection: {reflection},\n}},\n",
-        words(glslang),
-        naga.map(|w| format!("Some({})", words(w))).unwrap_or_else(|| "None".into()),
-    )
+}
+
+impl Compiled {
+    /// Writes the SPIR-V to `dir` and returns the table entry that embeds it.
+    fn entry(&self, dir: &Path, file: &str, variant: &str) -> String {
+        let stage = match self.stage {
+            Stage::Vertex => "Vertex",
+            Stage::Fragment => "Fragment",
+            Stage::Compute => "Compute",
+            Stage::TessControl => "TessControl",
+            Stage::TessEval => "TessEval",
+            Stage::Geometry => "Geometry",
+        };
+        let embed = |words: &[u32], compiler: &str| {
+            let name = format!("{file}.{variant}.{compiler}.spv");
+            let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
+            write_if_changed(&dir.join(&name), &bytes);
+            format!("&Spirv(*include_bytes!(concat!(env!(\"OUT_DIR\"), \"/spirv/{name}\")))")
+        };
+        let glslang_only = self.glslang_only;
+        format!(
+            "EmbeddedShader {{\n    file: {file:?},\n    variant: {variant:?},\n    stage: ShaderStage::{stage},\n    \
+             glslang: {},\n    naga: {},\n    glslang_only: {glslang_only:?},\n    reflection: {},\n}},\n",
+            embed(&self.glslang, "glslang"),
+            self.naga.as_ref().map(|w| format!("Some({})", embed(w, "naga"))).unwrap_or_else(|| "None".into()),
+            self.reflection,
+        )
+    }
+}
+
+/// Writes `bytes` unless the file already holds them, so an unchanged shader keeps its mtime.
+fn write_if_changed(path: &Path, bytes: &[u8]) {
+    if std::fs::read(path).is_ok_and(|old| old == bytes) {
+        return;
+    }
+    std::fs::write(path, bytes).unwrap_or_else(|e| panic!("write {}: {e}", path.display()));
 }
 
 fn compile_glslang(

@@ -1,8 +1,8 @@
 // The environment cube map: set 2, shared by the skybox and every mesh permutation that
 // looks it up (ENV = 1). Mirrors `render::uniforms::EnvironmentUniforms`.
-layout(set = 2, binding = 0) uniform textureCube env_map;
-layout(set = 2, binding = 1) uniform sampler env_sampler;
-layout(set = 2, binding = 2) uniform Environment {
+layout(set = SET_ENV, binding = B_ENV_MAP) uniform textureCube env_map;
+layout(set = SET_ENV, binding = B_ENV_SAMP) uniform sampler env_sampler;
+layout(set = SET_ENV, binding = B_ENV) uniform Environment {
     vec4 sh[9];      // irradiance / pi as SH coefficients (sh_irradiance.comp); zero if not made
     mat4 rotation;   // world direction to map direction: the inverse of rotate_y
     vec4 params;     // x: exposure scale (2^stops), y: unused, z: 1 = sh made
@@ -10,14 +10,14 @@ layout(set = 2, binding = 2) uniform Environment {
 // The prefiltered glossy lobes, one cube per distinct Ns (render::ibl::GlossyLobes); the
 // environment itself in slots no material reads. Separate bindings, not an array: an index
 // that is not a constant would need shaderSampledImageArrayDynamicIndexing.
-layout(set = 2, binding = 3) uniform textureCube env_glossy0;
-layout(set = 2, binding = 4) uniform textureCube env_glossy1;
-layout(set = 2, binding = 5) uniform textureCube env_glossy2;
-layout(set = 2, binding = 6) uniform textureCube env_glossy3;
-layout(set = 2, binding = 7) uniform textureCube env_glossy4;
-layout(set = 2, binding = 8) uniform textureCube env_glossy5;
-layout(set = 2, binding = 9) uniform textureCube env_glossy6;
-layout(set = 2, binding = 10) uniform textureCube env_glossy7;
+layout(set = SET_ENV, binding = B_ENV_GLOSSY0) uniform textureCube env_glossy0;
+layout(set = SET_ENV, binding = B_ENV_GLOSSY1) uniform textureCube env_glossy1;
+layout(set = SET_ENV, binding = B_ENV_GLOSSY2) uniform textureCube env_glossy2;
+layout(set = SET_ENV, binding = B_ENV_GLOSSY3) uniform textureCube env_glossy3;
+layout(set = SET_ENV, binding = B_ENV_GLOSSY4) uniform textureCube env_glossy4;
+layout(set = SET_ENV, binding = B_ENV_GLOSSY5) uniform textureCube env_glossy5;
+layout(set = SET_ENV, binding = B_ENV_GLOSSY6) uniform textureCube env_glossy6;
+layout(set = SET_ENV, binding = B_ENV_GLOSSY7) uniform textureCube env_glossy7;
 
 vec3 env_direction(vec3 world) {
     return mat3(env.rotation) * world;

@@ -7,7 +7,7 @@ struct Light {
     vec4 color;     // rgb: radiance scale
 };
 
-layout(set = 0, binding = 0) uniform Frame {
+layout(set = SET_FRAME, binding = B_FRAME) uniform Frame {
     mat4 view_proj;
     vec4 eye;        // xyz: camera position, world space
     vec4 ambient;    // rgb: ambient light, multiplied by the material's Ka

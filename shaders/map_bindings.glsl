@@ -1,4 +1,4 @@
-// The normal map's bindings in the material set (17 and 18): a normal map, or the heights a
+// The normal map's bindings in the material set (B_NORMAL_TEX and B_NORMAL_SAMP): a normal map, or the heights a
 // bump map, parallax occlusion or displacement reads. One declaration for every stage.
-layout(set = 1, binding = 17) uniform texture2D normal_tex;
-layout(set = 1, binding = 18) uniform sampler normal_samp;
+layout(set = SET_MATERIAL, binding = B_NORMAL_TEX) uniform texture2D normal_tex;
+layout(set = SET_MATERIAL, binding = B_NORMAL_SAMP) uniform sampler normal_samp;

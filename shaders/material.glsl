@@ -1,15 +1,14 @@
 // Material: set 1. Binding 0 is this block (mirrors `render::uniforms::MaterialUniforms`);
-// texture unit i uses binding 1 + 2i (texture2D) and 2 + 2i (sampler), declared in units.glsl.
-#define MAX_UNITS 8
+// texture unit i uses B_UNITi_TEX and B_UNITi_SAMP (shaders/permutations.rs), declared in units.glsl.
 
-layout(set = 1, binding = 0) uniform Material {
+layout(set = SET_MATERIAL, binding = B_MATERIAL) uniform Material {
     vec4 ambient;           // rgb: Ka
     vec4 diffuse;           // rgb: Kd, a: d (dissolve)
     vec4 specular;          // rgb: Ks, a: Ns (shininess)
     vec4 uv[MAX_UNITS];     // per unit: xy scale, zw offset (MTL -s / -o)
     uvec4 combine[2];       // per unit: 0 modulate, 1 decal, 2 add
     uvec4 flags;            // x: 1 = unlit (colour = Kd, then the units); y: 1 = blended (alpha
-                            // is opacity; otherwise 1, coverage)
+                            // is opacity; otherwise 1, coverage); z: the texture units sampled
     uvec4 env_mode;         // x: 0 none, 1 reflect, 2 refract, 3 fresnel, 4 position; y: 1 = glossy;
                             // z: 1 = irradiance lights the diffuse term; w: the glossy lobe's slot
     vec4 env_params;        // x: ior, y: mix (1 = environment only, 0 = Blinn-Phong only)

@@ -1,4 +1,4 @@
-// The normal map (set 1, bindings 17 and 18): the shading normal from the map's texel and the
+// The normal map (set 1, B_NORMAL_TEX and B_NORMAL_SAMP): the shading normal from the map's texel and the
 // interpolated frame. NORMAL_MAP 1 is the seed's frame: T, B and N normalised after
 // interpolation and N' = (2r-1) T + (2g-1) B + (2b-1) N. NORMAL_MAP 2 is MikkTSpace's: the
 // bitangent is sign * cross(N, T) per pixel from the unnormalised interpolants, as bakers

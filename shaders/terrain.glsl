@@ -1,21 +1,21 @@
-// A height-map terrain's shading (mesh.frag's TERRAIN variants; `render::terrain` documents the
+// A height-map terrain's shading (terrain.frag's variants; `render::terrain` documents the
 // textures). Everything is looked up at the fragment's object-space (x, z), so a coarse
 // level-of-detail patch is lit and coloured exactly like the full grid beneath it.
 // TERRAIN: 1 field normals and Kd, 2 a ramp by normalised height, 3 up to four layers blended
 // by height and slope. DETAIL 1 multiplies by 2 x a tiled detail texture.
 
-layout(set = 1, binding = 22) uniform texture2D terrain_field_tex;
-layout(set = 1, binding = 23) uniform sampler terrain_field_samp;
+layout(set = SET_MATERIAL, binding = B_TERRAIN_FIELD_TEX) uniform texture2D terrain_field_tex;
+layout(set = SET_MATERIAL, binding = B_TERRAIN_FIELD_SAMP) uniform sampler terrain_field_samp;
 #if TERRAIN == 2
-layout(set = 1, binding = 24) uniform texture2D terrain_ramp_tex;
-layout(set = 1, binding = 25) uniform sampler terrain_ramp_samp;
+layout(set = SET_MATERIAL, binding = B_TERRAIN_COLOR_TEX) uniform texture2D terrain_ramp_tex;
+layout(set = SET_MATERIAL, binding = B_TERRAIN_COLOR_SAMP) uniform sampler terrain_ramp_samp;
 #elif TERRAIN == 3
-layout(set = 1, binding = 24) uniform texture2DArray terrain_layers_tex;
-layout(set = 1, binding = 25) uniform sampler terrain_layers_samp;
+layout(set = SET_MATERIAL, binding = B_TERRAIN_COLOR_TEX) uniform texture2DArray terrain_layers_tex;
+layout(set = SET_MATERIAL, binding = B_TERRAIN_COLOR_SAMP) uniform sampler terrain_layers_samp;
 #endif
 #if DETAIL
-layout(set = 1, binding = 26) uniform texture2D terrain_detail_tex;
-layout(set = 1, binding = 27) uniform sampler terrain_detail_samp;
+layout(set = SET_MATERIAL, binding = B_TERRAIN_DETAIL_TEX) uniform texture2D terrain_detail_tex;
+layout(set = SET_MATERIAL, binding = B_TERRAIN_DETAIL_SAMP) uniform sampler terrain_detail_samp;
 #endif
 
 // The terrain's texture coordinate at object-space p: texel centres are grid points, so the

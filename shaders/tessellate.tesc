@@ -27,7 +27,7 @@ layout(location = 4) out vec3 e_disp_dir[];
 // stage: bit k is the edge from corner k to corner k + 1.
 layout(location = 6) patch out uint e_seams;
 
-layout(set = 1, binding = 19) readonly buffer Seams {
+layout(set = SET_MATERIAL, binding = B_SEAMS) readonly buffer Seams {
     uint seams[];
 } seam_flags;
 

@@ -13,7 +13,7 @@
 
 layout(triangles, fractional_odd_spacing, ccw) in;
 
-// The height field, in the normal map's bindings (17, 18): the declaration mesh.frag's
+// The height field, in the normal map's bindings (B_NORMAL_TEX, B_NORMAL_SAMP): the declaration mesh.frag's
 // normal_map.glsl uses, so both stages share one descriptor.
 #include "map_bindings.glsl"
 

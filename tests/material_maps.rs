@@ -132,7 +132,7 @@ fn map_d_cuts_out_hard_masks_and_the_hole_shows_what_is_behind() {
     let back = panel("back", -0.2, [1.0, 0.0, 0.0], 1.0);
     let (f, _, made) = renderer.render_reported(&panels(vec![front, back])).unwrap();
     eprintln!("{made:?}");
-    assert!(made[0].contains("units1+cutout") && made[0].contains("units0"), "{made:?}");
+    assert!(made[0].contains("units1-8+cutout") && made[0].contains("units0"), "{made:?}");
     let (left, right) = (px(&f, N / 2 - 10, N / 2), px(&f, N / 2 + 10, N / 2));
     assert!(left[0] > 0.99 && left[2] < 0.01, "the hole shows the red panel behind: {left:?}");
     assert!(right[2] > 0.99 && right[0] < 0.01, "the rest is the blue panel: {right:?}");

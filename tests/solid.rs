@@ -138,13 +138,13 @@ fn only_what_a_material_uses_is_made_and_reported_with_its_bytes() {
     // 64x64x1 R8, full chain: 4096 + 1024 + 256 + 64 + 16 + 4 + 1 bytes.
     assert!(report.iter().any(|l| l.contains("3D image 64x64x1 R8_UNORM, 7 levels, 5461 bytes")), "{report:?}");
     // Noise code is in the solid variant alone.
-    let has_noise = |variant: &str| {
-        let words = ashlar::render::embedded_spirv("mesh.frag", variant, ashlar::gpu::ShaderCompiler::Glslang).unwrap();
+    let has_noise = |file: &str, variant: &str| {
+        let words = ashlar::render::embedded_spirv(file, variant, ashlar::gpu::ShaderCompiler::Glslang).unwrap();
         let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
         bytes.windows(10).any(|w| w == b"noise_hash")
     };
-    assert!(has_noise("units0_solid"));
-    assert!(!has_noise("units0") && !has_noise("units0_solid3d") && !has_noise("units1_env"));
+    assert!(has_noise("solid.frag", "procedural") && has_noise("solid.frag", "procedural_env"));
+    assert!(!has_noise("mesh.frag", "units0") && !has_noise("solid.frag", "stored") && !has_noise("mesh.frag", "units_env"));
     common::finish(ctx);
 }
 

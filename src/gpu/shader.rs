@@ -148,13 +148,25 @@ impl Reflection {
     }
 }
 
+/// SPIR-V bytes embedded with `include_bytes!`, aligned so they can be read as words.
+#[repr(C, align(4))]
+pub struct Spirv<B: ?Sized = [u8]>(pub B);
+
+impl Spirv {
+    /// The words. build.rs writes whole little-endian words and the type aligns them, so the
+    /// cast cannot fail; were it ever to, the empty module is refused by Vulkan, not a panic.
+    pub fn words(&self) -> &[u32] {
+        bytemuck::try_cast_slice(&self.0).unwrap_or(&[])
+    }
+}
+
 pub struct EmbeddedShader {
     pub file: &'static str,
     pub variant: &'static str,
     pub stage: ShaderStage,
-    pub glslang: &'static [u32],
+    pub glslang: &'static Spirv,
     /// `None` for stages naga cannot compile (listed in build.rs's `GLSLANG_ONLY`).
-    pub naga: Option<&'static [u32]>,
+    pub naga: Option<&'static Spirv>,
     /// Why naga has no build (the `GLSLANG_ONLY` reason); `None` when it has one. The
     /// reflection of such a shader is read from glslang's SPIR-V.
     pub glslang_only: Option<&'static str>,
@@ -196,8 +208,8 @@ impl EmbeddedShader {
     /// glslang-only stage): the caller's cue to fall back to another technique or compiler.
     pub fn spirv(&self, compiler: ShaderCompiler) -> Option<&'static [u32]> {
         match compiler {
-            ShaderCompiler::Glslang => Some(self.glslang),
-            ShaderCompiler::Naga => self.naga,
+            ShaderCompiler::Glslang => Some(self.glslang.words()),
+            ShaderCompiler::Naga => self.naga.map(Spirv::words),
         }
     }
 

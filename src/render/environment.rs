@@ -15,7 +15,7 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use super::ibl::{stage_glossy, stage_irradiance, GlossyLobes, GlossyOptions, IblPipelines, MAX_GLOSSY_LOBES};
-use super::shaders;
+use super::shaders::{self, binding};
 use super::uniforms::EnvironmentUniforms;
 use crate::gpu::compute::ComputePipeline;
 use crate::gpu::descriptors::{write_image, write_sampler, write_uniform, DescriptorPool, PipelineLayout};
@@ -28,9 +28,9 @@ use crate::model::{Environment, EnvironmentImage, EnvironmentSource, FaceBytes};
 use crate::{Error, Result};
 
 /// The descriptor set of the environment (see `shaders/environment.glsl`).
-pub const ENV_SET: u32 = 2;
+pub const ENV_SET: u32 = binding::SET_ENV;
 /// The binding of glossy lobe 0; lobe i is at this plus i.
-const GLOSSY_BINDING: u32 = 3;
+const GLOSSY_BINDING: u32 = binding::ENV_GLOSSY;
 /// The cube format of HDR sources and of every converted equirectangular image.
 pub const HDR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 /// The cube format of 8-bit faces and crosses.
@@ -112,7 +112,7 @@ pub struct Converter {
 impl Converter {
     /// Compiles the conversion pipeline.
     pub fn new(ctx: &Context) -> Result<Self, GpuError> {
-        Ok(Self { pipeline: shaders::compute(ctx, "equirect_to_cube.comp", "ashlar equirect to cube")? })
+        Ok(Self { pipeline: shaders::compute(ctx, shaders::Shader::EquirectToCube, "ashlar equirect to cube")? })
     }
 }
 
@@ -313,7 +313,7 @@ impl GpuEnvironment {
         rotation: glam::DMat3,
         exposure_scale: f32,
     ) -> Result<Self> {
-        layout.expect_uniform(ENV_SET, 2, std::mem::size_of::<EnvironmentUniforms>())?;
+        layout.expect_uniform(ENV_SET, binding::ENV_UNIFORM, std::mem::size_of::<EnvironmentUniforms>())?;
         let pool = DescriptorPool::new(device, layout, &[(ENV_SET, 1)])?;
         let set = pool.allocate(layout, ENV_SET)?;
         let size = std::mem::size_of::<EnvironmentUniforms>() as u64;
@@ -342,9 +342,9 @@ impl GpuEnvironment {
         }
         let sampler = cube_sampler(samplers)?;
         let read = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
-        write_image(device, set, 0, vk::DescriptorType::SAMPLED_IMAGE, cube.texture.image.view(), read);
-        write_sampler(device, set, 1, sampler);
-        write_uniform(device, set, 2, &uniform, 0, size);
+        write_image(device, set, binding::ENV_MAP, vk::DescriptorType::SAMPLED_IMAGE, cube.texture.image.view(), read);
+        write_sampler(device, set, binding::ENV_MAP + 1, sampler);
+        write_uniform(device, set, binding::ENV_UNIFORM, &uniform, 0, size);
         // Every binding is written: slots no material reads hold the environment itself.
         for slot in 0..MAX_GLOSSY_LOBES {
             let texture = glossy.get(slot).map_or(&cube.texture, |g| &g.0);

@@ -24,7 +24,7 @@ pub struct HeightToNormal {
 impl HeightToNormal {
     /// Compiles it.
     pub fn new(ctx: &Context) -> Result<Self, GpuError> {
-        Ok(Self { pipeline: shaders::compute(ctx, "height_to_normal.comp", "ashlar height to normal")? })
+        Ok(Self { pipeline: shaders::compute(ctx, shaders::Shader::HeightToNormal, "ashlar height to normal")? })
     }
 }
 

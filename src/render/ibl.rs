@@ -19,8 +19,8 @@ use crate::gpu::{image_barrier as transition, Access, Context, Device, GpuError,
 use crate::gpu::{MipPath, Pass, SamplerCache, Staging, Texture, View};
 use crate::Result;
 
-/// The most distinct glossy lobes one environment prefilters (bindings 3 to 10 of set 2).
-pub const MAX_GLOSSY_LOBES: usize = 8;
+/// The most distinct glossy lobes one environment prefilters (set 2's `ENV_GLOSSY` bindings, `shaders/permutations.rs`).
+pub const MAX_GLOSSY_LOBES: usize = super::shaders::binding::GLOSSY_LOBES as usize;
 /// The SH pass reads the first level at most this wide.
 const SH_LEVEL_SIZE: u32 = 32;
 
@@ -119,8 +119,8 @@ impl IblPipelines {
     /// Compiles both.
     pub fn new(ctx: &Context) -> Result<Self, GpuError> {
         Ok(Self {
-            prefilter: shaders::compute(ctx, "prefilter_cube.comp", "ashlar glossy prefilter")?,
-            sh: shaders::compute(ctx, "sh_irradiance.comp", "ashlar SH irradiance")?,
+            prefilter: shaders::compute(ctx, shaders::Shader::PrefilterCube, "ashlar glossy prefilter")?,
+            sh: shaders::compute(ctx, shaders::Shader::ShIrradiance, "ashlar SH irradiance")?,
         })
     }
 }

@@ -155,8 +155,8 @@ impl NoiseImagePipeline {
     /// The pipeline for images of `kind`: [`ImageKind::D2`] or [`ImageKind::D3`].
     pub(crate) fn new(ctx: &Context, kind: ImageKind) -> Result<Self> {
         let file = match kind {
-            ImageKind::D2 => "noise_image2d.comp",
-            ImageKind::D3 => "noise_image3d.comp",
+            ImageKind::D2 => shaders::Shader::NoiseImage2d,
+            ImageKind::D3 => shaders::Shader::NoiseImage3d,
             other => return Err(GpuError::Config(format!("noise is written into 2D or 3D images, not {other:?}")).into()),
         };
         let pipeline = shaders::compute(ctx, file, &format!("ashlar noise into a {kind:?} image"))?;

@@ -45,16 +45,16 @@ impl<'c> GpuNoiseRows<'c> {
     /// device's `maxStorageBufferRange` or workgroup counts.
     pub fn new(ctx: &'c Context, noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, band_rows: u64) -> Result<Self> {
         check_grid(noise, size, origin, scale)?;
-        Self::with(ctx, Shader::Noise(push(noise, size, origin, scale, 0)), "noise.comp", "ashlar noise", size, band_rows)
+        Self::with(ctx, Shader::Noise(push(noise, size, origin, scale, 0)), shaders::Shader::Noise, "ashlar noise", size, band_rows)
     }
 
     /// `noise_fill.comp` over the whole `size` grid in one band.
     pub(crate) fn fill(ctx: &'c Context, size: [u32; 3]) -> Result<Self> {
         check_grid(&Noise::new(1, 1, crate::model::noise::Interp::Linear), size, [0.0; 3], 1.0)?;
-        Self::with(ctx, Shader::Fill, "noise_fill.comp", "ashlar noise fill", size, size[1] as u64 * size[2] as u64)
+        Self::with(ctx, Shader::Fill, shaders::Shader::NoiseFill, "ashlar noise fill", size, size[1] as u64 * size[2] as u64)
     }
 
-    fn with(ctx: &'c Context, shader: Shader, file: &str, name: &str, size: [u32; 3], band_rows: u64) -> Result<Self> {
+    fn with(ctx: &'c Context, shader: Shader, file: shaders::Shader, name: &str, size: [u32; 3], band_rows: u64) -> Result<Self> {
         let device = ctx.device();
         let limits = device.limits();
         let rows = size[1] as u64 * size[2] as u64;

@@ -1,5 +1,7 @@
-//! The mesh pipelines a scene needs: one permutation per (texture-unit count, environment
-//! lookup) that some draw uses, for the target's colour format and sample count, and no others.
+//! The mesh pipelines a scene needs: one per permutation (textured or not, environment lookup,
+//! normal perturbation, alpha, solid texture, terrain) that some draw uses, for the target's
+//! colour format and sample count, and no others. Each names its shaders by their typed key in
+//! `shaders/permutations.rs`.
 
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -7,16 +9,14 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::target::DEPTH_FORMAT;
-use super::environment::ENV_SET;
 use super::solid::SolidKind;
 use super::terrain::TerrainKind;
 use super::streams::NormalKind;
 use super::uniforms::{EnvironmentUniforms, FrameUniforms, MaterialUniforms, ObjectPush, MAX_UNITS};
-use super::upload::{FRAME_SET, MATERIAL_SET};
 use crate::gpu::descriptors::PipelineLayout;
 use crate::gpu::pipeline::{DepthTest, GraphicsDesc, Pipeline, Tessellation, VertexStream};
 use crate::gpu::shader::ShaderModule;
-use super::shaders;
+use super::shaders::{self, binding, FragNormal, MeshFrag, MeshVert, Shader, SolidFrag, TerrainFrag, TerrainShading, TessEval};
 use crate::gpu::{Context, GpuError};
 use crate::model::AlphaMode;
 
@@ -24,8 +24,9 @@ use crate::model::AlphaMode;
 /// environment (set 2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct Permutation {
-    /// Texture units.
-    pub units: u32,
+    /// Binds the texture-unit slots (the material's count is a uniform: one variant serves
+    /// every count from 1 to 8).
+    pub textured: bool,
     /// Reflects or refracts the environment.
     pub env: bool,
     /// The normal map's frame, if any.
@@ -33,10 +34,10 @@ pub struct Permutation {
     /// Opaque; cut out (a shader that discards); or blended (a pipeline that blends and
     /// writes no depth, drawn after the opaque ones).
     pub alpha: AlphaMode,
-    /// A solid texture, evaluated or sampled from a 3D image (then `units` is 0, `normal`
+    /// A solid texture, evaluated or sampled from a 3D image (then not textured, `normal`
     /// none and `alpha` not cut out: the solid variants are only those).
     pub solid: SolidKind,
-    /// A height-map terrain's shading (then `units` is 0, `normal` none, opaque or blended).
+    /// A height-map terrain's shading (then not textured, `normal` none, opaque or blended).
     pub terrain: TerrainKind,
     /// A terrain's detail texture.
     pub detail: bool,
@@ -75,35 +76,22 @@ impl MeshPipeline {
     /// Compiles `permutation`, drawing into `format` at `samples`.
     pub fn new(ctx: &Context, permutation: Permutation, format: vk::Format, samples: vk::SampleCountFlags) -> Result<Self, GpuError> {
         let device = ctx.device();
-        let Permutation { units, env, normal, alpha, solid, terrain, detail } = permutation;
+        let Permutation { textured, env, normal, alpha, solid, terrain, detail } = permutation;
         // A terrain may be tessellated (`method = "tessellation"`); nothing else perturbs them.
         let terrain_normal_ok = normal == NormalKind::None || (terrain != TerrainKind::None && normal == NormalKind::Tessellated);
-        if (solid != SolidKind::None || terrain != TerrainKind::None) && (units > 0 || !terrain_normal_ok || alpha == AlphaMode::Cutout) {
+        if (solid != SolidKind::None || terrain != TerrainKind::None) && (textured || !terrain_normal_ok || alpha == AlphaMode::Cutout) {
             return Err(GpuError::Config(format!("no solid-texture variant for {permutation:?}: solid textures take no units, normal maps or cut-outs")));
         }
-        if units as usize > MAX_UNITS {
-            return Err(GpuError::Unsupported(format!("{units} texture units; at most {MAX_UNITS} are supported")));
-        }
         let limits = device.limits();
-        if units > limits.max_per_stage_descriptor_sampled_images || units > limits.max_per_stage_descriptor_samplers {
+        let slots = if textured { MAX_UNITS as u32 } else { 0 };
+        // Every slot of a textured variant is bound, plus the normal map's.
+        if slots + 1 > limits.max_per_stage_descriptor_sampled_images || slots + 1 > limits.max_per_stage_descriptor_samplers {
             return Err(GpuError::Unsupported(format!(
-                "{units} texture units exceed this device's {} sampled images / {} samplers per stage",
+                "{slots} texture-unit slots exceed this device's {} sampled images / {} samplers per stage",
                 limits.max_per_stage_descriptor_sampled_images, limits.max_per_stage_descriptor_samplers
             )));
         }
-        let (vertex, nsuffix, streams): (&str, &str, &[VertexStream]) = match (normal, units > 0) {
-            // The object-space position the solid and terrain lookups read.
-            (NormalKind::Tessellated, _) if terrain != TerrainKind::None => ("", "", &[POSITION, NORMAL, UV, DISP_UV, DISP_DIR]),
-            _ if solid != SolidKind::None || terrain != TerrainKind::None => ("solid", "", &[POSITION, NORMAL]),
-            (NormalKind::Seed, _) => ("uv_seed", "_nseed", &[POSITION, NORMAL, UV, TANGENT, BITANGENT]),
-            (NormalKind::Mikk, _) => ("uv_mikk", "_nmikk", &[POSITION, NORMAL, UV, TANGENT_SIGN]),
-            (NormalKind::Bump, _) => ("uv_base", "_bump", &[POSITION, NORMAL, UV]),
-            (NormalKind::Parallax, _) => ("uv", "_pom", &[POSITION, NORMAL, UV]),
-            (NormalKind::Displaced, _) => ("uv_disp", "_disp", &[POSITION, NORMAL, UV, DISP_UV, DISP_DIR]),
-            (NormalKind::Tessellated, _) => ("", "_disp", &[POSITION, NORMAL, UV, DISP_UV, DISP_DIR]),
-            (NormalKind::None, true) => ("uv", "", &[POSITION, NORMAL, UV]),
-            (NormalKind::None, false) => ("plain", "", &[POSITION, NORMAL]),
-        };
+        let (vertex, fragment, streams) = shaders_of(permutation);
         let compiler = ctx.shader_compiler();
         let mut modules = Vec::new();
         if normal == NormalKind::Tessellated {
@@ -112,34 +100,20 @@ impl MeshPipeline {
             if !device.supports_tessellation() {
                 return Err(GpuError::Unsupported("adaptive displacement needs the tessellationShader feature".into()));
             }
-            for file in ["tessellate.vert", "tessellate.tesc", "tessellate.tese"] {
-                let variant = if file == "tessellate.tese" && terrain != TerrainKind::None { "terrain" } else { "default" };
-                let m = ShaderModule::new(device, shaders::find(file, variant)?, compiler)?;
-                device.set_name(m.raw, &format!("ashlar shader {file}"));
-                modules.push(m);
+            let eval = if terrain != TerrainKind::None { TessEval::Terrain } else { TessEval::Displacement };
+            for key in [Shader::TessellateVert, Shader::TessellateControl, Shader::TessellateEval(eval)] {
+                modules.push(module(ctx, key, compiler)?);
             }
         } else {
-            let m = ShaderModule::new(device, shaders::find("mesh.vert", vertex)?, compiler)?;
-            device.set_name(m.raw, &format!("ashlar shader mesh.vert {vertex}"));
-            modules.push(m);
+            modules.push(module(ctx, Shader::MeshVert(vertex), compiler)?);
         }
-        let cutout = if alpha == AlphaMode::Cutout { "_cutout" } else { "" };
-        let solid_suffix = match solid {
-            SolidKind::None => "",
-            SolidKind::Procedural => "_solid",
-            SolidKind::Stored => "_solid3d",
-        };
-        let detail_suffix = if detail { "_detail" } else { "" };
-        let variant = format!("units{units}{}{nsuffix}{cutout}{solid_suffix}{}{detail_suffix}", if env { "_env" } else { "" }, terrain.suffix());
-        let fs = ShaderModule::new(device, shaders::find("mesh.frag", &variant)?, compiler)?;
-        device.set_name(fs.raw, &format!("ashlar shader mesh.frag {variant}"));
-        modules.push(fs);
+        modules.push(module(ctx, fragment, compiler)?);
         let layout = PipelineLayout::from_shaders(device, &modules.iter().collect::<Vec<_>>())?;
-        layout.expect_uniform(FRAME_SET, 0, std::mem::size_of::<FrameUniforms>())?;
-        layout.expect_uniform(MATERIAL_SET, 0, std::mem::size_of::<MaterialUniforms>())?;
+        layout.expect_uniform(binding::SET_FRAME, binding::FRAME, std::mem::size_of::<FrameUniforms>())?;
+        layout.expect_uniform(binding::SET_MATERIAL, binding::MATERIAL, std::mem::size_of::<MaterialUniforms>())?;
         layout.expect_push_constant(std::mem::size_of::<ObjectPush>())?;
         if env {
-            layout.expect_uniform(ENV_SET, 2, std::mem::size_of::<EnvironmentUniforms>())?;
+            layout.expect_uniform(binding::SET_ENV, binding::ENV_UNIFORM, std::mem::size_of::<EnvironmentUniforms>())?;
         }
         // OBJ files disagree about winding; draw both sides and let depth sort it out.
         let blend = alpha == AlphaMode::Blend;
@@ -150,10 +124,47 @@ impl MeshPipeline {
             _ => unreachable!("two or four stages are made above"),
         };
         let pipeline = graphics(ctx, stages, &layout, streams, format, samples, depth, blend)?;
-        let name = format!("ashlar pipeline units={units} env={env} normal={normal:?} alpha={alpha:?} solid={solid:?} terrain={terrain:?} detail={detail} samples={} format={format:?}", samples.as_raw());
+        let name = format!("ashlar pipeline textured={textured} env={env} normal={normal:?} alpha={alpha:?} solid={solid:?} terrain={terrain:?} detail={detail} samples={} format={format:?}", samples.as_raw());
         device.set_name(pipeline.raw, &name);
         device.set_name(layout.raw, &format!("{name} layout"));
         Ok(Self { layout, pipeline, stream_count: streams.len(), _modules: modules })
+    }
+}
+
+/// The shader module of `key`, labelled with its file and variant.
+fn module(ctx: &Context, key: Shader, compiler: crate::gpu::ShaderCompiler) -> Result<ShaderModule, GpuError> {
+    let m = ShaderModule::new(ctx.device(), shaders::get(key), compiler)?;
+    ctx.device().set_name(m.raw, &format!("ashlar shader {} {}", key.file(), key.variant()));
+    Ok(m)
+}
+
+/// The vertex variant (unused when tessellated), fragment variant and vertex streams of a
+/// permutation.
+fn shaders_of(p: Permutation) -> (MeshVert, Shader, &'static [VertexStream]) {
+    let terrain_frag = |shading| Shader::TerrainFrag(TerrainFrag { shading, env: p.env, detail: p.detail });
+    let mesh_frag = |normal| Shader::MeshFrag(MeshFrag { textured: p.textured, env: p.env, normal, cutout: p.alpha == AlphaMode::Cutout });
+    let shading = match p.terrain {
+        TerrainKind::None => None,
+        TerrainKind::Plain => Some(TerrainShading::Plain),
+        TerrainKind::Ramp => Some(TerrainShading::Ramp),
+        TerrainKind::Layers => Some(TerrainShading::Layers),
+    };
+    const DISPLACED: &[VertexStream] = &[POSITION, NORMAL, UV, DISP_UV, DISP_DIR];
+    match (p.normal, shading, p.solid) {
+        // The object-space position the solid and terrain lookups read.
+        (NormalKind::Tessellated, Some(s), _) => (MeshVert::Solid, terrain_frag(s), DISPLACED),
+        (_, Some(s), _) => (MeshVert::Solid, terrain_frag(s), &[POSITION, NORMAL]),
+        (_, None, SolidKind::Procedural | SolidKind::Stored) => {
+            (MeshVert::Solid, Shader::SolidFrag(SolidFrag { stored: p.solid == SolidKind::Stored, env: p.env }), &[POSITION, NORMAL])
+        }
+        (NormalKind::Seed, ..) => (MeshVert::UvSeed, mesh_frag(FragNormal::Seed), &[POSITION, NORMAL, UV, TANGENT, BITANGENT]),
+        (NormalKind::Mikk, ..) => (MeshVert::UvMikk, mesh_frag(FragNormal::Mikk), &[POSITION, NORMAL, UV, TANGENT_SIGN]),
+        (NormalKind::Bump, ..) => (MeshVert::UvBase, mesh_frag(FragNormal::Bump), &[POSITION, NORMAL, UV]),
+        (NormalKind::Parallax, ..) => (MeshVert::Uv, mesh_frag(FragNormal::Parallax), &[POSITION, NORMAL, UV]),
+        (NormalKind::Displaced, ..) => (MeshVert::UvDisp, mesh_frag(FragNormal::Displaced), DISPLACED),
+        (NormalKind::Tessellated, ..) => (MeshVert::UvDisp, mesh_frag(FragNormal::Displaced), DISPLACED),
+        (NormalKind::None, ..) if p.textured => (MeshVert::Uv, mesh_frag(FragNormal::None), &[POSITION, NORMAL, UV]),
+        (NormalKind::None, ..) => (MeshVert::Plain, mesh_frag(FragNormal::None), &[POSITION, NORMAL]),
     }
 }
 

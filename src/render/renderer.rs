@@ -208,7 +208,7 @@ impl<'c> Renderer<'c> {
             return Err("this device does not offer (no tessellationShader feature)".into());
         }
         let compiler = self.ctx.shader_compiler();
-        let has = super::shaders::find("tessellate.tesc", "default").is_ok_and(|s| s.spirv(compiler).is_some());
+        let has = super::shaders::get(super::shaders::Shader::TessellateControl).spirv(compiler).is_some();
         if !has {
             return Err(format!("the {compiler:?} SPIR-V this context uses does not have (naga cannot compile tessellation stages)"));
         }
@@ -342,7 +342,7 @@ impl<'c> Renderer<'c> {
                     (super::terrain::TerrainKind::None, _) => String::new(),
                     (k, d) => format!("+terrain ({}{})", &k.suffix()["_terrain_".len()..], if d { ", detail" } else { "" }),
                 };
-                format!("units{}{}{normal}{alpha}{solid}{terrain}", p.units, if p.env { "+env" } else { "" })
+                format!("units{}{}{normal}{alpha}{solid}{terrain}", if p.textured { "1-8" } else { "0" }, if p.env { "+env" } else { "" })
             })
             .collect();
         let mut names = names;

@@ -25,11 +25,11 @@ impl SkyboxPipeline {
     /// Compiles it for targets of `format` at `samples`.
     pub fn new(ctx: &Context, format: vk::Format, samples: vk::SampleCountFlags) -> Result<Self, GpuError> {
         let device = ctx.device();
-        let vs = ShaderModule::new(device, shaders::find("skybox.vert", "default")?, ctx.shader_compiler())?;
-        let fs = ShaderModule::new(device, shaders::find("skybox.frag", "default")?, ctx.shader_compiler())?;
+        let vs = ShaderModule::new(device, shaders::get(shaders::Shader::SkyboxVert), ctx.shader_compiler())?;
+        let fs = ShaderModule::new(device, shaders::get(shaders::Shader::SkyboxFrag), ctx.shader_compiler())?;
         let layout = PipelineLayout::from_shaders(device, &[&vs, &fs])?;
-        layout.expect_uniform(FRAME_SET, 0, std::mem::size_of::<FrameUniforms>())?;
-        layout.expect_uniform(ENV_SET, 2, std::mem::size_of::<EnvironmentUniforms>())?;
+        layout.expect_uniform(FRAME_SET, super::shaders::binding::FRAME, std::mem::size_of::<FrameUniforms>())?;
+        layout.expect_uniform(ENV_SET, super::shaders::binding::ENV_UNIFORM, std::mem::size_of::<EnvironmentUniforms>())?;
         let pipeline = graphics(ctx, Stages { vertex: &vs, fragment: &fs, tessellation: None }, &layout, &[], format, samples, DepthTest::BACKGROUND, false)?;
         let name = format!("ashlar skybox samples={} format={format:?}", samples.as_raw());
         device.set_name(pipeline.raw, &name);

@@ -128,9 +128,9 @@ impl SolidBake {
     pub fn new(ctx: &Context) -> Result<Self, GpuError> {
         let device = ctx.device();
         let r8 = format_supports(device, vk::Format::R8_UNORM, vk::FormatFeatureFlags::STORAGE_IMAGE) && can_blit(device, vk::Format::R8_UNORM);
-        let (variant, format) = if r8 { ("r8", vk::Format::R8_UNORM) } else { ("rgba8", vk::Format::R8G8B8A8_UNORM) };
-        let module = ShaderModule::new(device, shaders::find("solid_bake.comp", variant)?, ctx.shader_compiler())?;
-        let pipeline = ComputePipeline::new(device, &ctx.pipeline_cache, module, &format!("ashlar solid bake {variant}"))?;
+        let (variant, format) = if r8 { (shaders::SolidBakeFormat::R8, vk::Format::R8_UNORM) } else { (shaders::SolidBakeFormat::Rgba8, vk::Format::R8G8B8A8_UNORM) };
+        let module = ShaderModule::new(device, shaders::get(shaders::Shader::SolidBake(variant)), ctx.shader_compiler())?;
+        let pipeline = ComputePipeline::new(device, &ctx.pipeline_cache, module, &format!("ashlar solid bake {variant:?}"))?;
         pipeline.layout.expect_uniform(0, 0, std::mem::size_of::<BakeUniforms>())?;
         Ok(Self { pipeline, format })
     }

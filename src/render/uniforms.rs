@@ -69,8 +69,10 @@ fn sky_rays(camera: &Camera, aspect: f32) -> Mat4 {
     Mat4::from_cols((right * tx).extend(0.0), (-up * ty).extend(0.0), forward.extend(0.0), glam::Vec4::W)
 }
 
-/// `MAX_UNITS` in `shaders/material.glsl`.
+/// Texture-unit slots of a textured variant (`binding::MAX_UNITS` in `shaders/permutations.rs`).
 pub const MAX_UNITS: usize = crate::model::MAX_UNITS;
+// The model's limit is the shaders' slot count (shaders/permutations.rs).
+const _: () = assert!(MAX_UNITS == super::shaders::binding::MAX_UNITS as usize);
 
 /// `Material` in `shaders/material.glsl`: set 1, binding 0.
 #[repr(C)]
@@ -114,7 +116,7 @@ impl From<&Material> for MaterialUniforms {
             specular: [sr, sg, sb, m.shininess],
             uv: [[1.0, 1.0, 0.0, 0.0]; MAX_UNITS],
             combine: [0; MAX_UNITS],
-            flags: [m.unlit as u32, 0, 0, 0],
+            flags: [m.unlit as u32, 0, m.units.len() as u32, 0],
             env_mode: [0; 4],
             env_params: [1.0, 0.0, 0.0, 0.0],
             normal: [1.0, 1.0, 0.0, 0.0],

@@ -12,6 +12,7 @@ use gpu_allocator::MemoryLocation;
 use super::conv;
 use super::ibl::GlossyLobes;
 use super::pipelines::{MeshPipeline, Permutation};
+use super::shaders::binding;
 use super::noise::NoiseImagePipeline;
 use super::terrain::{self as terrain_gpu, TerrainKind, TerrainUniforms};
 use super::solid::{self, SolidBake, SolidKind, SolidUniforms, Volume};
@@ -30,20 +31,20 @@ use crate::model::displacement::{sample_level, seam_gap, Welded};
 use crate::model::{DrawRange, EnvMode, Material, Object, ObjectEnvironment, SamplerDesc, Scene};
 use crate::{Error, Result};
 
+// The sets and bindings, from the table the shaders are compiled with (shaders/permutations.rs).
 /// The descriptor set of per-frame data (camera, lights).
-pub const FRAME_SET: u32 = 0;
+pub const FRAME_SET: u32 = binding::SET_FRAME;
 /// The descriptor set of one material (uniforms and texture units).
-pub const MATERIAL_SET: u32 = 1;
-/// The normal map's texture binding in the material set (its sampler is the next one), after
-/// the eight units' (see shaders/normal_map.glsl).
-pub const NORMAL_MAP_BINDING: u32 = 17;
-/// The seam flags adaptive tessellation reads (shaders/tessellate.tesc), after the height map's.
-pub const SEAMS_BINDING: u32 = 19;
-/// A stored solid texture's 3D image (its sampler is the next binding; see shaders/mesh.frag).
-pub const SOLID_BINDING: u32 = 20;
+pub const MATERIAL_SET: u32 = binding::SET_MATERIAL;
+/// The normal map's texture binding in the material set (its sampler is the next one).
+pub const NORMAL_MAP_BINDING: u32 = binding::NORMAL_MAP;
+/// The seam flags adaptive tessellation reads (shaders/tessellate.tesc).
+pub const SEAMS_BINDING: u32 = binding::SEAMS;
+/// A stored solid texture's 3D image (its sampler is the next binding).
+pub const SOLID_BINDING: u32 = binding::SOLID;
 /// A terrain's field texture; its colour (ramp or layers) and detail follow, each with its
 /// sampler (see shaders/terrain.glsl).
-pub const TERRAIN_BINDING: u32 = 22;
+pub const TERRAIN_BINDING: u32 = binding::TERRAIN;
 
 /// One draw range with its permutation, material set and environment set.
 pub struct Draw {
@@ -98,9 +99,17 @@ pub struct GpuScene {
     _samplers: Arc<SamplerCache>,
 }
 
-/// The unit count of each material a draw uses.
+/// The unit count of each material a draw uses (0 for solid textures and terrains, whose
+/// variants sample no units), in increasing order.
 pub fn used_unit_counts(scene: &Scene) -> Vec<u32> {
-    let mut v: Vec<u32> = used_permutations(scene).into_iter().map(|p| p.units).collect();
+    let env = scene.environment.is_some();
+    let mut v: Vec<u32> = scene
+        .objects
+        .iter()
+        .flat_map(|o| o.mesh.ranges.iter().map(move |r| (o, &o.mesh.materials[r.material])))
+        .map(|(o, m)| if permutation_of(o, m, env).textured { m.units.len() as u32 } else { 0 })
+        .collect();
+    v.sort_unstable();
     v.dedup();
     v
 }
@@ -128,7 +137,7 @@ fn permutation_of(o: &Object, m: &Material, scene_env: bool) -> Permutation {
     let (terrain, detail) = TerrainKind::of(m);
     match SolidKind::of(m.solid.as_ref()) {
         SolidKind::None if terrain == TerrainKind::None => {
-            Permutation { units: m.units.len() as u32, env, normal: normal_kind(o, m), alpha: o.alpha_of(m), solid: SolidKind::None, terrain, detail }
+            Permutation { textured: !m.units.is_empty(), env, normal: normal_kind(o, m), alpha: o.alpha_of(m), solid: SolidKind::None, terrain, detail }
         }
         // Solid textures' and terrains' variants have no units and cut nothing out (see
         // `solid_warnings`); a terrain's own shading wins over a solid texture.
@@ -140,7 +149,7 @@ fn permutation_of(o: &Object, m: &Material, scene_env: bool) -> Permutation {
             let solid = if terrain == TerrainKind::None { solid } else { SolidKind::None };
             // A tessellated terrain (`method = "tessellation"`) is raised in the tessellation stages.
             let normal = if terrain != TerrainKind::None && m.displacement.is_some() { normal_kind(o, m) } else { NormalKind::None };
-            Permutation { units: 0, env, normal, alpha, solid, terrain, detail }
+            Permutation { textured: false, env, normal, alpha, solid, terrain, detail }
         }
     }
 }
@@ -292,7 +301,7 @@ impl GpuScene {
             let pipeline = &pipelines[&perm];
             let set = pools[pool_of[&perm]].allocate(&pipeline.layout, MATERIAL_SET)?;
             device.set_name(set, &format!("ashlar material {} of {}", material.name, scene.objects[oi].name));
-            write_uniform(device, set, 0, materials.as_ref().expect("slots exist"), slot as u64 * stride, size);
+            write_uniform(device, set, binding::MATERIAL, materials.as_ref().expect("slots exist"), slot as u64 * stride, size);
             // Each distinct (texture, mips) is staged once, whichever unit or map uses it.
             let mut texture_of = |texture: &Texture, mips: bool, what: &str| -> Result<Arc<GpuTexture>> {
                 if let Some((_, _, g)) = textures.iter().find(|(t, m, _)| t == texture && *m == mips) {
@@ -364,11 +373,23 @@ impl GpuScene {
                 sets.insert((oi, mi), (set, perm, env));
                 continue;
             }
+            if material.units.len() > binding::MAX_UNITS as usize {
+                let m = format!("material {} has {} texture units; at most {} are supported", material.name, material.units.len(), binding::MAX_UNITS);
+                return Err(crate::gpu::GpuError::Unsupported(m).into());
+            }
+            let mut written = Vec::new();
             for (i, unit) in material.units.iter().enumerate() {
                 let gpu = texture_of(&unit.texture, unit.sampler.min.uses_mips(), &format!("texture unit {i}"))?;
                 let name = format!("ashlar sampler {:?}/{} unit {i}", unit.sampler.mag, unit.sampler.min.name());
                 let sampler = samplers.get(&conv::sampler(&unit.sampler), &name)?;
                 write_unit(device, set, i as u32, gpu.view(), sampler);
+                written.push((gpu.view(), sampler));
+            }
+            // A textured variant binds every slot; those past the count (never sampled) hold unit 0.
+            if let Some(&(view, sampler)) = written.first() {
+                for i in written.len() as u32..binding::MAX_UNITS {
+                    write_unit(device, set, i, view, sampler);
+                }
             }
             // The texture in the normal map's bindings: the normal map, the normal map made
             // from a height field on the GPU, or the heights themselves (derivative bumps).
@@ -508,8 +529,8 @@ fn centroid(o: &Object, r: &DrawRange) -> glam::Vec3 {
     o.transform.transform_point3(mean)
 }
 
-/// Unit `i`: its texture at binding 1 + 2i and its sampler at 2 + 2i (see shaders/units.glsl).
+/// Unit `i`: its texture at `binding::UNIT + 2i` and its sampler after it (see shaders/units.glsl).
 fn write_unit(device: &Device, set: vk::DescriptorSet, i: u32, view: vk::ImageView, sampler: vk::Sampler) {
-    write_image(device, set, 1 + 2 * i, vk::DescriptorType::SAMPLED_IMAGE, view, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
-    write_sampler(device, set, 2 + 2 * i, sampler);
+    write_image(device, set, binding::UNIT + 2 * i, vk::DescriptorType::SAMPLED_IMAGE, view, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+    write_sampler(device, set, binding::UNIT + 2 * i + 1, sampler);
 }
