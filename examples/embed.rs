@@ -3,7 +3,7 @@
 //! It creates its own instance (with the validation layer and a messenger of its own), device
 //! (from `ashlar::DeviceRequirements`), colour image and command buffer; asks ashlar to record
 //! the seed cube into that command buffer; submits it itself; reads its own image back; and
-//! checks it against ashlar's golden with `ashlar::diff`. It exits non-zero on any validation
+//! checks it against ashlar's golden with `ashlar_diff`. It exits non-zero on any validation
 //! message from start to destruction, or on a golden mismatch.
 //!
 //! Run with `cargo run --release --example embed` (needs `vulkan-validationlayers`).
@@ -332,8 +332,8 @@ pub fn run() -> Result<(), String> {
     let rgb: Vec<u8> = rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
     let actual = image::RgbImage::from_raw(WIDTH, HEIGHT, rgb).ok_or("frame size")?;
     let golden = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/cube-1x-320x200.png");
-    let expected = ashlar::diff::load(&golden, [0, 0, 0]).map_err(|e| e.to_string())?;
-    let (flip, abs) = ashlar::diff::golden_check(&expected, &actual).map_err(|e| e.to_string())?;
+    let expected = ashlar_diff::load(&golden, [0, 0, 0]).map_err(|e| e.to_string())?;
+    let (flip, abs) = ashlar_diff::golden_check(&expected, &actual).map_err(|e| e.to_string())?;
     if !(flip.passed && abs.passed) {
         return Err(format!("the host's image differs from {}: {}; {}", golden.display(), flip.line(), abs.line()));
     }

@@ -1,11 +1,11 @@
-//! The library's error, and the CLI's exit code for each kind.
+//! The library's error.
 
 use std::path::PathBuf;
 
 use crate::asset::AssetError;
 use crate::gpu::GpuError;
 
-/// Everything the library can fail with; [`Error::exit_code`] maps each to the CLI's exit code.
+/// Everything the library can fail with.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A model, material or texture file could not be loaded.
@@ -28,9 +28,6 @@ pub enum Error {
     /// A request past the host memory budget, refused before allocating.
     #[error(transparent)]
     Budget(#[from] crate::asset::BudgetError),
-    /// Images that could not be compared.
-    #[error(transparent)]
-    Diff(#[from] crate::diff::DiffError),
     /// A bad argument or option value.
     #[error("{0}")]
     Usage(String),
@@ -38,27 +35,3 @@ pub enum Error {
 
 /// A result with [`Error`] as the default error type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
-
-/// The CLI's exit codes.
-pub mod exit {
-    /// Success, or a comparison that passed.
-    pub const OK: i32 = 0;
-    /// A comparison failed (reserved for `diff` and `--reference`), or an internal error.
-    pub const FAILURE: i32 = 1;
-    /// Unusable input: a bad file, argument or image, or a request the device cannot meet.
-    pub const BAD_INPUT: i32 = 2;
-    /// No usable Vulkan: no loader, no driver or no suitable device.
-    pub const NO_DEVICE: i32 = 3;
-}
-
-impl Error {
-    /// The CLI's exit code for this error (see [`exit`]).
-    pub fn exit_code(&self) -> i32 {
-        match self {
-            Error::Asset(_) | Error::Usage(_) | Error::Io { .. } | Error::Output(_) | Error::Budget(_) | Error::Diff(_) => exit::BAD_INPUT,
-            Error::Gpu(g) if g.is_no_device() => exit::NO_DEVICE,
-            Error::Gpu(GpuError::Unsupported(_) | GpuError::MissingRequirement(_)) => exit::BAD_INPUT,
-            Error::Gpu(_) => exit::FAILURE,
-        }
-    }
-}

@@ -1,10 +1,10 @@
 //! Writes the normal-mapping demo's dense mesh: ashlar's noise-displaced torus
-//! (`ashlar::model::dense_torus`) with its exact normals and wrapped UVs, as OBJ plus MTL.
+//! (`ashlar_tools::dense_torus`) with its exact normals and wrapped UVs, as OBJ plus MTL.
 //! `cargo run --release --example dense-torus -- OUT.obj [TRIANGLES]` (default 4,000,000).
 use std::path::PathBuf;
 
-use ashlar::model::dense_torus::DenseTorus;
-use ashlar::model::obj_write::{obj_text, ObjWrite};
+use ashlar_tools::dense_torus::DenseTorus;
+use ashlar_tools::obj_write::{obj_text, ObjWrite};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();

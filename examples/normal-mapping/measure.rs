@@ -30,7 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let img = image::RgbImage::from_raw(w, h, rgb).ok_or("frame size")?;
         let stem = Path::new(path).file_stem().and_then(|s| s.to_str()).ok_or("scene name")?;
         img.save(Path::new(out).join(format!("{stem}.png")))?;
-        let flip = reference.as_ref().map_or(0.0, |r| ashlar::diff::flip(r, &img, ashlar::diff::defaults::PPD, &[]).0.mean);
+        let flip = reference.as_ref().map_or(0.0, |r| ashlar_diff::flip(r, &img, ashlar_diff::defaults::PPD, &[]).0.mean);
         let tris: usize = scene.objects.iter().map(|o| o.mesh.triangle_count()).sum();
         println!("| {stem} | {tris} | {:.1} | {flip:.4} |", times[FRAMES / 2].as_secs_f64() * 1e3);
         reference.get_or_insert(img);

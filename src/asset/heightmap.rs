@@ -34,7 +34,7 @@ pub fn load(path: &Path) -> Result<Heights, AssetError> {
 /// As [`load`], opening `path` through `root`'s policy.
 /// A map whose decode would pass `root`'s budget is refused from its header, before decoding:
 /// up to 8 bytes a texel decoded (16-bit RGBA) plus the 4-byte height.
-pub(crate) fn load_in(path: &Path, root: &super::AssetRoot) -> Result<Heights, AssetError> {
+pub fn load_in(path: &Path, root: &super::AssetRoot) -> Result<Heights, AssetError> {
     let budget = &root.budget;
     let err = |m: String| AssetError::new(path, None, m);
     let size_ok = |w: u32, h: u32| match w < 2 || h < 2 || w > MAX_SIDE || h > MAX_SIDE {

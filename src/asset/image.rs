@@ -56,7 +56,7 @@ pub fn load(path: &Path, max_dim: u32) -> Result<TexelImage, AssetError> {
 }
 
 /// As [`load`], opening `path` through `root`'s policy.
-pub(crate) fn load_in(path: &Path, max_dim: u32, root: &AssetRoot) -> Result<TexelImage, AssetError> {
+pub fn load_in(path: &Path, max_dim: u32, root: &AssetRoot) -> Result<TexelImage, AssetError> {
     let size_ok = |w: u32, h: u32| match w == 0 || h == 0 || w > max_dim || h > max_dim {
         true => Err(format!("the image is {w}x{h}; textures must be 1..={max_dim} on each side on this device")),
         // Decoded (up to 16 bytes a texel, f32 RGBA) and widened to four channels (16 more).

@@ -119,6 +119,11 @@ impl Environment {
         self.decode_with(max_cube, max_2d, &mut HashMap::new(), &AssetRoot::anywhere())
     }
 
+    /// As [`Environment::decode`], reading files within `root`'s path policy.
+    pub fn decode_in(&mut self, max_cube: u32, max_2d: u32, root: &AssetRoot) -> Result<(), AssetError> {
+        self.decode_with(max_cube, max_2d, &mut HashMap::new(), root)
+    }
+
     /// As [`Environment::decode`], sharing decoded sources through `cache`.
     pub(crate) fn decode_with(&mut self, max_cube: u32, max_2d: u32, cache: &mut Cache, root: &AssetRoot) -> Result<(), AssetError> {
         let image = decode_cached(&self.source, self.image.as_ref(), max_cube, max_2d, cache, root)?;

@@ -31,10 +31,10 @@ pub use ibl::{ggx_alpha, GlossyLobes, GlossyOptions, MAX_GLOSSY_LOBES};
 pub use noise::{noise_gpu_exact, noise_image_on_gpu, noise_on_cpu, noise_on_cpu_with, noise_on_gpu, noise_rows_on_cpu, NOISE_MAX_VOXELS};
 pub use noise_rows::GpuNoiseRows;
 // For `ashlar bench noise`'s GPU baseline.
-pub(crate) use noise::fill_on_gpu;
+pub use noise::fill_on_gpu;
 pub use png::{encode as encode_png, write_png};
 pub use shaders::embedded_spirv;
-pub(crate) use solid::frame_of as solid_frame_of;
+pub use solid::frame_of as solid_frame_of;
 pub use renderer::{render, Frame, Prepared, PreparedScene, RenderOptions, Renderer, Timings};
 pub use target::{HostDepth, HostTarget, Target, COLOR_FORMAT, DEPTH_FORMAT};
 pub use uniforms::ObjectPush;

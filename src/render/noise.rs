@@ -417,7 +417,7 @@ pub(super) fn push(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, 
 /// the same buffer, workgroup size, dispatch shape, submit and readback, but computed by
 /// `shaders/noise_fill.comp`, which writes a trivial value per sample (its index's low byte
 /// / 255) instead of noise. Errors as [`noise_on_gpu`]'s for `size`.
-pub(crate) fn fill_on_gpu(ctx: &Context, size: [u32; 3]) -> Result<Vec<f32>> {
+pub fn fill_on_gpu(ctx: &Context, size: [u32; 3]) -> Result<Vec<f32>> {
     let mut grid = GpuNoiseRows::fill(ctx, size)?;
     let rows = grid.band_rows();
     Ok(grid.rows(0, rows)?.to_vec())

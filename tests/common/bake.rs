@@ -4,7 +4,7 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
-use ashlar::model::obj_write::{obj_text, ObjWrite};
+use ashlar_tools::obj_write::{obj_text, ObjWrite};
 use ashlar::model::{primitives, Mesh};
 
 /// Bump height at (u, v) of the built-in sphere's layout: lon = 2πu, lat = (v − ½)π; zero
@@ -97,5 +97,5 @@ pub fn render(dir: &Path, name: &str, toml: &str) -> image::RgbImage {
 
 /// FLIP mean between two images.
 pub fn flip(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
-    ashlar::diff::flip(a, b, ashlar::diff::defaults::PPD, &[]).0.mean
+    ashlar_diff::flip(a, b, ashlar_diff::defaults::PPD, &[]).0.mean
 }

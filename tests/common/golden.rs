@@ -1,10 +1,10 @@
-//! Golden-image checks through `ashlar::diff`: FLIP mean ≤ 0.01 and at most 0.1% of pixels more
+//! Golden-image checks through `ashlar_diff`: FLIP mean ≤ 0.01 and at most 0.1% of pixels more
 //! than 5/255 off. `ASHLAR_BLESS=1` rewrites the golden; a mismatch writes the actual image,
 //! the FLIP map and the triptych to `target/golden-diffs/`.
 
 use std::path::PathBuf;
 
-use ashlar::diff::{triptych, write_png};
+use ashlar_diff::{triptych, write_png};
 use ashlar::render::{write_png as write_frame, Frame};
 use image::RgbImage;
 
@@ -15,7 +15,7 @@ pub fn rgb(frame: &Frame) -> RgbImage {
 
 /// Whether two frames agree under the golden rule, with a message when not.
 pub fn agree(expected: &Frame, actual: &Frame) -> Result<(), String> {
-    let (flip, abs) = ashlar::diff::golden_check(&rgb(expected), &rgb(actual)).map_err(|e| e.to_string())?;
+    let (flip, abs) = ashlar_diff::golden_check(&rgb(expected), &rgb(actual)).map_err(|e| e.to_string())?;
     if flip.passed && abs.passed {
         Ok(())
     } else {
@@ -40,9 +40,9 @@ pub fn check(name: &str, actual: &Frame) {
         "no golden {}; render it on purpose with ASHLAR_BLESS=1 and commit it with the reason",
         path.display()
     );
-    let expected = ashlar::diff::load(&path, [0, 0, 0]).unwrap();
+    let expected = ashlar_diff::load(&path, [0, 0, 0]).unwrap();
     let actual_rgb = rgb(actual);
-    let (flip, abs) = ashlar::diff::golden_check(&expected, &actual_rgb).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (flip, abs) = ashlar_diff::golden_check(&expected, &actual_rgb).unwrap_or_else(|e| panic!("{name}: {e}"));
     if !(flip.passed && abs.passed) {
         let dir = super::target_dir().join("golden-diffs");
         std::fs::create_dir_all(&dir).unwrap();

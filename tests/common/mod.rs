@@ -26,8 +26,15 @@ pub fn setup() {
     });
 }
 
+/// The repository's root (the library's folder), from the library's tests or the CLI crate's.
 pub fn manifest_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    here.ancestors().find(|p| p.join("shaders").is_dir() && p.join("tests/golden").is_dir()).map(PathBuf::from).unwrap_or(here)
+}
+
+/// The `ashlar` binary: set for the CLI crate's tests, which alone run it.
+fn binary() -> &'static str {
+    option_env!("CARGO_BIN_EXE_ashlar").expect("the ashlar binary is run by the CLI crate's tests (tests/cli) only")
 }
 
 pub fn target_dir() -> PathBuf {
@@ -43,7 +50,7 @@ pub fn asset(rel: &str) -> PathBuf {
 /// says so on stderr, which no successful test run may contain.
 pub fn ashlar(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
     setup();
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+    let o = std::process::Command::new(binary())
         .args(args)
         .current_dir(dir)
         .env("LP_NUM_THREADS", "2")
@@ -64,7 +71,7 @@ pub fn ashlar_within(dir: &std::path::Path, args: &[String], limit: std::time::D
 /// As [`ashlar_within`], with `env` set after the defaults (a test's own `ASHLAR_CACHE_DIR`).
 pub fn ashlar_within_env(dir: &std::path::Path, args: &[String], limit: std::time::Duration, env: &[(&str, &std::path::Path)]) -> Result<std::process::Output, String> {
     setup();
-    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"));
+    let mut command = std::process::Command::new(binary());
     command.args(args).current_dir(dir).env("LP_NUM_THREADS", "2").env("ASHLAR_CACHE_DIR", target_dir().join("test-pipeline-cache"));
     for (k, v) in env {
         command.env(k, v);
@@ -90,7 +97,7 @@ pub fn ashlar_peak(dir: &std::path::Path, args: &[&str]) -> (Option<i32>, String
     let err = tempfile::NamedTempFile::new().unwrap();
     // Reaped by wait4 below, which std's wait cannot do (it discards the child's rusage).
     #[allow(clippy::zombie_processes)]
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_ashlar"))
+    let child = std::process::Command::new(binary())
         .args(args)
         .current_dir(dir)
         .env("LP_NUM_THREADS", "2")
