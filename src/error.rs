@@ -28,6 +28,9 @@ pub enum Error {
     /// A request past the host memory budget, refused before allocating.
     #[error(transparent)]
     Budget(#[from] crate::asset::BudgetError),
+    /// The renderer refused the scene or a computation's arguments.
+    #[error(transparent)]
+    Render(#[from] crate::render::RenderError),
     /// A bad argument or option value.
     #[error("{0}")]
     Usage(String),
@@ -35,3 +38,9 @@ pub enum Error {
 
 /// A result with [`Error`] as the default error type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl From<crate::render::NoiseGridError> for Error {
+    fn from(e: crate::render::NoiseGridError) -> Self {
+        Error::Render(e.into())
+    }
+}

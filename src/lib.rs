@@ -33,4 +33,4 @@ pub use gpu::{
     ValidationStats,
 };
 pub use model::Scene;
-pub use render::{ggx_alpha, GlossyOptions, noise_gpu_exact, noise_image_on_gpu, noise_on_cpu, noise_on_gpu, render, Frame, HostDepth, HostTarget, Prepared, PreparedScene, RenderOptions, Renderer, Target, Timings};
+pub use render::{NoiseGridError, RenderError, ggx_alpha, GlossyOptions, noise_gpu_exact, noise_image_on_gpu, noise_on_cpu, noise_on_gpu, render, Frame, HostDepth, HostTarget, Prepared, PreparedScene, RenderOptions, Renderer, Target, Timings};

@@ -83,9 +83,9 @@ impl Buffer {
             .allocation
             .as_mut()
             .and_then(|a| a.mapped_slice_mut())
-            .ok_or_else(|| GpuError::Config("write to a buffer that is not host-visible".into()))?;
+            .ok_or_else(|| GpuError::NotHostVisible { what: "the buffer written" })?;
         let end = offset.checked_add(bytes.len()).filter(|&e| e <= slice.len()).ok_or_else(|| {
-            GpuError::Config(format!("write of {} bytes at {offset} past a {size}-byte buffer", bytes.len()))
+            GpuError::OutOfBounds { offset: offset as u64, len: bytes.len() as u64, size: size as u64 }
         })?;
         slice[offset..end].copy_from_slice(bytes);
         Ok(())

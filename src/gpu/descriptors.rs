@@ -28,10 +28,7 @@ impl PipelineLayout {
         let stages: Vec<_> = modules.iter().map(|m| (m.stage, &m.reflection)).collect();
         let Merged { bindings, push_size, push_stages } = merge_stages(&stages)?;
         if push_size > device.limits().max_push_constants_size {
-            return Err(GpuError::Config(format!(
-                "push constants of {push_size} bytes exceed the device's {}",
-                device.limits().max_push_constants_size
-            )));
+            return Err(GpuError::PushConstantsTooLarge { size: push_size, max: device.limits().max_push_constants_size });
         }
         let set_count = bindings.iter().map(|(b, _)| b.set + 1).max().unwrap_or(0);
         let mut layout = Self {

@@ -238,7 +238,7 @@ impl Device {
         location: MemoryLocation,
         linear: bool,
     ) -> Result<Allocation, GpuError> {
-        let mut a = self.allocator.lock().map_err(|_| GpuError::Config("allocator lock poisoned".into()))?;
+        let mut a = self.allocator.lock().map_err(|_| GpuError::Poisoned { lock: "allocator" })?;
         Ok(a.allocate(&AllocationCreateDesc {
             name,
             requirements,
@@ -261,7 +261,7 @@ impl Device {
 
     /// Waits for ashlar's queue to finish everything submitted to it.
     pub fn wait_idle(&self) -> Result<(), GpuError> {
-        let _q = self.queue_lock.lock().map_err(|_| GpuError::Config("queue lock poisoned".into()))?;
+        let _q = self.queue_lock.lock().map_err(|_| GpuError::Poisoned { lock: "queue" })?;
         // SAFETY: the queue lock is held, so no submit to this queue runs at the same time.
         unsafe { self.raw.queue_wait_idle(self.queue) }.check("vkQueueWaitIdle")
     }

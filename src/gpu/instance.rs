@@ -89,11 +89,7 @@ impl Instance {
                 }
                 stats.enabled.store(true, Ordering::SeqCst);
             } else if validation == Validation::Required {
-                return Err(GpuError::Config(
-                    "validation was required but VK_LAYER_KHRONOS_validation is not installed; on Debian: \
-                     `apt-get install vulkan-validationlayers`"
-                        .into(),
-                ));
+                return Err(GpuError::ValidationMissing);
             } else {
                 log::warn!("validation requested but VK_LAYER_KHRONOS_validation is not installed");
             }

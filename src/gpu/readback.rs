@@ -54,10 +54,7 @@ impl Readback {
     pub fn layer(device: &Device, image: &Image, level: u32, layer: u32, texel: usize) -> Result<Self, GpuError> {
         let desc = image.desc();
         if level >= desc.mip_levels || layer >= desc.layers {
-            return Err(GpuError::Config(format!(
-                "readback of level {level} layer {layer} from an image of {} levels and {} layers",
-                desc.mip_levels, desc.layers
-            )));
+            return Err(GpuError::NoSubresource { level, layer, levels: desc.mip_levels, layers: desc.layers });
         }
         let e = desc.level_extent(level);
         let depth = if desc.kind == ImageKind::D3 { e.depth } else { 1 };
@@ -90,7 +87,7 @@ impl Readback {
     /// The texels, row by row from the top (slice by slice for 3D), after the submit that
     /// recorded the copy completed.
     pub fn bytes(&self) -> Result<Vec<u8>, GpuError> {
-        let mapped = self.buffer.mapped().ok_or_else(|| GpuError::Config("readback buffer is not mapped".into()))?;
+        let mapped = self.buffer.mapped().ok_or_else(|| GpuError::NotHostVisible { what: "the readback buffer" })?;
         Ok(mapped[..(self.width as usize * self.height as usize * self.depth as usize * self.texel)].to_vec())
     }
 }

@@ -80,7 +80,7 @@ impl SamplerCache {
             ..*info
         };
         let key = Key::of(&clamped);
-        let mut map = self.samplers.lock().map_err(|_| GpuError::Config("sampler cache lock poisoned".into()))?;
+        let mut map = self.samplers.lock().map_err(|_| GpuError::Poisoned { lock: "sampler cache" })?;
         if let Some(s) = map.get(&key) {
             return Ok(*s);
         }

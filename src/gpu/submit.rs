@@ -11,7 +11,7 @@ impl Device {
     /// Records `record` into the device's command buffer, submits it on ashlar's queue (holding
     /// the queue lock) and waits for it. Calls are serialised; `record` must not call back in.
     pub fn one_shot<T>(&self, record: impl FnOnce(vk::CommandBuffer) -> Result<T, GpuError>) -> Result<T, GpuError> {
-        let slot = self.submit.lock().map_err(|_| GpuError::Config("submit slot lock poisoned".into()))?;
+        let slot = self.submit.lock().map_err(|_| GpuError::Poisoned { lock: "submit slot" })?;
         let (cmd, fence) = (slot.cmd, slot.fence);
         let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
         // SAFETY: the slot lock is held and the previous use waited on the fence, so the buffer
@@ -29,7 +29,7 @@ impl Device {
         let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
         let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
         {
-            let _queue = self.queue_lock.lock().map_err(|_| GpuError::Config("queue lock poisoned".into()))?;
+            let _queue = self.queue_lock.lock().map_err(|_| GpuError::Poisoned { lock: "queue" })?;
             // SAFETY: the queue lock is held; the buffer is executable and the fence unsignalled.
             unsafe { self.raw.queue_submit2(self.queue, &submit, fence) }.check("vkQueueSubmit2")?;
         }

@@ -88,7 +88,7 @@ pub fn encoding_of(format: vk::Format) -> Result<(Encoding, usize), GpuError> {
         // One channel: blitted chains only (the CPU chain reads four channels; callers ask for
         // mips of it only where `can_blit`, which the format's mandatory features make always).
         vk::Format::R8_UNORM => (Encoding::Unorm8, 1),
-        f => return Err(GpuError::Config(format!("texture format {f:?} is not supported"))),
+        f => return Err(GpuError::UnsupportedFormat(f)),
     })
 }
 
@@ -121,21 +121,18 @@ impl Texture {
         let (enc, texel) = encoding_of(desc.format)?;
         let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::TRANSFER_SRC;
         let base = desc.image_desc(usage);
-        base.validate().map_err(|e| GpuError::Config(format!("{name}: {e}")))?;
+        base.validate().map_err(|problem| GpuError::InvalidImage { name: name.to_string(), problem: problem.to_string() })?;
         let full = full_mip_count(base.extent.width, base.extent.height, base.extent.depth);
         let given = desc.levels.len() as u32;
         if given == 0 || (given > 1 && given != full) {
             let e = base.extent;
-            return Err(GpuError::Config(format!(
-                "{name}: {given} levels given; expected 1 or all {full} for {}x{}x{}",
-                e.width, e.height, e.depth.max(base.layers)
-            )));
+            return Err(GpuError::LevelCount { name: name.to_string(), given, full, extent: [e.width, e.height, e.depth.max(base.layers)] });
         }
         let with_levels = base.with_mips(full);
         for (l, bytes) in desc.levels.iter().enumerate() {
             let want = with_levels.level_texels(l as u32) as usize * texel;
             if bytes.len() != want {
-                return Err(GpuError::Config(format!("{name}: level {l} has {} bytes, expected {want}", bytes.len())));
+                return Err(GpuError::LevelBytes { name: name.to_string(), level: l as u32, bytes: bytes.len(), expected: want });
             }
         }
         let path = match (given, desc.mipmaps) {

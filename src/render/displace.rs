@@ -26,7 +26,7 @@ pub fn resolve(scene: &Scene, tessellation: Result<(), String>) -> Result<Cow<'_
         let size = o.mesh.materials.iter().filter_map(|m| m.displacement.as_ref()).map(|d| source_size(&d.texture.source)).max().unwrap_or(1);
         let levels = fallback_levels(&o.mesh, size);
         log::warn!("`{}`: adaptive displacement needs tessellation, which {why}; subdividing {levels} times on the CPU instead", o.name);
-        o.mesh = subdivide(&o.mesh, levels).map_err(|e| crate::Error::Usage(format!("`{}`: {e}", o.name)))?;
+        o.mesh = subdivide(&o.mesh, levels).map_err(|source| super::RenderError::Subdivide { object: o.name.clone(), source })?;
         for m in &mut o.mesh.materials {
             if let Some(d) = &mut m.displacement {
                 d.subdivide = Subdivision::Levels(levels);

@@ -25,7 +25,7 @@ use crate::gpu::{Access, Buffer, Context, Device, GpuError, Image, ImageDesc, Im
 use crate::gpu::{SamplerCache, SamplerInfo, Staging, Texture, TextureDesc, View};
 use crate::model::cubemap::{equirect_to_cube, RgbaF32};
 use crate::model::{Environment, EnvironmentImage, EnvironmentSource, FaceBytes};
-use crate::{Error, Result};
+use crate::Result;
 
 /// The descriptor set of the environment (see `shaders/environment.glsl`).
 pub const ENV_SET: u32 = binding::SET_ENV;
@@ -136,11 +136,11 @@ pub fn stage_cube(
     options: &CubeOptions,
 ) -> Result<Cube> {
     let what = source_name(env);
-    let image = env.image.as_ref().ok_or_else(|| Error::Usage(format!("{what}: the environment was not decoded")))?;
+    let image = env.image.as_ref().ok_or_else(|| super::RenderError::EnvironmentNotDecoded { what: what.to_string() })?;
     let max = device.limits().max_image_dimension_cube;
     let size = env.face_size().unwrap_or(1);
     if size > max {
-        return Err(Error::Usage(format!("{what}: a face of {size}² exceeds this device's maxImageDimensionCube of {max}")));
+        return Err(super::RenderError::CubeFaceTooLarge { what: what.to_string(), size, max }.into());
     }
     let name = format!("ashlar environment {what}");
     match &**image {

@@ -25,13 +25,14 @@ use bytemuck::{Pod, Zeroable};
 use std::sync::Arc;
 
 use super::noise_rows::GpuNoiseRows;
+use super::NoiseGridError;
 use super::shaders;
 use crate::gpu::compute::ComputePipeline;
 use crate::gpu::descriptors::{write_image, DescriptorPool};
 use crate::gpu::format_supports;
 use crate::gpu::{Access, Context, Device, GpuError, Image, ImageDesc, ImageKind, Pass, Readback};
 use crate::model::noise::{Interp, Noise};
-use crate::{Error, Result};
+use crate::Result;
 
 /// The most samples one grid may have: 4096³.
 pub const NOISE_MAX_VOXELS: u64 = 4096 * 4096 * 4096;
@@ -68,7 +69,7 @@ pub fn noise_on_cpu_with(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale:
     let total = check_grid(noise, size, origin, scale)?;
     let mut out: Vec<f32> = Vec::new();
     out.try_reserve_exact(total as usize)
-        .map_err(|_| Error::Usage(format!("`size` {}: {} bytes cannot be allocated", show(size), total * 4)))?;
+        .map_err(|_| NoiseGridError::Allocation { size, bytes: total * 4 })?;
     out.resize(total as usize, 0.0);
     let rows = total / size[0] as u64;
     fill_rows(noise, size, origin, scale, 0, &mut out, &|d| progress.report("noise rows", d, rows));
@@ -83,7 +84,7 @@ pub fn noise_rows_on_cpu(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale:
     let total = check_grid(noise, size, origin, scale)?;
     let w = size[0] as u64;
     if !(out.len() as u64).is_multiple_of(w) || first_row * w + out.len() as u64 > total {
-        return Err(Error::Usage(format!("noise rows {first_row}.. of {} samples: out of the {} grid", out.len(), show(size))));
+        return Err(NoiseGridError::RowsOutside { first_row, samples: out.len() as u64, size }.into());
     }
     fill_rows(noise, size, origin, scale, first_row, out, &|d| done(first_row + d));
     Ok(())
@@ -157,7 +158,7 @@ impl NoiseImagePipeline {
         let file = match kind {
             ImageKind::D2 => shaders::Shader::NoiseImage2d,
             ImageKind::D3 => shaders::Shader::NoiseImage3d,
-            other => return Err(GpuError::Config(format!("noise is written into 2D or 3D images, not {other:?}")).into()),
+            other => return Err(GpuError::Unsupported(format!("noise is written into 2D or 3D images, not {other:?}")).into()),
         };
         let pipeline = shaders::compute(ctx, file, &format!("ashlar noise into a {kind:?} image"))?;
         pipeline.layout.expect_push_constant(std::mem::size_of::<Push>())?;
@@ -202,7 +203,7 @@ impl NoiseImagePass {
         let desc = *image.desc();
         let e = desc.extent;
         let size = [e.width, e.height, e.depth];
-        let wrong = |why: String| -> Result<Self> { Err(GpuError::Config(format!("noise into a {} image: {why}", show(size))).into()) };
+        let wrong = |why: String| -> Result<Self> { Err(GpuError::Unsupported(format!("noise into a {} image: {why}", show(size))).into()) };
         if desc.kind != pipeline.kind {
             return wrong(format!("a {:?} image for the {:?} pipeline", desc.kind, pipeline.kind));
         }
@@ -330,19 +331,19 @@ pub(crate) fn row_bands(w: u32, h: u32) -> impl Iterator<Item = std::ops::Range<
 
 /// Checks what both paths need, naming the parameter; returns the sample count.
 pub(super) fn check_grid(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64) -> Result<u64> {
-    noise.check().map_err(Error::Usage)?;
+    noise.check().map_err(NoiseGridError::Noise)?;
     if size.contains(&0) {
-        return Err(Error::Usage(format!("`size` must be at least 1 in every axis, got {}", show(size))));
+        return Err(NoiseGridError::EmptySize { size }.into());
     }
     let total = size.iter().map(|&s| s as u64).product::<u64>();
     if total > NOISE_MAX_VOXELS {
-        return Err(Error::Usage(format!("`size` {} is {total} samples, above the limit of 4096³ = {NOISE_MAX_VOXELS}", show(size))));
+        return Err(NoiseGridError::TooManySamples { size, total, limit: NOISE_MAX_VOXELS }.into());
     }
     if !origin.iter().all(|o| o.is_finite()) {
-        return Err(Error::Usage(format!("`origin` must be finite, got {origin:?}")));
+        return Err(NoiseGridError::Origin { origin }.into());
     }
     if !scale.is_finite() {
-        return Err(Error::Usage(format!("`scale` must be finite, got {scale}")));
+        return Err(NoiseGridError::Scale { scale }.into());
     }
     Ok(total)
 }

@@ -8,6 +8,7 @@ use gpu_allocator::MemoryLocation;
 
 use super::noise::{check_grid, push, show, LOCAL};
 use super::shaders;
+use super::NoiseGridError;
 use crate::gpu::compute::ComputePipeline;
 use crate::gpu::descriptors::{write_buffer, DescriptorPool};
 use crate::gpu::{record_buffer_barrier, Buffer, BufferAccess, Context, Device, GpuError};
@@ -97,7 +98,7 @@ impl<'c> GpuNoiseRows<'c> {
     pub fn rows(&mut self, first_row: u64, n: u64) -> Result<&[f32]> {
         let rows = self.size[1] as u64 * self.size[2] as u64;
         if n > self.band || first_row + n > rows {
-            return Err(crate::Error::Usage(format!("noise rows {first_row}..{} of a {} grid, bands of {}", first_row + n, show(self.size), self.band)));
+            return Err(NoiseGridError::RowsPastBand { first_row, end: first_row + n, size: self.size, band: self.band }.into());
         }
         let row_invocations = self.groups[0] * LOCAL;
         let push: Vec<u8> = match &self.shader {
@@ -121,9 +122,10 @@ impl<'c> GpuNoiseRows<'c> {
             unsafe { record_buffer_barrier(device, cmd, buffer, vk::WHOLE_SIZE, BufferAccess::COMPUTE_WRITE, BufferAccess::HOST_READ) };
             Ok(())
         })?;
-        let mapped = self.buffer.mapped().ok_or_else(|| GpuError::Config("the noise buffer is not host-visible".into()))?;
+        let mapped = self.buffer.mapped().ok_or_else(|| GpuError::NotHostVisible { what: "the noise buffer" })?;
         let len = (n * self.size[0] as u64) as usize;
         // Mapped memory is aligned to minMemoryMapAlignment (at least 64 bytes).
-        bytemuck::try_cast_slice::<u8, f32>(&mapped[..len * 4]).map_err(|e| GpuError::Config(format!("the noise buffer's mapping: {e}")).into())
+        // Mapped memory is aligned to minMemoryMapAlignment, so the cast cannot fail on alignment.
+        bytemuck::try_cast_slice::<u8, f32>(&mapped[..len * 4]).map_err(|_| GpuError::NotHostVisible { what: "the noise buffer (as aligned f32s)" }.into())
     }
 }

@@ -80,7 +80,7 @@ impl MeshPipeline {
         // A terrain may be tessellated (`method = "tessellation"`); nothing else perturbs them.
         let terrain_normal_ok = normal == NormalKind::None || (terrain != TerrainKind::None && normal == NormalKind::Tessellated);
         if (solid != SolidKind::None || terrain != TerrainKind::None) && (textured || !terrain_normal_ok || alpha == AlphaMode::Cutout) {
-            return Err(GpuError::Config(format!("no solid-texture variant for {permutation:?}: solid textures take no units, normal maps or cut-outs")));
+            return Err(GpuError::Unsupported(format!("no solid-texture variant for {permutation:?}: solid textures take no units, normal maps or cut-outs")));
         }
         let limits = device.limits();
         let slots = if textured { MAX_UNITS as u32 } else { 0 };
@@ -220,7 +220,7 @@ impl PipelineSet {
         samples: vk::SampleCountFlags,
     ) -> Result<BTreeMap<Permutation, Arc<MeshPipeline>>, GpuError> {
         let mut out = BTreeMap::new();
-        let mut made = self.made.lock().map_err(|_| GpuError::Config("pipeline set lock poisoned".into()))?;
+        let mut made = self.made.lock().map_err(|_| GpuError::Poisoned { lock: "pipeline set" })?;
         for permutation in used {
             let key = PipelineKey { permutation, format: format.as_raw(), samples: samples.as_raw() };
             let p = match made.get(&key) {

@@ -185,14 +185,15 @@ impl<'c> Renderer<'c> {
     }
 
     fn noise_image(&self) -> Result<Arc<NoiseImagePipeline>, GpuError> {
+        // Making the pipeline fails only in the GPU layer: the kind is always 2D.
         lazy(&self.noise_image, || NoiseImagePipeline::new(self.ctx, crate::gpu::ImageKind::D2).map_err(|e| match e {
             crate::Error::Gpu(g) => g,
-            other => GpuError::Config(other.to_string()),
+            other => GpuError::Unsupported(other.to_string()),
         }))
     }
 
     fn skybox(&self, format: vk::Format, samples: vk::SampleCountFlags) -> Result<Arc<SkyboxPipeline>, GpuError> {
-        let mut made = self.skyboxes.lock().map_err(|_| GpuError::Config("skybox lock poisoned".into()))?;
+        let mut made = self.skyboxes.lock().map_err(|_| GpuError::Poisoned { lock: "skybox" })?;
         let key = (format.as_raw(), samples.as_raw());
         if let Some(p) = made.get(&key) {
             return Ok(p.clone());
@@ -306,7 +307,7 @@ impl<'c> Renderer<'c> {
             }
         }
         if pipelines.is_empty() && skybox.is_none() {
-            return Err(crate::Error::Usage("the scene draws nothing: no objects and no skybox".into()));
+            return Err(super::RenderError::NothingToDraw.into());
         }
         let mut gpu = GpuScene::upload(device, skybox.as_ref().map(|s| &s.layout), &pipelines, &self.samplers, scene, &envs, self.options.force_cpu_mips, staging, &|| self.height_to_normal(), &|| self.solid_bake(), &|| self.noise_image())?;
 
@@ -501,7 +502,11 @@ impl<'c> Renderer<'c> {
         self.ctx.device().one_shot(|cmd| {
             // SAFETY: `one_shot` hands a recording primary buffer of ashlar's queue family and
             // waits for it, while `scene` and `target` are borrowed.
-            unsafe { self.record(cmd, scene, target) }.map_err(|e| GpuError::Config(e.to_string()))
+            // After check_target only the GPU layer can fail.
+            unsafe { self.record(cmd, scene, target) }.map_err(|e| match e {
+                crate::Error::Gpu(g) => g,
+                other => GpuError::Unsupported(other.to_string()),
+            })
         })?;
         Ok(t.elapsed())
     }
@@ -559,7 +564,7 @@ fn back_to_front(gpu: &GpuScene, camera: &Camera) -> Vec<(usize, usize)> {
 pub const TESS_EDGE_PIXELS: f32 = 8.0;
 
 fn lazy<T>(slot: &std::sync::Mutex<Option<Arc<T>>>, make: impl FnOnce() -> Result<T, GpuError>) -> Result<Arc<T>, GpuError> {
-    let mut c = slot.lock().map_err(|_| GpuError::Config("renderer pipeline lock poisoned".into()))?;
+    let mut c = slot.lock().map_err(|_| GpuError::Poisoned { lock: "renderer pipeline" })?;
     if let Some(p) = &*c {
         return Ok(p.clone());
     }

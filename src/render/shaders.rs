@@ -23,7 +23,7 @@ pub fn find(file: &str, variant: &str) -> Result<&'static EmbeddedShader, GpuErr
     SHADERS
         .iter()
         .find(|s| s.file == file && s.variant == variant)
-        .ok_or_else(|| GpuError::Config(format!("no embedded shader {file} (variant {variant})")))
+        .ok_or_else(|| GpuError::NoSuchShader { file: file.to_string(), variant: variant.to_string() })
 }
 
 /// The SPIR-V words `compiler` made of `file`'s `variant` (`shaders/permutations.rs` names

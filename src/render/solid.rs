@@ -157,7 +157,7 @@ pub fn stage_volume(device: &Device, bake: &dyn Fn() -> Result<Arc<SolidBake>, G
         }
     };
     match &s.storage {
-        SolidStorage::Procedural => Err(GpuError::Config(format!("{name}: a procedural solid texture has no volume")).into()),
+        SolidStorage::Procedural => Err(super::RenderError::NoVolume { name: name.to_string() }.into()),
         SolidStorage::Baked { resolution } => {
             let voxels = frame.voxels(*resolution);
             check(voxels, &format!("`resolution = {resolution}` needs a volume of"))?;

@@ -13,7 +13,7 @@ use crate::gpu::{Buffer, Staging};
 use crate::model::tangents::{mikktspace, seed_gram_schmidt, seed_tangents, TangentMethod};
 use crate::model::displacement::{seam_edges, welded, Welded};
 use crate::model::{BumpMethod, Material, Object, Subdivision};
-use crate::{Error, Result};
+use crate::Result;
 
 /// Which frame a draw's normal map reads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -109,7 +109,7 @@ pub fn stage(staging: &mut Staging, o: &Object) -> Result<(Vec<Buffer>, Buffer, 
         log::warn!("`{}` has a normal, bump or displacement map but no texture coordinates; the map is not applied", o.name);
     }
     if let (Some(TangentMethod::MikkTSpace), Some(uv)) = (object_tangents(o), &m.texcoords) {
-        let mk = mikktspace(&m.positions, &m.normals, uv, &m.indices).map_err(|e| Error::Usage(format!("`{}`: MikkTSpace: {e}", o.name)))?;
+        let mk = mikktspace(&m.positions, &m.normals, uv, &m.indices).map_err(|e| super::RenderError::Tangents { object: o.name.clone(), message: e.to_string() })?;
         mk.warn_fallbacks(&o.name);
         let streams = vec![
             staging.buffer(&name("positions"), bytes_of(&mk.positions), vertex)?,

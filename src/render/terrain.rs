@@ -19,7 +19,7 @@ use crate::gpu::Device;
 use crate::model::terrain::{Resolution, Terrain, TerrainColor, TerrainShading, MAX_LAYERS};
 use crate::model::terrain_lod::{LodCamera, LodTree};
 use crate::model::{load_source, ColorSpace, Material, Scene};
-use crate::{Error, Result};
+use crate::Result;
 
 /// Which terrain variant of mesh.frag a draw uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -155,7 +155,7 @@ pub fn stage(device: &Device, staging: &mut Staging, name: &str, t: &TerrainShad
                 } else if (w, h) != size {
                     // One array holds every layer: the others are resampled to layer 0's size.
                     log::info!("{name}: layer {i} is {w}x{h}; resampled to layer 0's {}x{}", size.0, size.1);
-                    let buf = image::RgbaImage::from_raw(w, h, data).ok_or_else(|| Error::Usage(format!("{name}: layer {i} has the wrong byte count")))?;
+                    let buf = image::RgbaImage::from_raw(w, h, data).ok_or_else(|| super::RenderError::TextureLevels { what: name.to_string(), problem: format!("layer {i} has the wrong byte count") })?;
                     data = image::imageops::resize(&buf, size.0, size.1, image::imageops::FilterType::Triangle).into_raw();
                 }
                 level0.extend_from_slice(&data);
@@ -236,9 +236,10 @@ pub fn with_lod(scene: &Scene, viewport: [u32; 2], trees: &LodTrees, tessellatio
 fn rgba8(t: Texels, source: &crate::model::TextureSource) -> Result<Vec<u8>> {
     match t {
         Texels::Rgba8(v) => Ok(v),
-        Texels::Rgba32F(_) => Err(Error::Usage(format!(
-            "{}: a terrain colour or detail texture must be an 8-bit image, not floats",
-            source.path().map_or_else(|| "the texture".to_string(), |p| p.display().to_string())
-        ))),
+        Texels::Rgba32F(_) => Err(super::RenderError::TextureLevels {
+            what: source.path().map_or_else(|| "the texture".to_string(), |p| p.display().to_string()),
+            problem: "a terrain colour or detail texture must be an 8-bit image, not floats".into(),
+        }
+        .into()),
     }
 }

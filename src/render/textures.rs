@@ -41,7 +41,7 @@ pub fn stage(
 ) -> Result<Arc<GpuTexture>, Error> {
     if let TextureSource::Noise { noise: n, size } = &texture.source {
         if !texture.levels.is_empty() {
-            return Err(Error::Usage(format!("{name}: a noise source makes its own mip levels; give it no `levels`")));
+            return Err(super::RenderError::TextureLevels { what: name.to_string(), problem: "a noise source makes its own mip levels; give it no `levels`".into() }.into());
         }
         return super::noise_texture::stage(device, noise()?, staging, name, n, *size, mipmaps);
     }
@@ -62,15 +62,16 @@ pub fn stage(
                 Some(p) => p.display().to_string(),
                 None => label(texture),
             };
-            return Err(Error::Usage(format!(
-                "{what}: mip level {} is {}x{}; level {} of a {w}x{h} texture must be {}x{}",
+            return Err(super::RenderError::TextureLevels { what, problem: format!(
+                "mip level {} is {}x{}; level {} of a {w}x{h} texture must be {}x{}",
                 i + 1,
                 l.width,
                 l.height,
                 i + 1,
                 want.0,
                 want.1
-            )));
+            ) }
+            .into());
         }
         levels.push(to_bytes(l.texels));
     }

@@ -29,7 +29,7 @@ use crate::gpu::Device;
 use crate::model::{AlphaMode, Texture};
 use crate::model::displacement::{sample_level, seam_gap, Welded};
 use crate::model::{DrawRange, EnvMode, Material, Object, ObjectEnvironment, SamplerDesc, Scene};
-use crate::{Error, Result};
+use crate::Result;
 
 // The sets and bindings, from the table the shaders are compiled with (shaders/permutations.rs).
 /// The descriptor set of per-frame data (camera, lights).
@@ -243,7 +243,7 @@ impl GpuScene {
             let u = match uses_environment(o, m, scene_env) {
                 true => {
                     let Some((_, lobes)) = env_of(oi, mi) else {
-                        return Err(Error::Usage(format!("`{}` looks up an environment, but the scene has no [environment]", o.name)));
+                        return Err(super::RenderError::NoEnvironment { object: o.name.clone() }.into());
                     };
                     MaterialUniforms::from(m).with_environment(Some(&environment_of(o, m)), m.shininess, lobes)
                 }

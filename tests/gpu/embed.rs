@@ -126,3 +126,9 @@ fn a_float_host_target_gets_pipelines_of_its_own_format() {
     drop(renderer);
     common::finish(ctx);
 }
+
+#[test]
+fn an_unknown_shader_variant_is_a_variant_naming_it() {
+    let e = ashlar::render::embedded_spirv("mesh.frag", "units9", ashlar::ShaderCompiler::Glslang).unwrap_err();
+    assert!(matches!(&e, GpuError::NoSuchShader { file, variant } if file == "mesh.frag" && variant == "units9"), "{e:?}");
+}

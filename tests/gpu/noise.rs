@@ -161,8 +161,8 @@ fn bad_grids_are_named() {
     let ok = Noise::new(2, 8, Interp::Linear);
     let err = |r: ashlar::Result<Vec<f32>>| {
         let e = r.unwrap_err();
-        // The input is at fault, not the device or the library: a variant a host can match on.
-        assert!(matches!(e, ashlar::Error::Usage(_) | ashlar::Error::Budget(_) | ashlar::Error::Gpu(ashlar::GpuError::Unsupported(_))), "{e:?}");
+        // The grid is at fault, not the device: a variant a host can match on.
+        assert!(matches!(e, ashlar::Error::Render(ashlar::RenderError::NoiseGrid(_)) | ashlar::Error::Gpu(ashlar::GpuError::Unsupported(_))), "{e:?}");
         e.to_string()
     };
     for gpu in [false, true] {
@@ -270,8 +270,8 @@ fn image_sizes_above_the_device_limits_are_named() {
     let limits = *ctx.device().limits();
     let err = |noise: &Noise, size: [u32; 3]| {
         let e = noise_image_on_gpu(&ctx, noise, size, [0.0; 3], 1.0).unwrap_err();
-        // The input is at fault, not the device or the library: a variant a host can match on.
-        assert!(matches!(e, ashlar::Error::Usage(_) | ashlar::Error::Budget(_) | ashlar::Error::Gpu(ashlar::GpuError::Unsupported(_))), "{e:?}");
+        // The grid is at fault, not the device: a variant a host can match on.
+        assert!(matches!(e, ashlar::Error::Render(ashlar::RenderError::NoiseGrid(_)) | ashlar::Error::Gpu(ashlar::GpuError::Unsupported(_))), "{e:?}");
         e.to_string()
     };
     let d3 = limits.max_image_dimension3_d;
@@ -288,4 +288,16 @@ fn image_sizes_above_the_device_limits_are_named() {
     assert!(err(&Noise { octaves: 0, ..Noise::new(2, 8, Interp::Linear) }, [4, 4, 1]).contains("octaves"));
     eprintln!("maxImageDimension2D {d2}, maxImageDimension3D {d3}");
     common::finish(ctx);
+}
+
+#[test]
+fn a_bad_grid_is_a_variant_naming_its_parameter() {
+    use ashlar::{Error, NoiseGridError, RenderError};
+    let noise = Noise::new(2, 8, Interp::Linear);
+    let e = noise_on_cpu(&noise, [4, 4, 1], [f64::NAN, 0.0, 0.0], 1.0).unwrap_err();
+    assert!(matches!(&e, Error::Render(RenderError::NoiseGrid(NoiseGridError::Origin { origin })) if origin[0].is_nan()), "{e:?}");
+    let e = noise_on_cpu(&noise, [0, 4, 1], [0.0; 3], 1.0).unwrap_err();
+    assert!(matches!(e, Error::Render(RenderError::NoiseGrid(NoiseGridError::EmptySize { size: [0, 4, 1] }))), "{e:?}");
+    // What a person reads is unchanged.
+    assert_eq!(e.to_string(), "`size` must be at least 1 in every axis, got 0x4x1");
 }

@@ -59,7 +59,7 @@ impl Error {
         use ashlar::Error as A;
         match self {
             Error::Usage(_) | Error::Io { .. } | Error::Diff(_) => exit::BAD_INPUT,
-            Error::Ashlar(A::Asset(_) | A::Usage(_) | A::Io { .. } | A::Output(_) | A::Budget(_)) => exit::BAD_INPUT,
+            Error::Ashlar(A::Asset(_) | A::Usage(_) | A::Io { .. } | A::Output(_) | A::Budget(_) | A::Render(_)) => exit::BAD_INPUT,
             Error::Ashlar(A::Gpu(g)) if g.is_no_device() => exit::NO_DEVICE,
             Error::Ashlar(A::Gpu(GpuError::Unsupported(_) | GpuError::MissingRequirement(_))) => exit::BAD_INPUT,
             Error::Ashlar(A::Gpu(_)) => exit::FAILURE,
