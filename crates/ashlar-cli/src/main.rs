@@ -1,4 +1,7 @@
 #![warn(missing_docs)]
+// Doc comments on arguments are also clap's help, where `W[xH[xD]]` and `[camera]` are help
+// syntax, not links.
+#![allow(rustdoc::broken_intra_doc_links)]
 //! The `ashlar` command line: render scenes offscreen, compare images, convert and build
 //! assets, chart speed against accuracy and benchmark. Each subcommand is one file under
 //! `commands/`; exit codes are decided in one place, `error.rs`.

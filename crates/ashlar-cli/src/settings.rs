@@ -1,5 +1,5 @@
 //! The environment variables ashlar's tools read, in one place outside `gpu/`: the CLI and
-//! tests call [`ContextOptions::from_env`]; the library itself never reads the environment.
+//! tests call [`context_options`]; the library itself never reads the environment.
 
 use std::path::PathBuf;
 

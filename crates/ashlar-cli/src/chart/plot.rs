@@ -389,7 +389,7 @@ pub fn svg_with(f: &Family, second: Option<Second>) -> Result<String> {
     svg_of(f, size_for(f, second), |root| draw(root, f, second))
 }
 
-/// As [`png`], with a second panel when one is given.
+/// As [`png()`], with a second panel when one is given.
 pub fn png_with(f: &Family, second: Option<Second>) -> Result<Vec<u8>> {
     png_of(f, size_for(f, second), |root| draw(root, f, second))
 }

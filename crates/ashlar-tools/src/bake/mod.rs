@@ -1,11 +1,11 @@
 //! Baking a dense mesh's normals into a normal map over a simplified mesh's UV layout (the
 //! seed's normal-mapping demo: 4M triangles shaded onto 500).
 //!
-//! For each sample of each texel of LOW's layout ([`texels`]) the point on LOW and LOW's
+//! For each sample of each texel of LOW's layout (`texels.rs`) the point on LOW and LOW's
 //! interpolated normal give a line; the nearest hit on HIGH along it, either way, within the
 //! maximum distance ([`raycast`]) gives HIGH's interpolated normal there, which is written in
 //! LOW's tangent frame exactly as the renderer builds it ([`TangentFrames`]) or in object space.
-//! Samples are averaged per texel, islands are padded ([`dilate`]) and the result is encoded
+//! Samples are averaged per texel, islands are padded (`dilate.rs`) and the result is encoded
 //! (n + 1) / 2. Rows run on all cores through rayon.
 
 mod dilate;

@@ -98,7 +98,7 @@ impl<'a> Caster<'a> {
     /// test keeps the nearest. Its closest-hit traversal cannot do this: it orders hits by
     /// distance from the ray's origin, not from `p`, and its box test drops everything within
     /// 1e-4 of the origin (`cwbvh::node::EPSILON`), which lost hits on surfaces that coincide.
-    /// So the ray starts [`Caster::lead`] before the segment.
+    /// So the ray starts `Caster::lead` before the segment.
     pub fn nearest(&self, p: DVec3, n: DVec3, max: f64) -> Option<Hit> {
         let lead = self.lead;
         let o = p - n * (max + lead);
