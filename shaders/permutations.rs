@@ -172,7 +172,7 @@ axis! {
 
 axis! {
     /// The 3D image a solid texture is baked into.
-    SolidBakeFormat {
+    VoxelizeFormat {
         /// One channel: the pattern's value.
         R8,
         /// The pattern's colours.
@@ -253,8 +253,8 @@ pub enum Shader {
     PrefilterCube,
     /// `sh_irradiance.comp`.
     ShIrradiance,
-    /// `solid_bake.comp`.
-    SolidBake(SolidBakeFormat),
+    /// `solid_voxelize.comp`.
+    SolidVoxelizer(VoxelizeFormat),
 }
 
 const MESH_VERT: usize = MeshVert::ALL.len();
@@ -262,7 +262,7 @@ const MESH_FRAG: usize = 2 * 2 * FragNormal::ALL.len() * 2;
 const SOLID_FRAG: usize = 2 * 2;
 const TERRAIN_FRAG: usize = TerrainShading::ALL.len() * 2 * 2;
 const TESS_EVAL: usize = TessEval::ALL.len();
-const SOLID_BAKE: usize = SolidBakeFormat::ALL.len();
+const SOLID_BAKE: usize = VoxelizeFormat::ALL.len();
 
 /// Mixed-radix place of `digits` (value, radix), first digit most significant.
 fn place(digits: &[(usize, usize)]) -> usize {
@@ -340,7 +340,7 @@ impl Shader {
         v.extend(SolidFrag::all().map(Self::SolidFrag));
         v.extend(TerrainFrag::all().map(Self::TerrainFrag));
         v.extend(TessEval::ALL.iter().map(|&t| Self::TessellateEval(t)));
-        v.extend(SolidBakeFormat::ALL.iter().map(|&f| Self::SolidBake(f)));
+        v.extend(VoxelizeFormat::ALL.iter().map(|&f| Self::SolidVoxelizer(f)));
         v.extend(SINGLES);
         v
     }
@@ -353,7 +353,7 @@ impl Shader {
             Self::SolidFrag(f) => AT_SOLID_FRAG + f.ordinal(),
             Self::TerrainFrag(f) => AT_TERRAIN_FRAG + f.ordinal(),
             Self::TessellateEval(t) => AT_TESS_EVAL + t.ordinal(),
-            Self::SolidBake(f) => AT_SOLID_BAKE + f.ordinal(),
+            Self::SolidVoxelizer(f) => AT_SOLID_BAKE + f.ordinal(),
             single => AT_SINGLES + SINGLES.iter().position(|&s| s == single).unwrap_or(0),
         }
     }
@@ -378,7 +378,7 @@ impl Shader {
             Self::NoiseImage3d => "noise_image3d.comp",
             Self::PrefilterCube => "prefilter_cube.comp",
             Self::ShIrradiance => "sh_irradiance.comp",
-            Self::SolidBake(_) => "solid_bake.comp",
+            Self::SolidVoxelizer(_) => "solid_voxelize.comp",
         }
     }
 
@@ -397,7 +397,7 @@ impl Shader {
                 format!("{}{}{}", ["plain", "ramp", "layers"][f.shading.ordinal()], on(f.env, "_env"), on(f.detail, "_detail"))
             }
             Self::TessellateEval(t) => ["default", "terrain"][t.ordinal()].into(),
-            Self::SolidBake(f) => ["r8", "rgba8"][f.ordinal()].into(),
+            Self::SolidVoxelizer(f) => ["r8", "rgba8"][f.ordinal()].into(),
             _ => "default".into(),
         }
     }
@@ -437,7 +437,7 @@ impl Shader {
                 ("DETAIL", n(f.detail)),
             ],
             Self::TessellateEval(t) => vec![("TERRAIN", t.ordinal().to_string())],
-            Self::SolidBake(f) => vec![("FORMAT_RGBA8", f.ordinal().to_string())],
+            Self::SolidVoxelizer(f) => vec![("FORMAT_RGBA8", f.ordinal().to_string())],
             _ => Vec::new(),
         }
     }

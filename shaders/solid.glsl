@@ -1,6 +1,6 @@
 // The seed's solid textures: wood, marble and noise as a scalar v in [0, 1] at pattern-space q,
 // the GPU twin of `model::solid::SolidTexture::value` (the f64 reference). Included by mesh.frag
-// (SOLID 1, per fragment, with the pixel's footprint) and solid_bake.comp (with the voxel's).
+// (SOLID 1, per fragment, with the pixel's footprint) and solid_voxelize.comp (with the voxel's).
 // Needs noise.glsl.
 //
 // Positions here are small (pattern space is the object's bounds scaled to [-1, 1]), so the

@@ -13,12 +13,15 @@
 //! - [`model`]: the CPU model of a scene (meshes, materials, textures, camera, lights).
 //! - [`mod@render`]: turns a model into GPU work and draws it offscreen.
 //!
+//! [`color`] (the sRGB transfer function) is a leaf any layer may use.
+//!
 //! Beside it in the workspace: `ashlar-diff` (image comparison, no Vulkan), `ashlar-tools`
 //! (simplification, normal baking, the OBJ writer and OBJ→JSON), `ashlar-files` (the file rules
 //! every crate shares) and `ashlar-cli` (the `ashlar` binary). With the `reference` feature,
 //! `reference` holds the CPU references the charts and stability tests measure against.
 
 pub mod asset;
+pub mod color;
 mod error;
 pub mod gpu;
 pub mod model;

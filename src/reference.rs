@@ -12,7 +12,7 @@
 
 use glam::{DMat4, DVec3, DVec4};
 
-use crate::gpu::mips_cpu::{linear_to_srgb, srgb_to_linear};
+use crate::color::{linear_to_srgb, srgb_to_linear};
 use crate::model::{
     primitives, Camera, CameraSpec, MagFilter, MinFilter, Object, Output, SamplerDesc, Scene, Texture, TextureSource, TextureUnit, DEFAULT_AMBIENT,
 };

@@ -18,23 +18,7 @@ pub enum Encoding {
     Float16,
 }
 
-/// The sRGB transfer function's inverse: encoded 0..1 to linear light.
-pub fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// The sRGB transfer function: linear light 0..1 to encoded.
-pub fn linear_to_srgb(c: f32) -> f32 {
-    if c <= 0.003_130_8 {
-        c * 12.92
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
-}
+use crate::color::{linear_to_srgb, srgb_to_linear};
 
 /// Texel bytes to linear RGBA f32.
 pub fn decode(bytes: &[u8], enc: Encoding) -> Vec<f32> {

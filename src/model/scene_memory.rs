@@ -11,7 +11,7 @@
 //! - a procedural source (checkerboard, bumps): its texels, staging, image: 10/3 b;
 //! - a noise texture: made on the GPU, its R32F image with mips (4/3 × 4 bytes);
 //! - an environment: its decoded source, staging for it, and the cube (4/3 × 6 faces);
-//! - a raw volume: the file's bytes, staging and the 3D image with mips (8/7); a baked one its
+//! - a raw volume: the file's bytes, staging and the 3D image with mips (8/7); a voxelised one its
 //!   RGBA8 3D image with mips.
 //!
 //! Meshes are not counted here: the OBJ loader budgets them as it parses.
@@ -120,7 +120,7 @@ fn environment(image: Option<&EnvironmentImage>, face: Option<u32>, what: String
 fn solid(storage: &SolidStorage, material: &str, terms: &mut Vec<Term>) {
     match storage {
         SolidStorage::Procedural => {}
-        SolidStorage::Baked { resolution } => terms.push(((*resolution as u128).pow(3) * 4 * 8 / 7, format!("material `{material}`'s baked volume"))),
+        SolidStorage::Voxels { resolution } => terms.push(((*resolution as u128).pow(3) * 4 * 8 / 7, format!("material `{material}`'s baked volume"))),
         SolidStorage::Raw { path, size, format, .. } => {
             let bytes = size.iter().map(|&s| s as u128).product::<u128>() * format.bytes() as u128;
             terms.push((bytes * 2 + bytes * 8 / 7, path.display().to_string()));

@@ -92,9 +92,9 @@ impl VolumeFormat {
 pub enum SolidStorage {
     /// Evaluated per fragment: no image at all.
     Procedural,
-    /// Baked on the GPU into a 3D image whose longest axis has `resolution` voxels (the others
+    /// Voxelised on the GPU into a 3D image whose longest axis has `resolution` voxels (the others
     /// in proportion to the bounds, 1 along a flat axis), with a full mip chain.
-    Baked {
+    Voxels {
         /// Voxels along the longest axis, 32..=512.
         resolution: u32,
     },

@@ -233,7 +233,7 @@ pub fn load_source(source: &TextureSource, flip_y: bool, color_space: ColorSpace
         TextureSource::Solid(c) => {
             let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
             let encode = |v: f32| match color_space {
-                ColorSpace::Srgb => q(crate::gpu::mips_cpu::linear_to_srgb(v.clamp(0.0, 1.0))),
+                ColorSpace::Srgb => q(crate::color::linear_to_srgb(v.clamp(0.0, 1.0))),
                 ColorSpace::Linear => q(v),
             };
             TexelImage { width: 1, height: 1, texels: Texels::Rgba8(vec![encode(c[0]), encode(c[1]), encode(c[2]), q(c[3])]) }

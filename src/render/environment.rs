@@ -167,7 +167,7 @@ pub fn stage_cube(
 
 /// 8-bit values (sRGB-encoded, /255) to linear light; alpha stays.
 fn linearize(image: &RgbaF32) -> RgbaF32 {
-    let texels = image.texels.iter().enumerate().map(|(i, &v)| if i % 4 == 3 { v } else { mips_cpu::srgb_to_linear(v) }).collect();
+    let texels = image.texels.iter().enumerate().map(|(i, &v)| if i % 4 == 3 { v } else { crate::color::srgb_to_linear(v) }).collect();
     RgbaF32 { texels, ..*image }
 }
 

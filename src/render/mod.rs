@@ -1,6 +1,6 @@
 //! Layer 4: turns a model into GPU work and draws it to an offscreen target.
 
-mod bake;
+mod cube_readback;
 mod conv;
 mod displace;
 mod environment;
@@ -25,7 +25,7 @@ mod textures;
 mod uniforms;
 mod upload;
 
-pub use bake::{BakedCube, BakedLevel};
+pub use cube_readback::{CubeLevel, CubeReadback};
 pub use conv::TARGET_FORMATS;
 pub use environment::{Cube, CubeMade, CubeOptions, HDR_FORMAT, LDR_FORMAT};
 pub use error::{NoiseGridError, RenderError};

@@ -14,7 +14,7 @@ use ash::vk;
 use super::environment::{stage_cube, Converter, CubeOptions, EnvNeeds, GpuEnvironment, ENV_SET};
 use super::height_normal::HeightToNormal;
 use super::noise::NoiseImagePipeline;
-use super::solid::{SolidBake, SolidKind};
+use super::solid::{SolidVoxelizer, SolidKind};
 use super::ibl::{GlossyOptions, IblPipelines};
 use super::pipelines::{MeshPipeline, Permutation, PipelineSet};
 use super::skybox::SkyboxPipeline;
@@ -71,7 +71,7 @@ pub struct Renderer<'c> {
     converter: std::sync::Mutex<Option<Arc<Converter>>>,
     ibl: std::sync::Mutex<Option<Arc<IblPipelines>>>,
     height_to_normal: std::sync::Mutex<Option<Arc<HeightToNormal>>>,
-    solid_bake: std::sync::Mutex<Option<Arc<SolidBake>>>,
+    solid_voxelizer: std::sync::Mutex<Option<Arc<SolidVoxelizer>>>,
     noise_image: std::sync::Mutex<Option<Arc<NoiseImagePipeline>>>,
     lod_trees: super::terrain::LodTrees,
     samplers: Arc<SamplerCache>,
@@ -139,7 +139,7 @@ impl<'c> Renderer<'c> {
             converter: Default::default(),
             ibl: Default::default(),
             height_to_normal: Default::default(),
-            solid_bake: Default::default(),
+            solid_voxelizer: Default::default(),
             noise_image: Default::default(),
             lod_trees: Default::default(),
             samplers: Arc::new(SamplerCache::new(ctx.device())),
@@ -180,8 +180,8 @@ impl<'c> Renderer<'c> {
         self.tessellation().is_ok()
     }
 
-    fn solid_bake(&self) -> Result<Arc<SolidBake>, GpuError> {
-        lazy(&self.solid_bake, || SolidBake::new(self.ctx))
+    fn solid_voxelizer(&self) -> Result<Arc<SolidVoxelizer>, GpuError> {
+        lazy(&self.solid_voxelizer, || SolidVoxelizer::new(self.ctx))
     }
 
     fn noise_image(&self) -> Result<Arc<NoiseImagePipeline>, GpuError> {
@@ -309,7 +309,7 @@ impl<'c> Renderer<'c> {
         if pipelines.is_empty() && skybox.is_none() {
             return Err(super::RenderError::NothingToDraw.into());
         }
-        let mut gpu = GpuScene::upload(device, skybox.as_ref().map(|s| &s.layout), &pipelines, &self.samplers, scene, &envs, self.options.force_cpu_mips, staging, &|| self.height_to_normal(), &|| self.solid_bake(), &|| self.noise_image())?;
+        let mut gpu = GpuScene::upload(device, skybox.as_ref().map(|s| &s.layout), &pipelines, &self.samplers, scene, &envs, self.options.force_cpu_mips, staging, &|| self.height_to_normal(), &|| self.solid_voxelizer(), &|| self.noise_image())?;
 
         let aspect = extent.width as f32 / extent.height as f32;
         let camera = scene.camera_for(aspect);

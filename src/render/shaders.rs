@@ -5,7 +5,7 @@
 use crate::gpu::shader::{AttribFormat, Binding, BindingKind, EmbeddedShader, ImageDim, Reflection, ShaderStage, Spirv, VertexInput};
 use crate::gpu::GpuError;
 
-pub use permutations::{binding, FragNormal, MeshFrag, MeshVert, Shader, SolidBakeFormat, SolidFrag, TerrainFrag, TerrainShading, TessEval};
+pub use permutations::{binding, FragNormal, MeshFrag, MeshVert, Shader, VoxelizeFormat, SolidFrag, TerrainFrag, TerrainShading, TessEval};
 
 /// The permutation table build.rs compiles from (the same file, included in both).
 #[path = "../../shaders/permutations.rs"]

@@ -1,5 +1,5 @@
 //! Solid textures on the GPU: the material fields the shaders read, and the 3D images of the
-//! stored ones, baked by `shaders/solid_bake.comp` (or uploaded from a raw file) with a full
+//! stored ones, baked by `shaders/solid_voxelize.comp` (or uploaded from a raw file) with a full
 //! mip chain by blits. A procedural solid texture makes no image at all: mesh.frag's `_solid`
 //! variant evaluates it per fragment.
 
@@ -94,10 +94,10 @@ impl SolidUniforms {
     }
 }
 
-/// `Bake` in shaders/solid_bake.comp.
+/// `Bake` in shaders/solid_voxelize.comp.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
-struct BakeUniforms {
+struct VoxelizeUniforms {
     mode: [u32; 4],
     noise: [u32; 4],
     params: [f32; 4],
@@ -118,20 +118,20 @@ pub fn frame_of(mesh: &Mesh) -> SolidFrame {
 
 /// The bake pipelines, made once per renderer when a scene first stores a solid texture: R8
 /// where the device can store to it, else RGBA8 (whose storage is mandatory).
-pub struct SolidBake {
+pub struct SolidVoxelizer {
     pipeline: ComputePipeline,
     format: vk::Format,
 }
 
-impl SolidBake {
+impl SolidVoxelizer {
     /// Compiles the variant for this device's formats.
     pub fn new(ctx: &Context) -> Result<Self, GpuError> {
         let device = ctx.device();
         let r8 = format_supports(device, vk::Format::R8_UNORM, vk::FormatFeatureFlags::STORAGE_IMAGE) && can_blit(device, vk::Format::R8_UNORM);
-        let (variant, format) = if r8 { (shaders::SolidBakeFormat::R8, vk::Format::R8_UNORM) } else { (shaders::SolidBakeFormat::Rgba8, vk::Format::R8G8B8A8_UNORM) };
-        let module = ShaderModule::new(device, shaders::get(shaders::Shader::SolidBake(variant)), ctx.shader_compiler())?;
-        let pipeline = ComputePipeline::new(device, &ctx.pipeline_cache, module, &format!("ashlar solid bake {variant:?}"))?;
-        pipeline.layout.expect_uniform(0, 0, std::mem::size_of::<BakeUniforms>())?;
+        let (variant, format) = if r8 { (shaders::VoxelizeFormat::R8, vk::Format::R8_UNORM) } else { (shaders::VoxelizeFormat::Rgba8, vk::Format::R8G8B8A8_UNORM) };
+        let module = ShaderModule::new(device, shaders::get(shaders::Shader::SolidVoxelizer(variant)), ctx.shader_compiler())?;
+        let pipeline = ComputePipeline::new(device, &ctx.pipeline_cache, module, &format!("ashlar solid voxelize {variant:?}"))?;
+        pipeline.layout.expect_uniform(0, 0, std::mem::size_of::<VoxelizeUniforms>())?;
         Ok(Self { pipeline, format })
     }
 }
@@ -145,7 +145,7 @@ pub struct Volume {
 }
 
 /// Stages the 3D image of stored solid texture `s` over `frame`, named `name`.
-pub fn stage_volume(device: &Device, bake: &dyn Fn() -> Result<Arc<SolidBake>, GpuError>, staging: &mut Staging, name: &str, s: &SolidTexture, frame: &SolidFrame) -> Result<Volume> {
+pub fn stage_volume(device: &Device, bake: &dyn Fn() -> Result<Arc<SolidVoxelizer>, GpuError>, staging: &mut Staging, name: &str, s: &SolidTexture, frame: &SolidFrame) -> Result<Volume> {
     let max = device.limits().max_image_dimension3_d;
     let check = |voxels: [u32; 3], what: &str| -> Result<(), GpuError> {
         match voxels.iter().max() {
@@ -158,7 +158,7 @@ pub fn stage_volume(device: &Device, bake: &dyn Fn() -> Result<Arc<SolidBake>, G
     };
     match &s.storage {
         SolidStorage::Procedural => Err(super::RenderError::NoVolume { name: name.to_string() }.into()),
-        SolidStorage::Baked { resolution } => {
+        SolidStorage::Voxels { resolution } => {
             let voxels = frame.voxels(*resolution);
             check(voxels, &format!("`resolution = {resolution}` needs a volume of"))?;
             let bake = bake()?;
@@ -170,7 +170,7 @@ pub fn stage_volume(device: &Device, bake: &dyn Fn() -> Result<Arc<SolidBake>, G
             let longest = frame.extent.iter().fold(0.0f32, |m, &e| m.max(e));
             let steps = voxels.iter().max().map_or(1, |&v| v.max(2) - 1) as f32;
             let base = SolidUniforms::new(s, frame, None);
-            let uniforms = BakeUniforms {
+            let uniforms = VoxelizeUniforms {
                 mode: base.mode,
                 noise: base.noise,
                 params: base.params,
@@ -185,12 +185,12 @@ pub fn stage_volume(device: &Device, bake: &dyn Fn() -> Result<Arc<SolidBake>, G
             let layout = &bake.pipeline.layout;
             let pool = DescriptorPool::new(device, layout, &[(0, 1)])?;
             let set = pool.allocate(layout, 0)?;
-            write_uniform(device, set, 0, &buffer, 0, std::mem::size_of::<BakeUniforms>() as u64);
+            write_uniform(device, set, 0, &buffer, 0, std::mem::size_of::<VoxelizeUniforms>() as u64);
             write_image(device, set, 1, vk::DescriptorType::STORAGE_IMAGE, storage.raw(), vk::ImageLayout::GENERAL);
             let path = if levels > 1 { MipPath::Blit } else { MipPath::None };
             let texture = Arc::new(Texture::from_image(image, path));
-            let note = describe(name, "baked on the GPU", voxels, format, &texture);
-            staging.push_pass(Box::new(BakePass { set, _pool: pool, _storage: storage, _buffer: buffer, out: texture.clone(), bake }));
+            let note = describe(name, "voxelised on the GPU", voxels, format, &texture);
+            staging.push_pass(Box::new(VoxelizePass { set, _pool: pool, _storage: storage, _buffer: buffer, out: texture.clone(), bake }));
             Ok(Volume { texture, note })
         }
         SolidStorage::Raw { path, size, format, bytes } => {
@@ -220,17 +220,17 @@ fn describe(name: &str, how: &str, voxels: [u32; 3], format: vk::Format, texture
     format!("{name}: 3D image {}x{}x{} {format:?}, {} levels, {bytes} bytes, {how}", voxels[0], voxels[1], voxels[2], desc.mip_levels)
 }
 
-struct BakePass {
+struct VoxelizePass {
     set: vk::DescriptorSet,
     // Drop order: the set's pool, the view, the uniforms, then the image.
     _pool: DescriptorPool,
     _storage: View,
     _buffer: Buffer,
     out: Arc<Texture>,
-    bake: Arc<SolidBake>,
+    bake: Arc<SolidVoxelizer>,
 }
 
-impl Pass for BakePass {
+impl Pass for VoxelizePass {
     fn record(&self, device: &Device, cmd: vk::CommandBuffer) {
         let image = &self.out.image;
         let e = image.desc().extent;

@@ -15,7 +15,7 @@ use super::pipelines::{MeshPipeline, Permutation};
 use super::shaders::binding;
 use super::noise::NoiseImagePipeline;
 use super::terrain::{self as terrain_gpu, TerrainKind, TerrainUniforms};
-use super::solid::{self, SolidBake, SolidKind, SolidUniforms, Volume};
+use super::solid::{self, SolidVoxelizer, SolidKind, SolidUniforms, Volume};
 use super::height_normal::{self, HeightToNormal};
 use super::streams::{self, normal_kind, NormalKind};
 use super::textures;
@@ -188,7 +188,7 @@ impl GpuScene {
         force_cpu_mips: bool,
         staging: &mut Staging,
         height_to_normal: &dyn Fn() -> Result<Arc<HeightToNormal>, crate::gpu::GpuError>,
-        solid_bake: &dyn Fn() -> Result<Arc<SolidBake>, crate::gpu::GpuError>,
+        solid_voxelizer: &dyn Fn() -> Result<Arc<SolidVoxelizer>, crate::gpu::GpuError>,
         noise: &dyn Fn() -> Result<Arc<NoiseImagePipeline>, crate::gpu::GpuError>,
     ) -> Result<Self> {
         // Every (object, material) pair that a draw range uses gets one uniform slot and set.
@@ -276,7 +276,7 @@ impl GpuScene {
                 let frame = solid::frame_of(&o.mesh);
                 let voxels = match &s.storage {
                     crate::model::SolidStorage::Procedural => None,
-                    crate::model::SolidStorage::Baked { resolution } => Some(frame.voxels(*resolution)),
+                    crate::model::SolidStorage::Voxels { resolution } => Some(frame.voxels(*resolution)),
                     crate::model::SolidStorage::Raw { size, .. } => Some(*size),
                 };
                 u.solid = SolidUniforms::new(s, &frame, voxels);
@@ -353,7 +353,7 @@ impl GpuScene {
                     let at = match volumes.iter().position(|(k, _)| *k == key) {
                         Some(at) => at,
                         None => {
-                            let v = solid::stage_volume(device, solid_bake, staging, &format!("solid {pattern} of {}", o.name), s, &frame)?;
+                            let v = solid::stage_volume(device, solid_voxelizer, staging, &format!("solid {pattern} of {}", o.name), s, &frame)?;
                             notes.push(v.note.clone());
                             volumes.push((key, v));
                             volumes.len() - 1

@@ -35,7 +35,7 @@ pub fn bumps(method: TangentMethod) -> NormalMap {
 }
 
 pub fn lin(v: u8) -> f64 {
-    ashlar::gpu::mips_cpu::srgb_to_linear(v as f32 / 255.0) as f64
+    ashlar::color::srgb_to_linear(v as f32 / 255.0) as f64
 }
 
 /// The quad's (u, v) (unrotated) under pixel (x, y), if the pixel centre is on the quad.

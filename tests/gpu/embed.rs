@@ -80,7 +80,8 @@ fn unsupported_target_formats_and_sample_counts_are_refused() {
 
 #[test]
 fn a_float_host_target_gets_pipelines_of_its_own_format() {
-    use ashlar::gpu::{mips_cpu::linear_to_srgb, Image, ImageDesc, Readback};
+    use ashlar::color::linear_to_srgb;
+    use ashlar::gpu::{Image, ImageDesc, Readback};
     let ctx = common::context(None);
     let mut scene = ashlar::Scene::builtin_default();
     scene.output.samples = 1;

@@ -241,11 +241,11 @@ fn refraction_with_ior_1_looks_straight_through_and_fresnel_has_its_limits() {
 }
 
 /// Bakes `source` (a file in tests/assets or a temp file) at `size` with every level.
-fn bake(renderer: &Renderer, source: &Path, size: u32, cpu: bool) -> ashlar::render::BakedCube {
+fn bake(renderer: &Renderer, source: &Path, size: u32, cpu: bool) -> ashlar::render::CubeReadback {
     let mut env = ashlar::model::Environment::new(ashlar::model::EnvironmentSource::Equirect(source.to_path_buf()));
     env.size = Some(size);
     env.decode(16384, 16384).unwrap();
-    renderer.bake_cube(&env, &CubeOptions { cpu_conversion: cpu, ..CubeOptions::default() }, true).unwrap()
+    renderer.read_cube(&env, &CubeOptions { cpu_conversion: cpu, ..CubeOptions::default() }, true).unwrap()
 }
 
 #[test]
@@ -336,7 +336,7 @@ fn naga_and_glslang_environment_shaders_render_alike() {
 }
 
 fn srgb_to_linear(v: u8) -> f64 {
-    ashlar::gpu::mips_cpu::srgb_to_linear(v as f32 / 255.0) as f64
+    ashlar::color::srgb_to_linear(v as f32 / 255.0) as f64
 }
 
 #[test]
@@ -403,7 +403,7 @@ fn glossy_levels_blur_with_lower_ns_and_keep_a_uniform_sky_uniform() {
     let mut s = sphere_scene(dir.path(), "\"grey.exr\"", "[object.environment]\nglossy = true", 1);
     s.objects[0].mesh.materials.iter_mut().for_each(|m| m.shininess = 20.0);
     let (f, _) = renderer.render(&s).unwrap();
-    let want = (ashlar::gpu::mips_cpu::linear_to_srgb(0.25) * 255.0).round() as u8;
+    let want = (ashlar::color::linear_to_srgb(0.25) * 255.0).round() as u8;
     for (x, y) in [(32, 32), (25, 28), (40, 38)] {
         let got = f.rgba[((y * 64 + x) * 4) as usize];
         assert!(got.abs_diff(want) <= 2, "({x}, {y}): {got} vs {want}");

@@ -38,7 +38,7 @@ fn role_maps_scale_what_they_map_as_the_constant_would() {
         renderer.render(&s).unwrap().0
     };
     // 0.5 stored as an sRGB colour decodes to 0.5029 (texel 188); as data, 128 is 0.50196.
-    let (srgb_half, data_half) = (ashlar::gpu::mips_cpu::srgb_to_linear(188.0 / 255.0), 128.0 / 255.0);
+    let (srgb_half, data_half) = (ashlar::color::srgb_to_linear(188.0 / 255.0), 128.0 / 255.0);
     let cases: [(&str, Box<dyn Fn(&mut ashlar::model::Material)>, Box<dyn Fn(&mut ashlar::model::Material)>); 4] = [
         (
             "map_Ks",

@@ -9,7 +9,7 @@
 
 use crate::common;
 
-use ashlar::gpu::mips_cpu::srgb_to_linear;
+use ashlar::color::srgb_to_linear;
 use ashlar::gpu::{vk, Image, ImageDesc, Readback};
 use ashlar::model::{CameraSpec, MinFilter, Scene, TextureSource, Wrap, MIN_FILTERS};
 use ashlar::reference::{plane_reference, plane_scene};

@@ -101,7 +101,7 @@ fn flat_objects_along_each_axis_keep_their_pattern() {
         let mut procedural = scene(&format!("flat-{axis}"), 192, body, object, camera);
         procedural.objects[0].mesh.materials[0].unlit = true;
         let mut stored = procedural.clone();
-        stored.objects[0].mesh.materials[0].solid.as_mut().unwrap().storage = SolidStorage::Baked { resolution: 128 };
+        stored.objects[0].mesh.materials[0].solid.as_mut().unwrap().storage = SolidStorage::Voxels { resolution: 128 };
         let (a, _) = renderer.render(&procedural).unwrap();
         let (b, _, report) = renderer.render_reported(&stored).unwrap();
         assert!(report.iter().any(|l| l.contains(&format!("3D image {voxels} "))), "{axis}: {report:?}");

@@ -5,7 +5,7 @@ use crate::common;
 
 use std::path::Path;
 
-use ashlar::gpu::mips_cpu::{linear_to_srgb, srgb_to_linear};
+use ashlar::color::{linear_to_srgb, srgb_to_linear};
 use ashlar::model::Scene;
 use ashlar::render::{render, Frame};
 use common::golden;

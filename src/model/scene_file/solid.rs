@@ -161,7 +161,7 @@ impl Ctx<'_> {
                 if !(32..=512).contains(&resolution) {
                     return self.err(r.as_ref().map_or(span.clone(), |r| r.span()), format!("`resolution` must be 32..=512, got {resolution}"));
                 }
-                SolidStorage::Baked { resolution }
+                SolidStorage::Voxels { resolution }
             }
             (Some((other, at)), _, None) => return self.err(at, format!("unknown `storage` `{other}`; expected procedural or 3d")),
         };

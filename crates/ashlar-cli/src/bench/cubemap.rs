@@ -3,7 +3,7 @@
 //! and the cube's mip chain by blits against the CPU box chain, on HDR faces (RGBA16F, what a
 //! converted environment is) and 8-bit faces (SRGB8, the test pattern).
 //!
-//! Every time is `Renderer::bake_cube`'s: from staging to the end of the submit, readback
+//! Every time is `Renderer::read_cube`'s: from staging to the end of the submit, readback
 //! excluded. On lavapipe the "GPU" is llvmpipe's threads on the same CPU, so GPU against CPU
 //! compares two ways of using the CPU there; the run says which device it measured.
 
@@ -39,7 +39,7 @@ pub struct CubemapBenchArgs {
 fn bake(renderer: &Renderer, env: &Environment, options: CubeOptions, runs: usize, want: CubeMade) -> Result<Duration> {
     let mut times = Vec::new();
     for _ in 0..runs {
-        let b = renderer.bake_cube(env, &options, false)?;
+        let b = renderer.read_cube(env, &options, false)?;
         if b.made != want {
             return Err(Error::Usage(format!("expected the cube {want:?}, but it was {:?}; nothing to compare", b.made)));
         }
@@ -53,7 +53,7 @@ fn chains(renderer: &Renderer, env: &Environment, runs: usize) -> Result<[Durati
     let opts = |mipmaps, cpu_mips| CubeOptions { cpu_conversion: false, cpu_mips, mipmaps };
     // One untimed run of each: first uses of the blit and copy paths are JIT-compiled.
     for o in [opts(false, false), opts(true, false), opts(true, true)] {
-        renderer.bake_cube(env, &o, false)?;
+        renderer.read_cube(env, &o, false)?;
     }
     let mut all: [Vec<Duration>; 3] = Default::default();
     // Interleaved, so a slow spell of the machine falls on all three alike.
@@ -100,13 +100,13 @@ pub fn run(args: &CubemapBenchArgs) -> Result<()> {
     // 1. Conversion, level 0 only. One untimed run each: the compute pipeline compiles (and
     // lavapipe JIT-compiles it) on first use.
     let level0 = |cpu_conversion| CubeOptions { cpu_conversion, cpu_mips: false, mipmaps: false };
-    renderer.bake_cube(&env, &level0(false), false)?;
-    renderer.bake_cube(&env, &level0(true), false)?;
+    renderer.read_cube(&env, &level0(false), false)?;
+    renderer.read_cube(&env, &level0(true), false)?;
     let (mut gpu, mut cpu, mut filter) = (Vec::new(), Vec::new(), Vec::new());
     let linear = match hdr {
         true => image.clone(),
         false => ashlar::model::cubemap::RgbaF32 {
-            texels: image.texels.iter().enumerate().map(|(i, &v)| if i % 4 == 3 { v } else { ashlar::gpu::mips_cpu::srgb_to_linear(v) }).collect(),
+            texels: image.texels.iter().enumerate().map(|(i, &v)| if i % 4 == 3 { v } else { ashlar::color::srgb_to_linear(v) }).collect(),
             ..image.clone()
         },
     };
@@ -124,7 +124,7 @@ pub fn run(args: &CubemapBenchArgs) -> Result<()> {
     println!("   GPU / CPU: {:.2}x ({:.1}x faster)", ratio(gpu, cpu), ratio(cpu, gpu));
 
     // 2. Chains, on faces sources: the converted cube's own faces (HDR) and the test pattern.
-    let faces = renderer.bake_cube(&env, &level0(false), false)?.levels.remove(0).faces();
+    let faces = renderer.read_cube(&env, &level0(false), false)?.levels.remove(0).faces();
     // Decoded faces stand in for files; the source only names the cube in labels.
     let mut hdr_faces = Environment::new(EnvironmentSource::TestPattern(n));
     hdr_faces.image = Some(Arc::new(EnvironmentImage::Faces(ashlar::model::FaceBytes::from_f32(&faces, true))));

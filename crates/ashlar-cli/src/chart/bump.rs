@@ -26,7 +26,7 @@ use super::cubemaps::{supersample, Rays};
 use super::plot::Second;
 use ashlar::reference::downsample;
 use super::{errors, median_ms, rgb, Family, Point, Progress};
-use ashlar::gpu::mips_cpu::srgb_to_linear;
+use ashlar::color::srgb_to_linear;
 use ashlar::gpu::Context;
 use ashlar::model::{
     primitives, subdivide, BumpMap, BumpMethod, Camera, CameraSpec, Displacement, Light, Material, Object, Output, Scene, Subdivision, TextureSource,

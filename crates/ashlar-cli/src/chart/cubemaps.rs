@@ -19,14 +19,14 @@ use serde_json::json;
 use super::filters::measure;
 use super::{median_ms, rgb, Family, Point, Progress};
 use ashlar::asset::image::{TexelImage, Texels};
-use ashlar::gpu::mips_cpu::{linear_to_srgb, srgb_to_linear};
+use ashlar::color::{linear_to_srgb, srgb_to_linear};
 use ashlar::gpu::{format_supports, vk, Context};
 use ashlar::model::cubemap::{direction, equirect_uv, face_of, faces_to_cross, RgbaF32, FACES};
 use ashlar::model::{
     primitives, Camera, CameraSpec, DrawRange, EnvMode, Environment, EnvironmentImage, EnvironmentSource, GroupRange, Material, Mesh, Object,
     ObjectEnvironment, Output, Scene, Texture, TextureSource, TextureUnit, DEFAULT_AMBIENT,
 };
-use ashlar::render::{BakedCube, CubeMade, CubeOptions, Frame, RenderOptions, Renderer, Target};
+use ashlar::render::{CubeReadback, CubeMade, CubeOptions, Frame, RenderOptions, Renderer, Target};
 use crate::{Error, Result};
 
 /// In stops. courtyard.exr's sky reaches a few units; at −1 it stays mostly below 1 so the
@@ -279,7 +279,7 @@ fn atlas_cube(cross: TexelImage) -> Mesh {
 
 /// The cross of `baked`'s level 0 with the exposure applied (a mesh has none of its own):
 /// RGBA32F where the device filters it linearly, else sRGB-encoded 8-bit.
-fn cross_texels(ctx: &Context, baked: &BakedCube, scale: f32) -> (TexelImage, &'static str) {
+fn cross_texels(ctx: &Context, baked: &CubeReadback, scale: f32) -> (TexelImage, &'static str) {
     let RgbaF32 { width, height, texels } = faces_to_cross(&baked.levels[0].faces());
     let scaled = texels.chunks_exact(4).flat_map(|t| [t[0] * scale, t[1] * scale, t[2] * scale, t[3]]);
     if format_supports(ctx.device(), vk::Format::R32G32B32A32_SFLOAT, vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR) {
@@ -303,13 +303,13 @@ struct Row {
 
 /// Median time of making `env`'s cube at `face` (conversion and chain, as a render makes it),
 /// and the last bake.
-fn bake(renderer: &Renderer, env: &Environment, face: u32, cpu: bool, mipmaps: bool, runs: usize) -> Result<(f64, BakedCube)> {
+fn bake(renderer: &Renderer, env: &Environment, face: u32, cpu: bool, mipmaps: bool, runs: usize) -> Result<(f64, CubeReadback)> {
     let env = Environment { size: Some(face), ..env.clone() };
     let options = CubeOptions { cpu_conversion: cpu, cpu_mips: false, mipmaps };
     let mut times = Vec::new();
     let mut last = None;
     for _ in 0..runs.max(1) {
-        let b = renderer.bake_cube(&env, &options, false)?;
+        let b = renderer.read_cube(&env, &options, false)?;
         times.push(b.time);
         last = Some(b);
     }

@@ -18,7 +18,7 @@ use super::cubemaps::{hit_sphere, Rays};
 use super::glossy_reference::{sun_sky, Sky};
 use super::timing::{interleaved, Spread};
 use super::{Point, Progress};
-use ashlar::gpu::mips_cpu::{linear_to_srgb, srgb_to_linear};
+use ashlar::color::{linear_to_srgb, srgb_to_linear};
 use ashlar::gpu::Context;
 use ashlar::model::{
     primitives, CameraSpec, EnvMode, Environment, EnvironmentImage, EnvironmentSource, Material, Object, ObjectEnvironment, Output, Scene, DEFAULT_AMBIENT,

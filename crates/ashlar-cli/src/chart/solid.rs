@@ -103,7 +103,7 @@ pub fn run(ctx: &Context, quick: bool, progress: &Progress) -> Result<Family> {
         }
         let voxels = frame_of.voxels(r);
         let bytes = chain_bytes(voxels);
-        let (frame, ms) = measure(&renderer, &target, &scene(side, SolidStorage::Baked { resolution: r }), frames)?;
+        let (frame, ms) = measure(&renderer, &target, &scene(side, SolidStorage::Voxels { resolution: r }), frames)?;
         let (flip, rmse) = errors(&reference, &rgb(&frame));
         points.push(Point {
             spread: Default::default(),

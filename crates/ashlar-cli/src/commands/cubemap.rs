@@ -8,10 +8,11 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use ashlar::asset::{stage_exr, AssetError, AssetRoot, ExrChannels, Outputs};
-use ashlar::gpu::mips_cpu::{self, linear_to_srgb};
+use ashlar::color::linear_to_srgb;
+use ashlar::gpu::mips_cpu;
 use ashlar::model::cubemap::{cross_row, FACES};
 use ashlar::model::{Environment, EnvironmentSource};
-use ashlar::render::{BakedCube, BakedLevel, CubeOptions};
+use ashlar::render::{CubeReadback, CubeLevel, CubeOptions};
 use ashlar::{Context, RenderOptions, Renderer};
 
 use crate::{Error, Result};
@@ -155,7 +156,7 @@ pub fn run(args: &CubemapArgs) -> Result<()> {
     let renderer = Renderer::new(&ctx, RenderOptions::default());
     // Without --levels only level 0 is written: no chain is made (a third more memory).
     let cube_options = CubeOptions { cpu_conversion: args.cpu, mipmaps: args.levels, ..CubeOptions::default() };
-    let baked = renderer.bake_cube(&env, &cube_options, args.levels)?;
+    let baked = renderer.read_cube(&env, &cube_options, args.levels)?;
     write(&mut outputs, &baked, args, ext)?;
     outputs.commit()?;
     eprintln!(
@@ -212,7 +213,7 @@ fn check_outputs(outputs: &Outputs, args: &CubemapArgs) -> Result<()> {
 /// Writes every level read back, straight from the bytes read back (4 or 8 a face texel): an
 /// 8-bit cross streams row by row, EXR asks each texel as it writes, and an 8-bit face is
 /// encoded on its own.
-fn write(outputs: &mut Outputs, baked: &BakedCube, args: &CubemapArgs, ext: &str) -> Result<()> {
+fn write(outputs: &mut Outputs, baked: &CubeReadback, args: &CubemapArgs, ext: &str) -> Result<()> {
     for (level, faces) in baked.levels.iter().enumerate() {
         let path = level_path(args, level, ext);
         match args.format {
@@ -243,7 +244,7 @@ fn write(outputs: &mut Outputs, baked: &BakedCube, args: &CubemapArgs, ext: &str
 }
 
 /// Streams the 8-bit sRGB cross of `faces` row by row: no image of the cross is held.
-fn stream_cross_png8(outputs: &mut Outputs, path: &Path, faces: &BakedLevel) -> Result<()> {
+fn stream_cross_png8(outputs: &mut Outputs, path: &Path, faces: &CubeLevel) -> Result<()> {
     let n = faces.size;
     let texel = faces.bytes[0].len() / (n as usize * n as usize).max(1);
     outputs.stage_with(path, |out| {
@@ -283,7 +284,7 @@ fn srgb8(channel: usize, v: f32) -> u8 {
 }
 
 /// Texel (x, y) of face `layer` of an HDR level, linear RGBA.
-fn half_texel(level: &BakedLevel, layer: usize, x: usize, y: usize) -> [f32; 4] {
+fn half_texel(level: &CubeLevel, layer: usize, x: usize, y: usize) -> [f32; 4] {
     let at = (y * level.size as usize + x) * 8;
     let b = &level.bytes[layer][at..at + 8];
     std::array::from_fn(|c| half::f16::from_le_bytes([b[2 * c], b[2 * c + 1]]).to_f32())

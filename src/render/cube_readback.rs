@@ -13,9 +13,9 @@ use crate::Result;
 
 /// A cube read back: its faces per level, as the GPU held them.
 #[derive(Clone, Debug)]
-pub struct BakedCube {
+pub struct CubeReadback {
     /// Level 0 first.
-    pub levels: Vec<BakedLevel>,
+    pub levels: Vec<CubeLevel>,
     /// Whether the source was HDR (write EXR) or 8-bit (write sRGB PNG).
     pub hdr: bool,
     /// How level 0 was made.
@@ -28,7 +28,7 @@ pub struct BakedCube {
 /// floats: a quarter or half of linear f32's), decoded on demand, so a writer can hold one
 /// face in f32 at a time rather than all six.
 #[derive(Clone, Debug)]
-pub struct BakedLevel {
+pub struct CubeLevel {
     /// Texels per side.
     pub size: u32,
     /// How the bytes encode colour.
@@ -37,7 +37,7 @@ pub struct BakedLevel {
     pub bytes: [Vec<u8>; 6],
 }
 
-impl BakedLevel {
+impl CubeLevel {
     /// Face `layer` in linear RGBA f32.
     pub fn face(&self, layer: usize) -> Vec<f32> {
         mips_cpu::decode(&self.bytes[layer], self.encoding)
@@ -52,7 +52,7 @@ impl BakedLevel {
 impl Renderer<'_> {
     /// Makes `env`'s cube with `options` and reads back level 0 or, with `all_levels`, every
     /// level. `env` must have been decoded ([`Environment::decode`]).
-    pub fn bake_cube(&self, env: &Environment, options: &CubeOptions, all_levels: bool) -> Result<BakedCube> {
+    pub fn read_cube(&self, env: &Environment, options: &CubeOptions, all_levels: bool) -> Result<CubeReadback> {
         let device = self.context().device();
         let t = Instant::now();
         let mut staging = Staging::new(device);
@@ -94,8 +94,8 @@ impl Renderer<'_> {
                 let r = reads.next().expect("six readbacks a level");
                 *face = r.bytes()?;
             }
-            levels.push(BakedLevel { size, encoding: enc, bytes });
+            levels.push(CubeLevel { size, encoding: enc, bytes });
         }
-        Ok(BakedCube { levels, hdr, made, time })
+        Ok(CubeReadback { levels, hdr, made, time })
     }
 }
