@@ -39,8 +39,8 @@ pub enum Error {
 /// A result with [`Error`] as the default error type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
-impl From<crate::render::NoiseGridError> for Error {
-    fn from(e: crate::render::NoiseGridError) -> Self {
+impl From<crate::model::NoiseGridError> for Error {
+    fn from(e: crate::model::NoiseGridError) -> Self {
         Error::Render(e.into())
     }
 }

@@ -28,9 +28,12 @@ mod upload;
 pub use cube_readback::{CubeLevel, CubeReadback};
 pub use conv::TARGET_FORMATS;
 pub use environment::{Cube, CubeMade, CubeOptions, HDR_FORMAT, LDR_FORMAT};
-pub use error::{NoiseGridError, RenderError};
+pub use error::RenderError;
+pub use crate::model::NoiseGridError;
 pub use ibl::{ggx_alpha, GlossyLobes, GlossyOptions, MAX_GLOSSY_LOBES};
-pub use noise::{noise_gpu_exact, noise_image_on_gpu, noise_on_cpu, noise_on_cpu_with, noise_on_gpu, noise_rows_on_cpu, NOISE_MAX_VOXELS};
+pub use noise::{noise_gpu_exact, noise_image_on_gpu, noise_on_gpu};
+// The CPU grid lives in the model; re-exported beside the GPU one it is checked against.
+pub use crate::model::{noise_on_cpu, noise_on_cpu_with, noise_rows_on_cpu, NOISE_MAX_VOXELS};
 pub use noise_rows::GpuNoiseRows;
 // For `ashlar bench noise`'s GPU baseline.
 pub use noise::fill_on_gpu;

@@ -25,7 +25,7 @@ use bytemuck::{Pod, Zeroable};
 use std::sync::Arc;
 
 use super::noise_rows::GpuNoiseRows;
-use super::NoiseGridError;
+use crate::model::noise_grid::{check_grid, show};
 use super::shaders;
 use crate::gpu::compute::ComputePipeline;
 use crate::gpu::descriptors::{write_image, DescriptorPool};
@@ -34,9 +34,6 @@ use crate::gpu::{Access, Context, Device, GpuError, Image, ImageDesc, ImageKind,
 use crate::model::noise::{Interp, Noise};
 use crate::Result;
 
-/// The most samples one grid may have: 4096³.
-pub const NOISE_MAX_VOXELS: u64 = 4096 * 4096 * 4096;
-
 /// Invocations per workgroup (the shader's `local_size_x`).
 pub(super) const LOCAL: u32 = 64;
 
@@ -44,89 +41,17 @@ pub(super) const LOCAL: u32 = 64;
 /// coordinate: true for an integer lacunarity from 1 to 2³² − 1 (the shader multiplies the
 /// 32-bit fixed-point fraction by it). Otherwise the GPU evaluates in plain f32: close to the
 /// CPU near the origin (within ~1e-4 for small grids), increasingly wrong far from it, and a
-/// caller that needs far coordinates should use [`noise_on_cpu`].
+/// caller that needs far coordinates should use [`noise_on_cpu`](crate::model::noise_on_cpu).
 pub fn noise_gpu_exact(noise: &Noise) -> bool {
     let l = noise.lacunarity;
     l.fract() == 0.0 && (1.0..=u32::MAX as f64).contains(&l)
 }
 
-/// The fractal noise of a `size` grid starting at `origin` with spacing `scale`, in f64 on the
-/// CPU (spread over the available cores), as f32 in x-fastest order.
-///
-/// With an integer lacunarity the origin is first reduced modulo the period in f64 (exact:
-/// `rem_euclid` is), then sample (i, j, k) is `origin mod n + (i, j, k) · scale` in f64. A
-/// non-integer lacunarity makes the octaves' periods differ, so there the origin is used as is.
-///
-/// Errors name the parameter: a `noise` that fails [`Noise::check`], a `size` with a zero or
-/// above [`NOISE_MAX_VOXELS`] (or too large to allocate), a non-finite `origin` or `scale`.
-pub fn noise_on_cpu(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64) -> Result<Vec<f32>> {
-    noise_on_cpu_with(noise, size, origin, scale, &crate::asset::Progress::none())
-}
-
-/// As [`noise_on_cpu`], reporting rows done to `progress` (octaves × samples lookups, about
-/// 140 ns each for 2D quintic on one core of this 2-core machine).
-pub fn noise_on_cpu_with(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, progress: &crate::asset::Progress) -> Result<Vec<f32>> {
-    let total = check_grid(noise, size, origin, scale)?;
-    let mut out: Vec<f32> = Vec::new();
-    out.try_reserve_exact(total as usize)
-        .map_err(|_| NoiseGridError::Allocation { size, bytes: total * 4 })?;
-    out.resize(total as usize, 0.0);
-    let rows = total / size[0] as u64;
-    fill_rows(noise, size, origin, scale, 0, &mut out, &|d| progress.report("noise rows", d, rows));
-    Ok(out)
-}
-
-/// Rows `first_row..` of [`noise_on_cpu`]'s grid (a row is W samples; row r is y = r mod H,
-/// z = r div H) into `out`, whose length is a whole number of rows: the same values, so a
-/// caller can stream a grid too large to hold. `done` gets the rows finished so far, counted
-/// from `first_row`'s start of the grid.
-pub fn noise_rows_on_cpu(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, first_row: u64, out: &mut [f32], done: &(dyn Fn(u64) + Sync)) -> Result<()> {
-    let total = check_grid(noise, size, origin, scale)?;
-    let w = size[0] as u64;
-    if !(out.len() as u64).is_multiple_of(w) || first_row * w + out.len() as u64 > total {
-        return Err(NoiseGridError::RowsOutside { first_row, samples: out.len() as u64, size }.into());
-    }
-    fill_rows(noise, size, origin, scale, first_row, out, &|d| done(first_row + d));
-    Ok(())
-}
-
-/// Fills whole rows from `first_row`, split between the CPU's threads (each sample is
-/// independent, so the split changes no value).
-fn fill_rows(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64, first_row: u64, out: &mut [f32], done: &(dyn Fn(u64) + Sync)) {
-    let n = noise.period as f64;
-    let base = if noise.lacunarity.fract() == 0.0 { origin.map(|o| o.rem_euclid(n)) } else { origin };
-    let w = size[0] as usize;
-    let rows = out.len() / w;
-    if rows == 0 {
-        return;
-    }
-    let threads = std::thread::available_parallelism().map_or(1, |t| t.get()).min(rows).max(1);
-    let per = rows.div_ceil(threads);
-    let finished = std::sync::atomic::AtomicU64::new(0);
-    let finished = &finished;
-    std::thread::scope(|s| {
-        for (c, chunk) in out.chunks_mut(per * w).enumerate() {
-            s.spawn(move || {
-                for (r, row) in chunk.chunks_mut(w).enumerate() {
-                    let row_index = first_row + (c * per + r) as u64;
-                    let j = (row_index % size[1] as u64) as f64;
-                    let k = (row_index / size[1] as u64) as f64;
-                    for (i, v) in row.iter_mut().enumerate() {
-                        let p = [base[0] + i as f64 * scale, base[1] + j * scale, base[2] + k * scale];
-                        *v = noise.fractal(p) as f32;
-                    }
-                    done(finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
-                }
-            });
-        }
-    });
-}
-
-/// The same grid as [`noise_on_cpu`] (same arguments, same layout), computed on `ctx`'s device
+/// The same grid as [`noise_on_cpu`](crate::model::noise_on_cpu) (same arguments, same layout), computed on `ctx`'s device
 /// in one submit and read back. See [`noise_gpu_exact`] for when it matches the CPU at any
 /// coordinate (integer lacunarity: within ~1e-6 anywhere) and when it is plain f32.
 ///
-/// Errors name the parameter, as [`noise_on_cpu`]'s, and also a `size` whose buffer exceeds the
+/// Errors name the parameter, as [`noise_on_cpu`](crate::model::noise_on_cpu)'s, and also a `size` whose buffer exceeds the
 /// device's `maxStorageBufferRange` ([`GpuError::Unsupported`], exit 2 in the CLI).
 pub fn noise_on_gpu(ctx: &Context, noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64) -> Result<Vec<f32>> {
     let mut grid = GpuNoiseRows::new(ctx, noise, size, origin, scale, u64::MAX)?;
@@ -168,7 +93,7 @@ impl NoiseImagePipeline {
 
 /// A fill of a caller's R32_SFLOAT image with fractal noise, ready to be recorded into any
 /// command buffer (as a [`Pass`] of an upload batch, or by hand): texel (i, j, k) of level 0
-/// gets the sample [`noise_on_cpu`] puts at index i + W·(j + H·k), for the grid of the image's
+/// gets the sample [`noise_on_cpu`](crate::model::noise_on_cpu) puts at index i + W·(j + H·k), for the grid of the image's
 /// extent, `origin` and `scale`. The same bits as [`noise_on_gpu`]'s buffer.
 ///
 /// The image must be [`ImageKind::D2`] or [`ImageKind::D3`] (the pipeline's kind),
@@ -197,7 +122,7 @@ impl NoiseImagePass {
     /// The fill of `rows` of `image` (see the type's requirements; all of a 3D image) with
     /// `noise` from `origin` at spacing `scale`: the grid is the image's extent, so a large
     /// texture made band by band holds the same bits as one made whole. Errors name the
-    /// parameter, as [`noise_on_cpu`]'s, and an image of the wrong shape, format or usage.
+    /// parameter, as [`noise_on_cpu`](crate::model::noise_on_cpu)'s, and an image of the wrong shape, format or usage.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn band(device: &Device, pipeline: Arc<NoiseImagePipeline>, image: Arc<Image>, noise: &Noise, origin: [f64; 3], scale: f64, rows: std::ops::Range<u32>) -> Result<Self> {
         let desc = *image.desc();
@@ -262,12 +187,12 @@ impl Pass for NoiseImagePass {
     }
 }
 
-/// The same grid as [`noise_on_cpu`] and [`noise_on_gpu`] (same arguments, same x-fastest
+/// The same grid as [`noise_on_cpu`](crate::model::noise_on_cpu) and [`noise_on_gpu`] (same arguments, same x-fastest
 /// layout, the same bits as [`noise_on_gpu`]), computed on `ctx`'s device into an R32_SFLOAT
 /// storage image (2D for `dims` ≤ 2 and one slice, else 3D), copied into
 /// a host-visible buffer in the same submit and read back.
 ///
-/// Errors name the parameter, as [`noise_on_cpu`]'s, and also a `size` above the device's
+/// Errors name the parameter, as [`noise_on_cpu`](crate::model::noise_on_cpu)'s, and also a `size` above the device's
 /// `maxImageDimension2D` or `maxImageDimension3D` ([`GpuError::Unsupported`], exit 2 in the
 /// CLI): core Vulkan guarantees only 4096 and 256.
 pub fn noise_image_on_gpu(ctx: &Context, noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64) -> Result<Vec<f32>> {
@@ -327,29 +252,6 @@ const BAND_TEXELS: u64 = 1 << 22;
 pub(crate) fn row_bands(w: u32, h: u32) -> impl Iterator<Item = std::ops::Range<u32>> {
     let band = (BAND_TEXELS / w.max(1) as u64).clamp(1, h.max(1) as u64) as u32;
     (0..h).step_by(band as usize).map(move |first| first..(first + band).min(h))
-}
-
-/// Checks what both paths need, naming the parameter; returns the sample count.
-pub(super) fn check_grid(noise: &Noise, size: [u32; 3], origin: [f64; 3], scale: f64) -> Result<u64> {
-    noise.check().map_err(NoiseGridError::Noise)?;
-    if size.contains(&0) {
-        return Err(NoiseGridError::EmptySize { size }.into());
-    }
-    let total = size.iter().map(|&s| s as u64).product::<u64>();
-    if total > NOISE_MAX_VOXELS {
-        return Err(NoiseGridError::TooManySamples { size, total, limit: NOISE_MAX_VOXELS }.into());
-    }
-    if !origin.iter().all(|o| o.is_finite()) {
-        return Err(NoiseGridError::Origin { origin }.into());
-    }
-    if !scale.is_finite() {
-        return Err(NoiseGridError::Scale { scale }.into());
-    }
-    Ok(total)
-}
-
-pub(super) fn show(size: [u32; 3]) -> String {
-    format!("{}x{}x{}", size[0], size[1], size[2])
 }
 
 /// `noise.comp`'s push-constant block, field for field (each a 16-byte vector).

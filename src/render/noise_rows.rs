@@ -6,9 +6,10 @@
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-use super::noise::{check_grid, push, show, LOCAL};
+use super::noise::{push, LOCAL};
+use crate::model::noise_grid::{check_grid, show};
 use super::shaders;
-use super::NoiseGridError;
+use crate::model::NoiseGridError;
 use crate::gpu::compute::ComputePipeline;
 use crate::gpu::descriptors::{write_buffer, DescriptorPool};
 use crate::gpu::{record_buffer_barrier, Buffer, BufferAccess, Context, Device, GpuError};
