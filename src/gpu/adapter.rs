@@ -8,12 +8,8 @@ use std::ffi::CStr;
 use ash::vk;
 
 use super::error::{GpuError, VkCheck};
-use super::instance::Instance;
+use super::instance::{version_string, Instance};
 use super::requirements::{DeviceRequirements, Features};
-
-pub fn version_string(v: u32) -> String {
-    format!("{}.{}.{}", vk::api_version_major(v), vk::api_version_minor(v), vk::api_version_patch(v))
-}
 
 #[derive(Clone, Debug)]
 /// A physical device: what it is and whether ashlar can use it.

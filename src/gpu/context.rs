@@ -100,7 +100,7 @@ impl Context {
         if instance_api_version < vk::API_VERSION_1_3 {
             return Err(GpuError::MissingRequirement(format!(
                 "instance API version {} (needs 1.3)",
-                adapter::version_string(instance_api_version)
+                super::instance::version_string(instance_api_version)
             )));
         }
         // SAFETY: the caller guarantees `physical_device` is of this instance (1.3, checked).

@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 
 use ash::vk;
 
-use super::adapter::{self, Adapter};
+use super::adapter::Adapter;
 use super::instance::Instance;
 
 /// Formats the texture and target work uses; their blit and filter support decides mip paths.
@@ -34,7 +34,7 @@ pub fn describe(instance: &Instance, adapters: &[Adapter], chosen: Option<usize>
         writeln!(s, "[{}] {}{mark}", a.index, a.name).unwrap();
         writeln!(s, "    type:           {}", a.type_name()).unwrap();
         writeln!(s, "    driver:         {} {}", a.driver_name, a.driver_info).unwrap();
-        writeln!(s, "    api version:    {}", adapter::version_string(a.api_version)).unwrap();
+        writeln!(s, "    api version:    {}", super::instance::version_string(a.api_version)).unwrap();
         match &a.usable {
             Ok(_) => writeln!(s, "    usable:         yes").unwrap(),
             Err(why) => writeln!(s, "    usable:         no ({why})").unwrap(),

@@ -58,7 +58,7 @@ impl Instance {
         if version < vk::API_VERSION_1_3 {
             return Err(GpuError::NoUsableDevice(format!(
                 "the Vulkan loader supports {}, ashlar needs 1.3",
-                super::adapter::version_string(version)
+                version_string(version)
             )));
         }
 
@@ -166,4 +166,9 @@ impl Drop for Instance {
             self.raw.destroy_instance(None);
         }
     }
+}
+
+/// A Vulkan version as `major.minor.patch`.
+pub fn version_string(v: u32) -> String {
+    format!("{}.{}.{}", vk::api_version_major(v), vk::api_version_minor(v), vk::api_version_patch(v))
 }

@@ -12,6 +12,10 @@ use gpu_allocator::MemoryLocation;
 
 use super::buffer::Buffer;
 use super::error::GpuError;
+// The one import circle left between files, on purpose: a texture is created into a staging
+// batch (texture.rs takes `&mut Staging`), and the batch holds the texture until its copies and
+// mip chain are recorded (this file keeps `Arc<Texture>`). Splitting them would only move the
+// pair into one file.
 use super::texture::Texture;
 use super::Device;
 

@@ -8,7 +8,6 @@
 //!   and `scale` is the world height of a stored 1.0.
 
 use super::texture::{ColorSpace, Texture, TextureSource};
-use crate::asset::image::{TexelImage, Texels};
 
 /// How a height field perturbs the normal.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -64,16 +63,4 @@ impl BumpMap {
     }
 }
 
-/// The bump grid of [`super::normal_map::bump_height`] as heights, stored as h / 0.4 (a bump's
-/// top is 1), `size`² grey texels, rows from the top like a file.
-pub fn height_bumps(size: u32, cells: u32) -> TexelImage {
-    let mut rgba = Vec::with_capacity((size * size * 4) as usize);
-    for y in 0..size {
-        for x in 0..size {
-            let (u, v) = ((x as f64 + 0.5) / size as f64, 1.0 - (y as f64 + 0.5) / size as f64);
-            let h = (super::normal_map::bump_height(u, v, cells) / 0.4 * 255.0).round() as u8;
-            rgba.extend([h, h, h, 255]);
-        }
-    }
-    TexelImage { width: size, height: size, texels: Texels::Rgba8(rgba) }
-}
+pub use super::bump_grid::height_bumps;

@@ -82,6 +82,12 @@ impl Bounds {
 }
 
 impl Mesh {
+    /// As [`Mesh::one_material`], in the default white material (a generator's mesh, e.g. a
+    /// terrain's, whose look its scene gives).
+    pub fn white(positions: Vec<[f32; 3]>, normals: Vec<[f32; 3]>, texcoords: Vec<[f32; 2]>, indices: Vec<u32>, name: &str) -> Mesh {
+        Self::one_material(positions, normals, texcoords, indices, name, Material::white())
+    }
+
     /// A mesh of these streams (normals and UVs one per vertex, as a generator makes them)
     /// with one draw range and one group, `name`, in `material`.
     pub fn one_material(positions: Vec<[f32; 3]>, normals: Vec<[f32; 3]>, texcoords: Vec<[f32; 2]>, indices: Vec<u32>, name: &str, material: Material) -> Mesh {

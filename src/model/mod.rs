@@ -1,6 +1,7 @@
 //! Layer 3: the CPU model of a scene: meshes, materials, texture units and samplers, placed
 //! objects, camera, lights and the environment (cube map).
 
+pub mod bump_grid;
 pub mod bump_map;
 mod camera;
 pub mod displacement;
@@ -30,6 +31,7 @@ mod test_pattern;
 pub(crate) mod texture;
 mod transform;
 mod triangulate;
+mod unit_role;
 
 pub use bump_map::{BumpMap, BumpMethod};
 pub use camera::Camera;

@@ -12,7 +12,6 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use super::material::Material;
 use super::mesh::Mesh;
 use super::noise::Noise;
 use super::texture::TextureSource;
@@ -330,7 +329,7 @@ impl Terrain {
 
 /// A one-material mesh of these streams (a terrain's or a patch set's).
 pub fn mesh_of(positions: Vec<[f32; 3]>, normals: Vec<[f32; 3]>, uvs: Vec<[f32; 2]>, indices: Vec<u32>) -> Mesh {
-    Mesh::one_material(positions, normals, uvs, indices, "terrain", Material::white())
+    Mesh::white(positions, normals, uvs, indices, "terrain")
 }
 
 #[cfg(test)]

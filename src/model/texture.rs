@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use crate::asset::image::{self, TexelImage, Texels};
 use crate::asset::AssetError;
-use super::material_maps::{Channel, UnitRole};
+use super::unit_role::{Channel, UnitRole};
 use super::sampler::SamplerDesc;
 
 /// Where a texture's texels come from.
@@ -35,14 +35,14 @@ pub enum TextureSource {
     /// it sRGB-encoded; for a data (linear) texture, the stored values themselves.
     Solid([f32; 4]),
     /// The normal map of a grid of `cells`² hemispherical bumps, `size`² texels, each the exact
-    /// normal at its centre (see [`super::normal_map::bump_map`]); rows from the top like a file.
+    /// normal at its centre (see [`super::bump_grid::bump_map`]); rows from the top like a file.
     NormalBumps {
         /// Texels per side.
         size: u32,
         /// Bumps per side.
         cells: u32,
     },
-    /// The heights of the same bump grid (see [`super::bump_map::height_bumps`]).
+    /// The heights of the same bump grid (see [`super::bump_grid::height_bumps`]).
     HeightBumps {
         /// Texels per side.
         size: u32,
@@ -243,8 +243,8 @@ pub fn load_source(source: &TextureSource, flip_y: bool, color_space: ColorSpace
                 return Err(AssetError::new(Path::new("bumps"), None, format!("a bump map needs 1..={max_dim} texels and at least one bump a side; got {size} and {cells}")));
             }
             match source {
-                TextureSource::NormalBumps { .. } => super::normal_map::bump_map(*size, *cells),
-                _ => super::bump_map::height_bumps(*size, *cells),
+                TextureSource::NormalBumps { .. } => super::bump_grid::bump_map(*size, *cells),
+                _ => super::bump_grid::height_bumps(*size, *cells),
             }
         }
         TextureSource::Texels { width, height, rgba } => {

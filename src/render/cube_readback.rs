@@ -3,7 +3,8 @@
 
 use std::time::{Duration, Instant};
 
-use super::environment::{stage_cube, CubeMade, CubeOptions, HDR_FORMAT};
+use super::cube::HDR_FORMAT;
+use super::environment::{stage_cube, CubeMade, CubeOptions};
 use super::renderer::Renderer;
 use crate::gpu::mips_cpu::{self, Encoding};
 use crate::gpu::{Readback, Staging};

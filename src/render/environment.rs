@@ -15,6 +15,7 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use super::ibl::{stage_glossy, stage_irradiance, GlossyLobes, GlossyOptions, IblPipelines, MAX_GLOSSY_LOBES};
+use super::cube::{cube_sampler, HDR_FORMAT, LDR_FORMAT};
 use super::shaders::{self, binding};
 use super::uniforms::EnvironmentUniforms;
 use crate::gpu::compute::ComputePipeline;
@@ -31,10 +32,6 @@ use crate::Result;
 pub const ENV_SET: u32 = binding::SET_ENV;
 /// The binding of glossy lobe 0; lobe i is at this plus i.
 const GLOSSY_BINDING: u32 = binding::ENV_GLOSSY;
-/// The cube format of HDR sources and of every converted equirectangular image.
-pub const HDR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
-/// The cube format of 8-bit faces and crosses.
-pub const LDR_FORMAT: vk::Format = vk::Format::R8G8B8A8_SRGB;
 /// The most samples per axis a converted texel averages (as in the CPU reference).
 const MAX_SAMPLES: u32 = 16;
 
@@ -266,12 +263,6 @@ impl Pass for ConvertPass {
         unsafe { self.converter.pipeline.dispatch(cmd, &[self.set], bytemuck::bytes_of(&self.push), [n, n, 6], [8, 8, 1]) };
         record_chain_after(device, cmd, image, Access::COMPUTE_WRITE);
     }
-}
-
-/// The trilinear sampler every cube is read through (the skybox, meshes, and the passes that
-/// prefilter it). Cube maps are filtered seamlessly across faces; the address mode is moot.
-pub fn cube_sampler(samplers: &SamplerCache) -> Result<vk::Sampler, GpuError> {
-    samplers.get(&SamplerInfo { address: [vk::SamplerAddressMode::CLAMP_TO_EDGE; 3], ..SamplerInfo::default() }, "ashlar environment sampler")
 }
 
 /// What the materials reading an environment need beyond its cube.

@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::environment::cube_sampler;
+use super::cube::{cube_sampler, HDR_FORMAT};
 use super::shaders;
 use crate::gpu::compute::ComputePipeline;
 use crate::gpu::{record_buffer_barrier, BufferAccess};
@@ -154,7 +154,7 @@ pub fn stage_glossy(
     let mut made = Vec::new();
     for (i, &alpha) in lobes.alphas.iter().enumerate() {
         let face = options.face(alpha, src.extent.width);
-        let image = Image::new(device, &format!("ashlar glossy lobe {i}"), ImageDesc::cube(super::environment::HDR_FORMAT, face, usage))?;
+        let image = Image::new(device, &format!("ashlar glossy lobe {i}"), ImageDesc::cube(HDR_FORMAT, face, usage))?;
         let view = View::level_array(device, &image, 0, &format!("ashlar glossy lobe {i} storage"))?;
         let set = pool.allocate(layout, 0)?;
         write_image(device, set, 0, vk::DescriptorType::SAMPLED_IMAGE, source.image.view(), vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);

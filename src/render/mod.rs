@@ -2,12 +2,14 @@
 
 mod cube_readback;
 mod conv;
+mod cube;
 mod displace;
 mod environment;
 mod error;
 mod height_normal;
 mod ibl;
 mod noise;
+mod noise_push;
 mod noise_rows;
 mod noise_texture;
 mod pipelines;
@@ -27,7 +29,8 @@ mod upload;
 
 pub use cube_readback::{CubeLevel, CubeReadback};
 pub use conv::TARGET_FORMATS;
-pub use environment::{Cube, CubeMade, CubeOptions, HDR_FORMAT, LDR_FORMAT};
+pub use cube::{HDR_FORMAT, LDR_FORMAT};
+pub use environment::{Cube, CubeMade, CubeOptions};
 pub use error::RenderError;
 pub use crate::model::NoiseGridError;
 pub use ibl::{ggx_alpha, GlossyLobes, GlossyOptions, MAX_GLOSSY_LOBES};

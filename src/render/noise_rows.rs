@@ -6,7 +6,7 @@
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-use super::noise::{push, LOCAL};
+use super::noise_push::{push, LOCAL};
 use crate::model::noise_grid::{check_grid, show};
 use super::shaders;
 use crate::model::NoiseGridError;
@@ -19,7 +19,7 @@ use crate::Result;
 /// What the shader computes.
 enum Shader {
     /// `noise.comp`, with its push constants but for the band.
-    Noise(super::noise::Push),
+    Noise(super::noise_push::Push),
     /// `noise_fill.comp`, the benchmark's trivial baseline: whole grids only.
     Fill,
 }
@@ -78,7 +78,7 @@ impl<'c> GpuNoiseRows<'c> {
         }
         let pipeline = shaders::compute(ctx, file, name)?;
         let push_len = match shader {
-            Shader::Noise(_) => std::mem::size_of::<super::noise::Push>(),
+            Shader::Noise(_) => std::mem::size_of::<super::noise_push::Push>(),
             Shader::Fill => 16,
         };
         pipeline.layout.expect_push_constant(push_len)?;

@@ -19,7 +19,7 @@ use super::ibl::{GlossyOptions, IblPipelines};
 use super::pipelines::{MeshPipeline, Permutation, PipelineSet};
 use super::skybox::SkyboxPipeline;
 use super::target::{Target, COLOR_FORMAT};
-use super::uniforms::{FrameUniforms, MAX_LIGHTS};
+use super::uniforms::{FrameUniforms, MAX_LIGHTS, TESS_EDGE_PIXELS};
 use super::upload::{used_permutations, EnvSets, GpuScene, FRAME_SET, MATERIAL_SET};
 use crate::gpu::Readback;
 use crate::gpu::SamplerCache;
@@ -559,9 +559,6 @@ fn back_to_front(gpu: &GpuScene, camera: &Camera) -> Vec<(usize, usize)> {
     v.sort_by(|a, b| b.0.total_cmp(&a.0));
     v.into_iter().map(|(_, oi, di)| (oi, di)).collect()
 }
-
-/// The screen-space length, in pixels, adaptive tessellation aims each edge at.
-pub const TESS_EDGE_PIXELS: f32 = 8.0;
 
 fn lazy<T>(slot: &std::sync::Mutex<Option<Arc<T>>>, make: impl FnOnce() -> Result<T, GpuError>) -> Result<Arc<T>, GpuError> {
     let mut c = slot.lock().map_err(|_| GpuError::Poisoned { lock: "renderer pipeline" })?;

@@ -220,3 +220,6 @@ impl ObjectPush {
         Self { model: model.to_cols_array_2d(), normal_matrix: model.inverse().transpose().to_cols_array_2d() }
     }
 }
+
+/// The screen-space length, in pixels, adaptive tessellation aims each edge at.
+pub const TESS_EDGE_PIXELS: f32 = 8.0;

@@ -338,7 +338,7 @@ impl GpuScene {
                     let sampler = samplers.get(&conv::sampler(&SamplerDesc::default()), "ashlar normal-map sampler")?;
                     write_image(device, set, NORMAL_MAP_BINDING, vk::DescriptorType::SAMPLED_IMAGE, heights.view(), vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
                     write_sampler(device, set, NORMAL_MAP_BINDING + 1, sampler);
-                    notes.push(format!("terrain {}: tessellated from {} patches, edges of {} px", o.name, o.mesh.indices.len() / 3, super::renderer::TESS_EDGE_PIXELS));
+                    notes.push(format!("terrain {}: tessellated from {} patches, edges of {} px", o.name, o.mesh.indices.len() / 3, super::uniforms::TESS_EDGE_PIXELS));
                 }
                 let env = if perm.env { env_of(oi, mi).map(|e| e.0) } else { None };
                 sets.insert((oi, mi), (set, perm, env));
