@@ -16,8 +16,8 @@ fuzz_target!(|data: &[u8]| {
     };
     let read = |_: &Path| Ok(mtl.clone());
     if let Ok(model) = obj::parse(Path::new("fuzz/input.obj"), obj_bytes, &ObjOptions::default(), &read) {
-        let _ = ashlar::obj2json(&model, false, true);
-        let _ = ashlar::obj2json(&model, true, false);
+        let _ = ashlar_tools::obj2json::convert(&model, false, true);
+        let _ = ashlar_tools::obj2json::convert(&model, true, false);
         // The renderer's mesh: generated normals (smoothing groups, creases) for files without vn.
         let _ = ashlar::model::Mesh::from_obj(&model);
     }
