@@ -20,7 +20,7 @@ use super::pipelines::{MeshPipeline, Permutation, PipelineSet};
 use super::skybox::SkyboxPipeline;
 use super::target::{Target, COLOR_FORMAT};
 use super::uniforms::{FrameUniforms, MAX_LIGHTS, TESS_EDGE_PIXELS};
-use super::upload::{used_permutations, EnvSets, GpuScene, FRAME_SET, MATERIAL_SET};
+use super::upload::{used_permutations, EnvSets, GpuScene, UploadContext, FRAME_SET, MATERIAL_SET};
 use crate::gpu::Readback;
 use crate::gpu::SamplerCache;
 use crate::gpu::{PendingUpload, Staging};
@@ -309,7 +309,15 @@ impl<'c> Renderer<'c> {
         if pipelines.is_empty() && skybox.is_none() {
             return Err(super::RenderError::NothingToDraw.into());
         }
-        let mut gpu = GpuScene::upload(device, skybox.as_ref().map(|s| &s.layout), &pipelines, &self.samplers, scene, &envs, self.options.force_cpu_mips, staging, &|| self.height_to_normal(), &|| self.solid_voxelizer(), &|| self.noise_image())?;
+        let cx = UploadContext {
+            device,
+            samplers: &self.samplers,
+            force_cpu_mips: self.options.force_cpu_mips,
+            height_to_normal: &|| self.height_to_normal(),
+            solid_voxelizer: &|| self.solid_voxelizer(),
+            noise: &|| self.noise_image(),
+        };
+        let mut gpu = GpuScene::upload(cx, skybox.as_ref().map(|s| &s.layout), &pipelines, scene, &envs, staging)?;
 
         let aspect = extent.width as f32 / extent.height as f32;
         let camera = scene.camera_for(aspect);

@@ -46,6 +46,24 @@ pub const SOLID_BINDING: u32 = binding::SOLID;
 /// sampler (see shaders/terrain.glsl).
 pub const TERRAIN_BINDING: u32 = binding::TERRAIN;
 
+/// What an upload may use besides the scene: the device, the renderer's shared samplers, and
+/// the compute passes it makes only when a scene needs them.
+#[derive(Clone, Copy)]
+pub struct UploadContext<'a> {
+    /// The device uploaded to.
+    pub device: &'a Device,
+    /// The renderer's samplers, shared by every scene.
+    pub samplers: &'a Arc<SamplerCache>,
+    /// Mip chains on the CPU even where the format can be blitted.
+    pub force_cpu_mips: bool,
+    /// The height-to-normal pass, made on first use.
+    pub height_to_normal: &'a dyn Fn() -> Result<Arc<HeightToNormal>, crate::gpu::GpuError>,
+    /// The solid-texture voxelising pass, made on first use.
+    pub solid_voxelizer: &'a dyn Fn() -> Result<Arc<SolidVoxelizer>, crate::gpu::GpuError>,
+    /// The noise-image pass, made on first use.
+    pub noise: &'a dyn Fn() -> Result<Arc<NoiseImagePipeline>, crate::gpu::GpuError>,
+}
+
 /// One draw range with its permutation, material set and environment set.
 pub struct Draw {
     pub(crate) range: DrawRange,
@@ -177,20 +195,15 @@ impl GpuScene {
     /// Makes the scene's buffers, textures and descriptor sets, staging every upload into
     /// `staging` (which the caller submits or records). Each pipeline gets a frame set of its
     /// own layout, and the skybox one of `sky_layout`'s.
-    #[allow(clippy::too_many_arguments)]
     pub fn upload(
-        device: &Device,
+        cx: UploadContext,
         sky_layout: Option<&PipelineLayout>,
         pipelines: &BTreeMap<Permutation, Arc<MeshPipeline>>,
-        samplers: &Arc<SamplerCache>,
         scene: &Scene,
         envs: &EnvSets,
-        force_cpu_mips: bool,
         staging: &mut Staging,
-        height_to_normal: &dyn Fn() -> Result<Arc<HeightToNormal>, crate::gpu::GpuError>,
-        solid_voxelizer: &dyn Fn() -> Result<Arc<SolidVoxelizer>, crate::gpu::GpuError>,
-        noise: &dyn Fn() -> Result<Arc<NoiseImagePipeline>, crate::gpu::GpuError>,
     ) -> Result<Self> {
+        let UploadContext { device, samplers, force_cpu_mips, height_to_normal, solid_voxelizer, noise } = cx;
         // Every (object, material) pair that a draw range uses gets one uniform slot and set.
         let mut slots: BTreeMap<(usize, usize), usize> = BTreeMap::new();
         for (oi, o) in scene.objects.iter().enumerate() {
