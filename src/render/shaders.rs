@@ -28,13 +28,10 @@ pub fn find(file: &str, variant: &str) -> Result<&'static EmbeddedShader, GpuErr
 
 /// The SPIR-V words `compiler` made of `file`'s `variant` (`shaders/permutations.rs` names
 /// each), for a host that inspects or caches what ashlar would load. Naga has no build of the
-/// stages listed in build.rs's `GLSLANG_ONLY`: asking for one is an error naming the reason.
+/// stages listed in build.rs's `GLSLANG_ONLY`: asking for one is [`GpuError::NoShaderBuild`],
+/// naming the reason.
 pub fn embedded_spirv(file: &str, variant: &str, compiler: crate::gpu::ShaderCompiler) -> Result<&'static [u32], GpuError> {
-    let s = find(file, variant)?;
-    match compiler {
-        crate::gpu::ShaderCompiler::Glslang => Ok(s.glslang.words()),
-        crate::gpu::ShaderCompiler::Naga => s.naga.map(Spirv::words).ok_or_else(|| GpuError::Unsupported(format!("{file}: {}", s.glslang_only.unwrap_or("no naga build")))),
-    }
+    find(file, variant)?.words(compiler)
 }
 
 /// The compute pipeline of an embedded compute shader, labelled `name`.

@@ -212,6 +212,15 @@ impl GpuScene {
                 slots.entry((oi, r.material)).or_insert(next);
             }
         }
+        // A scene built in code may hold more units than the slots (a scene file cannot):
+        // refused before anything is staged.
+        for &(oi, mi) in slots.keys() {
+            let m = &scene.objects[oi].mesh.materials[mi];
+            if m.units.len() > binding::MAX_UNITS as usize {
+                let why = format!("material {} has {} texture units; at most {} are supported", m.name, m.units.len(), binding::MAX_UNITS);
+                return Err(crate::gpu::GpuError::Unsupported(why).into());
+            }
+        }
         let scene_env = scene.environment.is_some();
         let perm_of = |oi: usize, mi: usize| permutation_of(&scene.objects[oi], &scene.objects[oi].mesh.materials[mi], scene_env);
         let mut pools = Vec::new();
@@ -385,10 +394,6 @@ impl GpuScene {
                 let env = if perm.env { env_of(oi, mi).map(|e| e.0) } else { None };
                 sets.insert((oi, mi), (set, perm, env));
                 continue;
-            }
-            if material.units.len() > binding::MAX_UNITS as usize {
-                let m = format!("material {} has {} texture units; at most {} are supported", material.name, material.units.len(), binding::MAX_UNITS);
-                return Err(crate::gpu::GpuError::Unsupported(m).into());
             }
             let mut written = Vec::new();
             for (i, unit) in material.units.iter().enumerate() {
