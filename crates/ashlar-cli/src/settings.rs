@@ -1,5 +1,5 @@
-//! The environment variables ashlar's tools read, in one place outside `gpu/`: the CLI and
-//! tests call [`context_options`]; the library itself never reads the environment.
+//! The environment variables the CLI reads, in one place outside the library: each command
+//! calls [`context_options`]; the library itself never reads the environment.
 
 use std::path::PathBuf;
 
